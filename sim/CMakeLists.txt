@@ -1,0 +1,12 @@
+# The simulation harness: one library target per folder, the `limo` program in app/.
+#   metrics/  limo_metrics  trajectory and map metrics (Eigen only)
+#   world/    limo_world    MuJoCo world: car, tire model, cone tracks, driver
+#   sensors/  limo_sensors  Embree spinning LiDAR, IMU model, fault injection
+#   render/   limo_render   off-screen (OSMesa) rendering, plots, the GLFW viewer
+#   harness/  limo_harness  scenarios, the run loop, result writers, sweeps
+#   app/      limo          the command line
+foreach(dir metrics world sensors render harness app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

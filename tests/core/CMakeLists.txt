@@ -1,0 +1,1 @@
+limo_add_gtest(core_so3_test SOURCES so3_test.cpp LIBS limo_core)
