@@ -1,0 +1,130 @@
+// limo eval --gt FILE --est FILE [--format tum|kitti] [--align none|se3|sim3|origin] ...
+// Prints the trajectory metrics (the `error` block of metrics.json, plus evo-style detail).
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "limo/sim/metrics/evaluation.hpp"
+#include "limo/sim/metrics/trajectory_io.hpp"
+#include "verbs.hpp"
+
+namespace limo::sim::app {
+namespace {
+
+namespace m = limo::sim::metrics;
+using Json = nlohmann::ordered_json;
+
+struct EvalOptions {
+  std::string gt_path, est_path;
+  std::string format = "tum";
+  std::string gt_times, est_times;  // KITTI: times files, else a fixed rate
+  double kitti_rate_hz = 10.0;
+  std::string align = "se3";
+  double max_diff_s = 0.01;
+  double offset_s = 0.0;
+  std::vector<int> deltas;
+};
+
+/// NaN (a figure with no samples) becomes null.
+Json number(double v) {
+  return std::isfinite(v) ? Json(v) : Json(nullptr);
+}
+
+Json stats_json(const m::ErrorStats& s) {
+  return Json{{"rmse", number(s.rmse)}, {"mean", number(s.mean)}, {"median", number(s.median)},
+              {"std", number(s.std)},   {"min", number(s.min)},   {"max", number(s.max)},
+              {"count", s.count}};
+}
+
+m::Trajectory load(const EvalOptions& o, const std::string& path, const std::string& times) {
+  if (o.format == "tum") return m::read_tum(path);
+  if (!times.empty()) return m::read_kitti(path, times);
+  return m::read_kitti(path, o.kitti_rate_hz);
+}
+
+Json to_json(const m::Evaluation& r, const EvalOptions& o) {
+  Json j;
+  j["gt_poses"] = r.gt_poses;
+  j["est_poses"] = r.est_poses;
+  j["matched_poses"] = r.matched_poses;
+  j["duration_s"] = r.duration_s;
+  j["distance_m"] = r.gt_length_m;
+  j["alignment"] = o.align;
+  j["alignment_scale"] = r.alignment.scale;
+  j["ate_rmse_m"] = number(r.ate.trans.rmse);
+  j["ate_mean_m"] = number(r.ate.trans.mean);
+  j["ate_max_m"] = number(r.ate.trans.max);
+  j["ate_rot_rmse_deg"] = number(r.ate.rot.rmse);
+  j["ate_unaligned_rmse_m"] = number(r.ate_unaligned.trans.rmse);
+  j["rpe_1s_trans_m"] = number(r.rpe_time.trans.rmse);
+  j["rpe_1s_rot_deg"] = number(r.rpe_time.rot.rmse);
+  j["rpe_1s_pairs"] = r.rpe_time.trans.count;
+  j["seed_relative_pct"] = number(r.incremental.relative_pct);
+  j["kitti_short_trans_pct"] = number(r.kitti_short.trans_pct);
+  j["kitti_short_rot_deg_per_m"] = number(r.kitti_short.rot_deg_per_m);
+  j["kitti_short_segments"] = r.kitti_short.segments;
+  j["final_pos_err_m"] = r.final_pos_err_m;
+  j["max_pos_err_m"] = r.max_pos_err_m;
+  j["max_yaw_err_deg"] = r.max_yaw_err_deg;
+  j["ate"] = {{"trans_m", stats_json(r.ate.trans)}, {"rot_deg", stats_json(r.ate.rot)}};
+  j["rpe_frames"] = Json::array();
+  for (const m::FrameRpe& f : r.rpe_frames)
+    j["rpe_frames"].push_back({{"delta_frames", f.delta},
+                               {"trans_m", stats_json(f.errors.trans)},
+                               {"rot_deg", stats_json(f.errors.rot)}});
+  return j;
+}
+
+void run_eval(const EvalOptions& o) {
+  m::EvaluationConfig config;
+  config.association.max_diff_s = o.max_diff_s;
+  config.association.offset_s = o.offset_s;
+  config.alignment = m::parse_alignment(o.align);
+  config.rpe_frame_deltas = o.deltas;
+  const m::Trajectory gt = load(o, o.gt_path, o.gt_times);
+  const m::Trajectory est = load(o, o.est_path, o.est_times);
+  std::cout << to_json(m::evaluate(gt, est, config), o).dump(2) << '\n';
+}
+
+}  // namespace
+
+void register_eval(CLI::App& app) {
+  auto options = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Score an estimated trajectory against ground truth (metrics JSON on stdout)");
+  cmd->add_option("--gt", options->gt_path, "Ground-truth trajectory file")->required();
+  cmd->add_option("--est", options->est_path, "Estimated trajectory file")->required();
+  cmd->add_option("--format", options->format, "File format")
+      ->check(CLI::IsMember({"tum", "kitti"}))
+      ->capture_default_str();
+  cmd->add_option("--gt-times", options->gt_times, "KITTI: ground-truth times file");
+  cmd->add_option("--est-times", options->est_times, "KITTI: estimate times file");
+  cmd->add_option("--rate", options->kitti_rate_hz, "KITTI without times files: pose rate, Hz")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--align", options->align, "Alignment for the ATE")
+      ->check(CLI::IsMember({"none", "se3", "sim3", "origin"}))
+      ->capture_default_str();
+  cmd->add_option("--max-diff", options->max_diff_s, "Largest stamp difference to associate, s")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--offset", options->offset_s, "Time offset added to the estimate, s")
+      ->capture_default_str();
+  cmd->add_option("--delta", options->deltas, "Extra RPE with these frame deltas (evo pairs)")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([options] {
+    try {
+      run_eval(*options);
+    } catch (const std::exception& e) {  // bad files, no matching stamps, too few poses
+      std::cerr << "limo eval: " << e.what() << '\n';
+      throw CLI::RuntimeError(kExitBadInput);
+    }
+  });
+}
+
+}  // namespace limo::sim::app

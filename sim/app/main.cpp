@@ -1,0 +1,18 @@
+// limo: one program, one verb per task (see DESIGN.md, "Command line and results").
+#include <iostream>
+
+#include "verbs.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"limo-velo-sim: LiDAR-inertial odometry in a simulation-in-the-loop harness"};
+  app.require_subcommand(1);
+  limo::sim::app::register_eval(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help is a "success" parse error; a bad command line is bad input.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : (e.get_name() == "RuntimeError" ? code : limo::sim::app::kExitBadInput);
+  }
+  return 0;
+}

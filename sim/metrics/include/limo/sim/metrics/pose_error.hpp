@@ -1,0 +1,41 @@
+// Absolute and relative pose errors, computed as evo computes them (evo/core/metrics.py).
+#pragma once
+
+#include <vector>
+
+#include "limo/sim/metrics/statistics.hpp"
+#include "limo/sim/metrics/trajectory.hpp"
+
+namespace limo::sim::metrics {
+
+/// Per-pose errors and their statistics.
+struct PoseErrors {
+  std::vector<double> trans_m;  ///< translation error per pose or pair, m
+  std::vector<double> rot_deg;  ///< rotation angle error per pose or pair, deg
+  ErrorStats trans;             ///< statistics of trans_m
+  ErrorStats rot;               ///< statistics of rot_deg
+};
+
+/// APE: E_i = P_gt,i^-1 P_est,i on associated (and, if wanted, aligned) trajectories;
+/// translation error ‖t(E_i)‖, rotation error angle(R(E_i)).
+PoseErrors absolute_pose_error(const Trajectory& gt, const Trajectory& est);
+
+enum class DeltaUnit {
+  kFrames,   ///< delta counts poses
+  kSeconds,  ///< delta is a time span
+};
+
+struct RpeConfig {
+  double delta = 1.0;  ///< frames or s, see unit
+  DeltaUnit unit = DeltaUnit::kFrames;
+  bool all_pairs = false;          ///< frames: every i (true) or i = 0, delta, 2 delta (evo)
+  double time_tolerance_s = 0.05;  ///< s, seconds unit: accepted |t_j - t_i - delta|
+};
+
+/// RPE: E_ij = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j) with Q ground truth, P estimate.
+/// Frames: pairs (i, i + delta) as evo's filter_pairs_by_index. Seconds: for every i, the j
+/// whose stamp is closest to t_i + delta, kept if within time_tolerance_s.
+PoseErrors relative_pose_error(const Trajectory& gt, const Trajectory& est,
+                               const RpeConfig& config);
+
+}  // namespace limo::sim::metrics
