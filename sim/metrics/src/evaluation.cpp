@@ -27,7 +27,7 @@ Evaluation evaluate(const Trajectory& gt, const Trajectory& est, const Evaluatio
   RpeConfig rpe_time;
   rpe_time.unit = DeltaUnit::kSeconds;
   rpe_time.delta = config.rpe_time_delta_s;
-  rpe_time.time_tolerance_s = config.rpe_time_tolerance_s;
+  rpe_time.max_gap_s = config.rpe_max_gap_s;
   out.rpe_time = relative_pose_error(g, e, rpe_time);
   for (const int delta : config.rpe_frame_deltas) {
     RpeConfig rpe;

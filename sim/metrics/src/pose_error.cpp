@@ -1,5 +1,6 @@
 #include "limo/sim/metrics/pose_error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -31,6 +32,13 @@ Eigen::Isometry3d relative_error(const Trajectory& gt, const Trajectory& est, st
   return dQ.inverse() * dP;
 }
 
+/// Length of the stamp interval that holds t (0 if t is a stamp).
+double bracket_gap(const Trajectory& traj, double t) {
+  const auto it = std::lower_bound(traj.stamps.begin(), traj.stamps.end(), t);
+  if (it == traj.stamps.end() || *it == t || it == traj.stamps.begin()) return 0.0;
+  return *it - *(it - 1);
+}
+
 }  // namespace
 
 PoseErrors absolute_pose_error(const Trajectory& gt, const Trajectory& est) {
@@ -55,16 +63,14 @@ PoseErrors relative_pose_error(const Trajectory& gt, const Trajectory& est,
       add(out, relative_error(gt, est, i, i + delta));
   } else {
     if (!(config.delta > 0.0)) throw std::invalid_argument("RPE: a time delta must be > 0 s");
-    std::size_t j = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double target = gt.stamps[i] + config.delta;
-      // j moves forward only: the first stamp at or after the target, or the one before it.
-      while (j + 1 < n && gt.stamps[j] < target) ++j;
-      std::size_t best = j;
-      if (j > i + 1 && std::abs(gt.stamps[j - 1] - target) < std::abs(gt.stamps[j] - target))
-        best = j - 1;
-      if (best > i && std::abs(gt.stamps[best] - target) <= config.time_tolerance_s)
-        add(out, relative_error(gt, est, i, best));
+      const double t_gt = gt.stamps[i] + config.delta, t_est = est.stamps[i] + config.delta;
+      if (t_gt > gt.stamps.back() || t_est > est.stamps.back()) break;
+      if (bracket_gap(gt, t_gt) > config.max_gap_s || bracket_gap(est, t_est) > config.max_gap_s)
+        continue;
+      const Eigen::Isometry3d dQ = gt.poses[i].inverse() * pose_at(gt, t_gt);
+      const Eigen::Isometry3d dP = est.poses[i].inverse() * pose_at(est, t_est);
+      add(out, dQ.inverse() * dP);
     }
   }
   finish(out);

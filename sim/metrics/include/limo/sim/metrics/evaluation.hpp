@@ -18,7 +18,7 @@ struct EvaluationConfig {
   Alignment alignment = Alignment::kSE3;  ///< for the ATE only
   std::vector<int> rpe_frame_deltas;      ///< frames, extra RPE figures (evo-style pairs)
   double rpe_time_delta_s = 1.0;          ///< s, the rpe_1s_* figures
-  double rpe_time_tolerance_s = 0.05;     ///< s, accepted deviation from rpe_time_delta_s
+  double rpe_max_gap_s = 0.25;            ///< s, no RPE pair interpolated across a larger stamp gap
   double grid_rate_hz = 10.0;             ///< Hz, grid for seed_relative_pct and the KITTI segments
   KittiDriftConfig kitti;                 ///< segments (on the grid: step_frames = 10 is every 1 s)
 };

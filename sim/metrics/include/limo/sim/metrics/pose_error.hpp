@@ -28,13 +28,15 @@ enum class DeltaUnit {
 struct RpeConfig {
   double delta = 1.0;  ///< frames or s, see unit
   DeltaUnit unit = DeltaUnit::kFrames;
-  bool all_pairs = false;          ///< frames: every i (true) or i = 0, delta, 2 delta (evo)
-  double time_tolerance_s = 0.05;  ///< s, seconds unit: accepted |t_j - t_i - delta|
+  bool all_pairs = false;  ///< frames: every i (true) or i = 0, delta, 2 delta (evo)
+  double max_gap_s =
+      0.25;  ///< s, seconds unit: pairs needing interpolation across a larger gap are skipped
 };
 
 /// RPE: E_ij = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j) with Q ground truth, P estimate.
-/// Frames: pairs (i, i + delta) as evo's filter_pairs_by_index. Seconds: for every i, the j
-/// whose stamp is closest to t_i + delta, kept if within time_tolerance_s.
+/// Frames: pairs (i, i + delta) as evo's filter_pairs_by_index. Seconds: every pose i with
+/// t_i + delta inside the trajectory, paired with the poses at exactly t_i + delta, both
+/// trajectories SE(3)-interpolated on their own stamps (so the span is always delta).
 PoseErrors relative_pose_error(const Trajectory& gt, const Trajectory& est,
                                const RpeConfig& config);
 

@@ -1,0 +1,107 @@
+// `limo eval` run as a program: JSON on stdout, exit 0; bad input gives exit 2 naming the line.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_paths.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace test = limo::sim::metrics::test;
+
+struct ProgramRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs `limo <args>` and captures its stdout, stderr and exit code.
+ProgramRun limo(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("limo_eval_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string cmd = std::string("'") + LIMO_BIN + "' " + args + " >'" +
+                          (dir / "out").string() + "' 2>'" + (dir / "err").string() + "'";
+  const int status = std::system(cmd.c_str());
+  ProgramRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(dir / "out");
+  r.err = slurp(dir / "err");
+  fs::remove_all(dir);
+  return r;
+}
+
+std::string tum_pair() {
+  return "--gt '" + test::tum_gt() + "' --est '" + test::tum_est() + "'";
+}
+
+TEST(LimoEval, ReproducesEvoOnTheTumPair) {
+  const ProgramRun r = limo("eval " + tum_pair() + " --delta 1 --delta 10");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["matched_poses"], 785);
+  EXPECT_NEAR(j["ate_rmse_m"].get<double>(), 0.013470, 0.5e-6);
+  EXPECT_NEAR(j["ate_mean_m"].get<double>(), 0.012024, 0.5e-6);
+  EXPECT_NEAR(j["ate_max_m"].get<double>(), 0.034760, 0.5e-6);
+  EXPECT_NEAR(j["ate_rot_rmse_deg"].get<double>(), 2.057700, 0.5e-6);
+  EXPECT_NEAR(j["ate_unaligned_rmse_m"].get<double>(), 0.020079, 0.5e-6);
+  ASSERT_EQ(j["rpe_frames"].size(), 2u);
+  EXPECT_NEAR(j["rpe_frames"][0]["trans_m"]["rmse"].get<double>(), 0.005764, 0.5e-6);
+  EXPECT_NEAR(j["rpe_frames"][0]["trans_m"]["max"].get<double>(), 0.020866, 0.5e-6);
+  EXPECT_NEAR(j["rpe_frames"][1]["trans_m"]["rmse"].get<double>(), 0.014610, 0.5e-6);
+  EXPECT_NEAR(j["rpe_frames"][1]["rot_deg"]["rmse"].get<double>(), 0.701571, 0.5e-6);
+  for (const char* key : {"rpe_1s_trans_m", "rpe_1s_rot_deg", "seed_relative_pct",
+                          "final_pos_err_m", "max_pos_err_m", "max_yaw_err_deg"})
+    EXPECT_TRUE(j[key].is_number()) << key;
+  // 8 m of path: too short for a 10 m KITTI segment, reported as null rather than a number.
+  EXPECT_TRUE(j["kitti_short_trans_pct"].is_null());
+}
+
+TEST(LimoEval, UnalignedOnRequest) {
+  const ProgramRun r = limo("eval " + tum_pair() + " --align none");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["ate_rmse_m"].get<double>(), 0.020079, 0.5e-6);
+}
+
+TEST(LimoEval, BadFileGivesExit2AndNamesTheLine) {
+  const fs::path bad =
+      fs::temp_directory_path() / ("limo_eval_bad_" + std::to_string(::getpid()) + ".tum");
+  std::ofstream(bad) << "# header\n0.0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 0 1\n0.2 0 0 0 0 0 1\n";
+  const ProgramRun r = limo("eval --gt '" + test::tum_gt() + "' --est '" + bad.string() + "'");
+  fs::remove(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find(bad.string() + ":4: expected 8 columns"), std::string::npos) << r.err;
+}
+
+TEST(LimoEval, BadCommandLinesGiveExit2) {
+  EXPECT_EQ(limo("eval --gt '" + test::tum_gt() + "'").exit_code, 2);  // --est missing
+  EXPECT_EQ(limo("eval " + tum_pair() + " --align sideways").exit_code, 2);
+  EXPECT_EQ(limo("").exit_code, 2);  // no verb
+  const ProgramRun missing = limo("eval --gt /nonexistent.tum --est '" + test::tum_est() + "'");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent.tum: cannot open file"), std::string::npos);
+  // Nothing in common within max-diff.
+  const ProgramRun far = limo("eval " + tum_pair() + " --offset 1000");
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_NE(far.err.find("no matching timestamps"), std::string::npos);
+}
+
+TEST(LimoEval, HelpExitsZero) {
+  EXPECT_EQ(limo("eval --help").exit_code, 0);
+}
+
+}  // namespace
