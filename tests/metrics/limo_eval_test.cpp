@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "limo/sim/metrics/trajectory_io.hpp"
 #include "test_paths.hpp"
 
 namespace {
@@ -98,6 +100,29 @@ TEST(LimoEval, BadCommandLinesGiveExit2) {
   const ProgramRun far = limo("eval " + tum_pair() + " --offset 1000");
   EXPECT_EQ(far.exit_code, 2);
   EXPECT_NE(far.err.find("no matching timestamps"), std::string::npos);
+}
+
+TEST(LimoEval, KittiFilesWithTimesGiveTheSameFigures) {
+  namespace m = limo::sim::metrics;
+  const fs::path dir =
+      fs::temp_directory_path() / ("limo_eval_kitti_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto convert = [&](const std::string& tum, const std::string& name) {
+    const m::Trajectory t = m::read_tum(tum);
+    m::write_kitti((dir / (name + ".txt")).string(), t);
+    m::write_kitti_times((dir / (name + "_times.txt")).string(), t);
+    std::ostringstream arg;  // "'poses' --<name>-times 'times'"
+    arg << std::quoted((dir / (name + ".txt")).string(), '\'') << " --" << name << "-times "
+        << std::quoted((dir / (name + "_times.txt")).string(), '\'');
+    return arg.str();
+  };
+  const std::string gt = convert(test::tum_gt(), "gt"), est = convert(test::tum_est(), "est");
+  const ProgramRun r = limo("eval --format kitti --gt " + gt + " --est " + est);
+  fs::remove_all(dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["matched_poses"], 785);
+  EXPECT_NEAR(j["ate_rmse_m"].get<double>(), 0.013470, 0.5e-6);
 }
 
 TEST(LimoEval, HelpExitsZero) {
