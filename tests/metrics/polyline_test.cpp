@@ -132,6 +132,31 @@ TEST(Crossings, RejectsBadTimes) {
   EXPECT_THROW(detect_crossings(square(), {0.0}, {V(1, 1), V(2, 2)}), std::invalid_argument);
 }
 
+TEST(Crossings, AFootprintPassingALineIsOneEvent) {
+  // A 2 m x 1 m box driving at 4 m/s along +x over the line x = 10 (boundary drawn along +y, so
+  // its left side is x < 10), and back 5 s later.
+  const Polyline line({V(10, -50), V(10, 50)});
+  const std::vector<V> box = {V(1, 0.5), V(1, -0.5), V(-1, 0.5), V(-1, -0.5)};
+  std::vector<double> t;
+  std::vector<std::vector<V>> footprints;
+  for (int k = 0; k <= 1000; ++k) {
+    const double time = 0.01 * k;
+    const double x = time < 5.0 ? 4.0 * time : 20.0 - 4.0 * (time - 5.0);
+    t.push_back(time);
+    std::vector<V> f;
+    for (const V& c : box) f.push_back(c + V(x, 0));
+    footprints.push_back(f);
+  }
+  const std::vector<CrossingEvent> e = detect_footprint_crossings(line, t, footprints, 1.0);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_NEAR(e[0].t, 9.0 / 4.0, 1e-9);        // the front (x + 1) reaches 10 at x = 9
+  EXPECT_EQ(e[0].direction, -1);               // from the left (x < 10) to the right
+  EXPECT_NEAR(e[1].t, 5.0 + 9.0 / 4.0, 1e-9);  // coming back: x - 1 = 10 at x = 11
+  EXPECT_EQ(e[1].direction, +1);
+  // A window shorter than the 0.5 s the box needs to pass: front and rear become two events.
+  EXPECT_EQ(detect_footprint_crossings(line, t, footprints, 0.2).size(), 4u);
+}
+
 CrossingEvent event(double t, int direction) {
   CrossingEvent e;
   e.t = t;

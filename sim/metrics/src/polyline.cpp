@@ -129,6 +129,42 @@ std::vector<CrossingEvent> detect_crossings(const Polyline& boundary,
   return events;
 }
 
+std::vector<CrossingEvent> detect_footprint_crossings(
+    const Polyline& boundary, const std::vector<double>& stamps,
+    const std::vector<std::vector<Eigen::Vector2d>>& footprints, double merge_window_s) {
+  if (stamps.size() != footprints.size())
+    throw std::invalid_argument("crossings: " + std::to_string(stamps.size()) + " stamps but " +
+                                std::to_string(footprints.size()) + " footprints");
+  const std::size_t corners = footprints.empty() ? 0 : footprints.front().size();
+  std::vector<CrossingEvent> all;
+  std::vector<Eigen::Vector2d> track(footprints.size());
+  for (std::size_t c = 0; c < corners; ++c) {
+    for (std::size_t k = 0; k < footprints.size(); ++k) {
+      if (footprints[k].size() != corners)
+        throw std::invalid_argument("crossings: footprint " + std::to_string(k) + " has " +
+                                    std::to_string(footprints[k].size()) + " points, not " +
+                                    std::to_string(corners));
+      track[k] = footprints[k][c];
+    }
+    const std::vector<CrossingEvent> events = detect_crossings(boundary, stamps, track);
+    all.insert(all.end(), events.begin(), events.end());
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const CrossingEvent& a, const CrossingEvent& b) { return a.t < b.t; });
+  // Merge: an event opens a window; same-direction events inside it belong to it.
+  std::vector<CrossingEvent> merged;
+  std::vector<double> window_start;  // per merged event
+  for (const CrossingEvent& e : all) {
+    bool absorbed = false;
+    for (std::size_t m = merged.size(); m-- > 0 && e.t - window_start[m] < merge_window_s;)
+      if (merged[m].direction == e.direction) absorbed = true;
+    if (absorbed) continue;
+    merged.push_back(e);
+    window_start.push_back(e.t);
+  }
+  return merged;
+}
+
 CrossingScore match_crossings(const std::vector<CrossingEvent>& truth,
                               const std::vector<CrossingEvent>& detected,
                               const CrossingMatchConfig& config) {

@@ -82,7 +82,7 @@ std::vector<double> read_times(const std::string& path) {
 
 TrajectoryFileError::TrajectoryFileError(const std::string& file, std::size_t line,
                                          const std::string& reason)
-    : std::runtime_error(message(file, line, reason)), file_(file), line_(line) {}
+    : std::runtime_error(message(file, line, reason)), file_(file), line_(line), reason_(reason) {}
 
 Trajectory read_tum(std::istream& in, const std::string& name,
                     const TrajectoryReadOptions& options) {
@@ -161,9 +161,7 @@ Trajectory read_kitti(const std::string& poses_path, const std::string& times_pa
     return read_kitti(in, poses_path, std::move(stamps), options);
   } catch (const TrajectoryFileError& e) {
     if (e.line() != 0) throw;
-    throw TrajectoryFileError(
-        poses_path, 0,
-        std::string(e.what()).substr(poses_path.size() + 2) + " (times from " + times_path + ")");
+    throw TrajectoryFileError(poses_path, 0, e.reason() + " (times from " + times_path + ")");
   }
 }
 

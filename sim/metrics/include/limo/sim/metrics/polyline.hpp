@@ -57,6 +57,14 @@ std::vector<CrossingEvent> detect_crossings(const Polyline& boundary,
                                             const std::vector<double>& stamps,
                                             const std::vector<Eigen::Vector2d>& points);
 
+/// Crossings of a footprint (e.g. a car's corners or wheel contacts: the same number of points
+/// at every sample, footprints[k][c] = point c at stamps[k]). Every point's crossings are
+/// detected; crossings of different points in the same direction less than merge_window_s
+/// after the first one are one event (the car passing the line), at the first point's time.
+std::vector<CrossingEvent> detect_footprint_crossings(
+    const Polyline& boundary, const std::vector<double>& stamps,
+    const std::vector<std::vector<Eigen::Vector2d>>& footprints, double merge_window_s = 0.5);
+
 struct CrossingMatchConfig {
   double time_tolerance_s = 0.5;  ///< s, largest |t_true - t_detected| of a match
   bool same_direction = true;     ///< a match must cross in the same direction

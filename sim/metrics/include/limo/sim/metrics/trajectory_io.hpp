@@ -15,10 +15,12 @@ class TrajectoryFileError : public std::runtime_error {
   TrajectoryFileError(const std::string& file, std::size_t line, const std::string& reason);
   const std::string& file() const { return file_; }
   std::size_t line() const { return line_; }  ///< 1-based, 0 if the error is not on one line
+  const std::string& reason() const { return reason_; }
 
  private:
   std::string file_;
   std::size_t line_;
+  std::string reason_;
 };
 
 struct TrajectoryReadOptions {
