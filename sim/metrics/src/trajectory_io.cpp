@@ -1,5 +1,6 @@
 #include "limo/sim/metrics/trajectory_io.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -15,21 +16,22 @@ std::string message(const std::string& file, std::size_t line, const std::string
 }
 
 /// Whitespace-separated numbers of one line, all finite, or an error naming the line.
-std::vector<double> parse_numbers(const std::string& text, const std::string& file,
+std::vector<double> parse_numbers(std::string_view text, const std::string& file,
                                   std::size_t line) {
+  constexpr std::string_view kSpace = " \t\r\n\v\f";
   std::vector<double> values;
-  std::istringstream tokens(text);
-  std::string token;
-  while (tokens >> token) {
-    std::string_view sv(token);
-    if (!sv.empty() && sv.front() == '+') sv.remove_prefix(1);
+  for (std::size_t begin = text.find_first_not_of(kSpace); begin != std::string_view::npos;) {
+    const std::size_t end = std::min(text.find_first_of(kSpace, begin), text.size());
+    const std::string_view token = text.substr(begin, end - begin);
+    const std::string_view digits = token.front() == '+' ? token.substr(1) : token;
     double value = 0.0;
-    const auto [end, ec] = std::from_chars(sv.data(), sv.data() + sv.size(), value);
-    if (ec != std::errc() || end != sv.data() + sv.size())
-      throw TrajectoryFileError(file, line, "'" + token + "' is not a number");
+    const auto [stop, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    if (ec != std::errc() || stop != digits.data() + digits.size())
+      throw TrajectoryFileError(file, line, "'" + std::string(token) + "' is not a number");
     if (!std::isfinite(value))
-      throw TrajectoryFileError(file, line, "'" + token + "' is not a finite number");
+      throw TrajectoryFileError(file, line, "'" + std::string(token) + "' is not a finite number");
     values.push_back(value);
+    begin = text.find_first_not_of(kSpace, end);
   }
   return values;
 }
