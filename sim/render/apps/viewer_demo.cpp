@@ -1,6 +1,7 @@
 // The demo scene in the live window: the car drives a circle, its ray-cast scan and
 // trajectory are drawn as they arrive.
-//   limo_viewer_demo [--frames N] [--screenshot FILE] [--mode chase|top|free]
+//   limo_viewer_demo [--frames N] [--screenshot FILE] [--mode chase|top|free] [--width W]
+//                    [--height H]
 // --frames N closes the window after N frames (headless checks under xvfb-run).
 
 #include <iostream>
@@ -14,11 +15,17 @@ using namespace limo::sim::render;
 int main(int argc, char** argv) {
   int frames = -1;
   std::string screenshot;
+  int width = 1280;
+  int height = 720;
   CameraMode mode = CameraMode::kChase;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc) {
       frames = std::stoi(argv[++i]);
+    } else if (arg == "--width" && i + 1 < argc) {
+      width = std::stoi(argv[++i]);
+    } else if (arg == "--height" && i + 1 < argc) {
+      height = std::stoi(argv[++i]);
     } else if (arg == "--screenshot" && i + 1 < argc) {
       screenshot = argv[++i];
     } else if (arg == "--mode" && i + 1 < argc) {
@@ -35,7 +42,7 @@ int main(int argc, char** argv) {
       }
     } else {
       std::cerr << "usage: limo_viewer_demo [--frames N] [--screenshot FILE] "
-                   "[--mode chase|top|free]\n";
+                   "[--mode chase|top|free] [--width W] [--height H]\n";
       return 2;
     }
   }
@@ -44,6 +51,8 @@ int main(int argc, char** argv) {
     mjData* d = mj_makeData(m);
     ViewerConfig cfg;
     cfg.mode = mode;
+    cfg.width = width;
+    cfg.height = height;
     cfg.chase_body = mj_name2id(m, mjOBJ_BODY, "car");
     cfg.vsync = frames < 0;
     cfg.free.distance = 25;

@@ -77,6 +77,9 @@ class Viewer {
 
   void request_close();
 
+  /// Acts as if `glfw_key` (a GLFW_KEY_* code) was pressed: scripted control and tests.
+  void press_key(int glfw_key) { on_key(glfw_key, /*GLFW_PRESS*/ 1); }
+
  private:
   struct Window;  // GLFW window + MuJoCo scene/context
   CameraSpec current_camera(const mjData* data) const;
