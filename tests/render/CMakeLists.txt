@@ -21,3 +21,15 @@ else()
 endif()
 set_tests_properties(render_viewer_test PROPERTIES LABELS unit TIMEOUT 300
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The report builder (scripts/report, Debian's python3 with matplotlib) on synthetic run
+# folders; the run report uses real renders from limo_render_demo.
+find_program(LIMO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LIMO_SYSTEM_PYTHON)
+  foreach(suite RunReport BadInput SummaryAndSweep)
+    add_test(NAME render_report_${suite}
+      COMMAND ${LIMO_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py -v ${suite})
+    set_tests_properties(render_report_${suite} PROPERTIES LABELS unit TIMEOUT 600
+      ENVIRONMENT "LIMO_RENDER_DEMO=$<TARGET_FILE:limo_render_demo>")
+  endforeach()
+endif()

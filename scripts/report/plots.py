@@ -1,0 +1,153 @@
+#!/usr/bin/python3
+"""Plots of one run folder as PNGs beside the data (matplotlib, Agg backend).
+
+    /usr/bin/python3 scripts/report/plots.py RUN_DIR
+
+Writes plot_errors.png, plot_profile.png, plot_axes.png (from timeseries.csv) and
+plot_latency.png, plot_degeneracy.png (from updates.csv, if present). Exit status 2 with a
+message naming the file and line when an input is missing or malformed.
+"""
+
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import runio  # noqa: E402
+
+DPI = 100
+plt = None  # matplotlib.pyplot, imported once the inputs have been validated (it is slow)
+
+
+def _pyplot():
+    global plt
+    if plt is None:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot
+        plt = matplotlib.pyplot
+    return plt
+GT_COLOR = "#1f77b4"
+EST_COLOR = "#d62728"
+
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return os.path.basename(path)
+
+
+def _annotate_peak(ax, t, y, label, unit, use_abs=True):
+    values = [abs(v) for v in y] if use_abs else list(y)
+    i = max(range(len(values)), key=values.__getitem__)
+    ax.plot([t[i]], [y[i]], "o", color="black")
+    ax.annotate(f"{label} {values[i]:.1f} {unit} at t={t[i]:.1f} s", (t[i], y[i]),
+                textcoords="offset points", xytext=(10, -14 if y[i] > 0 else 10),
+                fontsize=9, bbox=dict(boxstyle="round", fc="white", alpha=0.8))
+
+
+def plot_errors(ts, out_dir):
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    a.plot(ts["t"], ts["pos_err_m"], color=EST_COLOR)
+    a.set_ylabel("position error [m]")
+    a.grid(alpha=0.3)
+    _annotate_peak(a, ts["t"], ts["pos_err_m"], "max", "m")
+    b.plot(ts["t"], ts["yaw_err_deg"], color="#9467bd")
+    b.set_ylabel("yaw error [deg]")
+    b.set_xlabel("time [s]")
+    b.grid(alpha=0.3)
+    fig.suptitle("Estimate vs ground truth")
+    return _save(fig, os.path.join(out_dir, "plot_errors.png"))
+
+
+def plot_profile(ts, out_dir):
+    """Speed and yaw-rate profile of the ground truth (cf. thesis Fig. 6.5)."""
+    fig, a = plt.subplots(figsize=(9, 4.5))
+    a.plot(ts["t"], ts["speed_mps"], color=GT_COLOR, label="speed")
+    a.set_ylabel("speed [m/s]", color=GT_COLOR)
+    a.set_xlabel("time [s]")
+    a.grid(alpha=0.3)
+    _annotate_peak(a, ts["t"], ts["speed_mps"], "peak speed", "m/s")
+    b = a.twinx()
+    b.plot(ts["t"], ts["yaw_rate_dps"], color="#ff7f0e", label="yaw rate")
+    b.set_ylabel("yaw rate [deg/s]", color="#ff7f0e")
+    _annotate_peak(b, ts["t"], ts["yaw_rate_dps"], "peak turn rate", "deg/s")
+    fig.suptitle("Speed and yaw-rate profile (ground truth)")
+    return _save(fig, os.path.join(out_dir, "plot_profile.png"))
+
+
+def plot_axes(ts, out_dir):
+    fig, a = plt.subplots(figsize=(9, 4.5))
+    for col, color in (("err_x_m", "#d62728"), ("err_y_m", "#2ca02c"), ("err_z_m", "#1f77b4")):
+        a.plot(ts["t"], ts[col], color=color, label=col.split("_")[1])
+    a.set_xlabel("time [s]")
+    a.set_ylabel("error, world axes [m]")
+    a.grid(alpha=0.3)
+    a.legend(title="axis")
+    fig.suptitle("Per-axis position error (estimate - ground truth)")
+    return _save(fig, os.path.join(out_dir, "plot_axes.png"))
+
+
+def plot_latency(up, out_dir):
+    lat = sorted(up["latency_ms"])
+    p50 = lat[len(lat) // 2]
+    p99 = lat[min(len(lat) - 1, int(0.99 * len(lat)))]
+    fig, a = plt.subplots(figsize=(9, 4))
+    a.hist(lat, bins=min(60, max(10, len(lat) // 5)), color="#17becf", edgecolor="white")
+    for v, name in ((p50, "p50"), (p99, "p99")):
+        a.axvline(v, color="black", linestyle="--")
+        a.text(v, a.get_ylim()[1] * 0.9, f" {name} {v:.2f} ms", fontsize=9)
+    a.set_xlabel("update latency [ms]")
+    a.set_ylabel("updates")
+    a.set_title(f"Localizer update latency ({len(lat)} updates)")
+    return _save(fig, os.path.join(out_dir, "plot_latency.png"))
+
+
+def plot_degeneracy(up, out_dir):
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    a.plot(up["t"], up["matches"], color="#2ca02c", linewidth=1)
+    a.set_ylabel("matches")
+    a.grid(alpha=0.3)
+    a2 = a.twinx()
+    a2.step(up["t"], up["iterations"], color="#7f7f7f", where="post", linewidth=1)
+    a2.set_ylabel("iterations", color="#7f7f7f")
+    b.step(up["t"], up["degenerate_dirs"], color="#d62728", where="post")
+    events = [t for t, d in zip(up["t"], up["degenerate_dirs"]) if d > 0]
+    b.set_ylabel("degenerate directions")
+    b.set_xlabel("time [s]")
+    b.grid(alpha=0.3)
+    b.set_title(f"{len(events)} degenerate updates", fontsize=10)
+    fig.suptitle("Matches, iterations and degeneracy per update")
+    return _save(fig, os.path.join(out_dir, "plot_degeneracy.png"))
+
+
+def make_plots(run_dir):
+    """Writes all plots the data allows; returns the list of PNG file names written."""
+    if not os.path.isdir(run_dir):
+        raise runio.RunDataError(f"{run_dir}: not a directory")
+    ts = runio.read_timeseries(run_dir)
+    up = None
+    if os.path.exists(os.path.join(run_dir, "updates.csv")):
+        up = runio.read_updates(run_dir)
+    _pyplot()
+    written = [plot_errors(ts, run_dir), plot_profile(ts, run_dir), plot_axes(ts, run_dir)]
+    if up is not None:
+        written += [plot_latency(up, run_dir), plot_degeneracy(up, run_dir)]
+    return written
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    try:
+        for name in make_plots(argv[1]):
+            print(os.path.join(argv[1], name))
+    except runio.RunDataError as e:
+        print(f"plots.py: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

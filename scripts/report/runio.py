@@ -1,0 +1,137 @@
+"""Reading and validating a run folder (the contract in DESIGN.md "Command line and results").
+
+Every reader raises RunDataError with the file (and line/field) at fault; nothing is
+silently defaulted.  Column schemas of the time series the runner writes are defined here
+(see README.md in this folder).
+"""
+
+import csv
+import json
+import math
+import os
+
+# timeseries.csv: one row per ground-truth sample (e.g. 100 Hz), units in the names.
+TIMESERIES_REQUIRED = ["t", "speed_mps", "yaw_rate_dps", "pos_err_m", "yaw_err_deg",
+                       "err_x_m", "err_y_m", "err_z_m"]
+TIMESERIES_OPTIONAL = ["err_roll_deg", "err_pitch_deg", "lateral_err_m"]
+
+# updates.csv: one row per Localizer update (one LiDAR slice).
+UPDATES_REQUIRED = ["t", "latency_ms", "iterations", "matches", "degenerate_dirs"]
+UPDATES_OPTIONAL = ["residual_m", "points"]
+
+# Renders the C++ side writes into the run folder (all optional for the report).
+RENDER_FILES = ["top.png", "map.png", "cones.png"]
+RENDER_GLOB_PREFIX = "chase_"  # chase_000.png, chase_001.png, ...
+
+
+class RunDataError(Exception):
+    """A run-folder file is missing or malformed; the message names the file and place."""
+
+
+def _finite(value, where):
+    try:
+        x = float(value)
+    except ValueError:
+        raise RunDataError(f"{where}: '{value}' is not a number") from None
+    if not math.isfinite(x):
+        raise RunDataError(f"{where}: value '{value}' is not finite")
+    return x
+
+
+def read_csv_table(path, required, optional=(), time_column="t"):
+    """Reads a CSV with a header into {column: [floats]}; checks the columns, that every
+    value is a finite number and that time never goes backwards."""
+    if not os.path.isfile(path):
+        raise RunDataError(f"{path}: file not found")
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        try:
+            header = [h.strip() for h in next(reader)]
+        except StopIteration:
+            raise RunDataError(f"{path}: empty file (no header)") from None
+        missing = [c for c in required if c not in header]
+        if missing:
+            raise RunDataError(f"{path}:1: missing column(s) {', '.join(missing)}")
+        unknown = [c for c in header if c not in required and c not in optional]
+        if unknown:
+            raise RunDataError(f"{path}:1: unknown column(s) {', '.join(unknown)}")
+        if len(set(header)) != len(header):
+            raise RunDataError(f"{path}:1: repeated column name")
+        table = {c: [] for c in header}
+        for lineno, row in enumerate(reader, start=2):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if len(row) != len(header):
+                raise RunDataError(
+                    f"{path}:{lineno}: {len(row)} fields, header has {len(header)}")
+            for c, cell in zip(header, row):
+                table[c].append(_finite(cell.strip(), f"{path}:{lineno}: column '{c}'"))
+            ts = table[time_column]
+            if len(ts) >= 2 and ts[-1] < ts[-2]:
+                raise RunDataError(
+                    f"{path}:{lineno}: time goes backwards ({ts[-2]} -> {ts[-1]})")
+    if not table[time_column]:
+        raise RunDataError(f"{path}: no data rows")
+    return table
+
+
+def read_timeseries(run_dir):
+    return read_csv_table(os.path.join(run_dir, "timeseries.csv"), TIMESERIES_REQUIRED,
+                          TIMESERIES_OPTIONAL)
+
+
+def read_updates(run_dir):
+    return read_csv_table(os.path.join(run_dir, "updates.csv"), UPDATES_REQUIRED,
+                          UPDATES_OPTIONAL)
+
+
+def read_tum(path):
+    """TUM trajectory: 't x y z qx qy qz qw' per line, '#' comments. Returns list of tuples."""
+    if not os.path.isfile(path):
+        raise RunDataError(f"{path}: file not found")
+    rows = []
+    with open(path) as f:
+        for lineno, line in enumerate(f, start=1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            parts = line.split()
+            if len(parts) != 8:
+                raise RunDataError(f"{path}:{lineno}: expected 8 fields, got {len(parts)}")
+            vals = tuple(_finite(p, f"{path}:{lineno}") for p in parts)
+            if rows and vals[0] < rows[-1][0]:
+                raise RunDataError(f"{path}:{lineno}: time goes backwards")
+            rows.append(vals)
+    if not rows:
+        raise RunDataError(f"{path}: no poses")
+    return rows
+
+
+def read_metrics(run_dir):
+    path = os.path.join(run_dir, "metrics.json")
+    if not os.path.isfile(path):
+        raise RunDataError(f"{path}: file not found")
+    try:
+        with open(path) as f:
+            metrics = json.load(f)
+    except json.JSONDecodeError as e:
+        raise RunDataError(f"{path}:{e.lineno}: invalid JSON ({e.msg})") from None
+    if not isinstance(metrics, dict):
+        raise RunDataError(f"{path}: top level must be an object")
+    for key in ("scenario", "pass"):
+        if key not in metrics:
+            raise RunDataError(f"{path}: missing field '{key}'")
+    if not isinstance(metrics["pass"], bool):
+        raise RunDataError(f"{path}: field 'pass' must be true or false")
+    failures = metrics.get("failures", [])
+    if not isinstance(failures, list) or not all(isinstance(x, str) for x in failures):
+        raise RunDataError(f"{path}: field 'failures' must be a list of strings")
+    return metrics
+
+
+def render_files(run_dir):
+    """The render PNGs present in the run folder, in report order."""
+    names = [n for n in RENDER_FILES if os.path.isfile(os.path.join(run_dir, n))]
+    chase = sorted(n for n in os.listdir(run_dir)
+                   if n.startswith(RENDER_GLOB_PREFIX) and n.endswith(".png"))
+    return names[:1] + chase + names[1:]
