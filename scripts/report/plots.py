@@ -37,13 +37,14 @@ def _save(fig, path):
     return os.path.basename(path)
 
 
-def _annotate_peak(ax, t, y, label, unit, use_abs=True):
-    values = [abs(v) for v in y] if use_abs else list(y)
+def _annotate_peak(ax, t, y, label, unit, offset=(10, -14), ha="left"):
+    values = [abs(v) for v in y]
     i = max(range(len(values)), key=values.__getitem__)
     ax.plot([t[i]], [y[i]], "o", color="black")
     ax.annotate(f"{label} {values[i]:.1f} {unit} at t={t[i]:.1f} s", (t[i], y[i]),
-                textcoords="offset points", xytext=(10, -14 if y[i] > 0 else 10),
-                fontsize=9, bbox=dict(boxstyle="round", fc="white", alpha=0.8))
+                textcoords="offset points", xytext=offset, ha=ha, fontsize=9,
+                arrowprops=dict(arrowstyle="-", color="#555"),
+                bbox=dict(boxstyle="round", fc="white", alpha=0.85))
 
 
 def plot_errors(ts, out_dir):
@@ -67,11 +68,11 @@ def plot_profile(ts, out_dir):
     a.set_ylabel("speed [m/s]", color=GT_COLOR)
     a.set_xlabel("time [s]")
     a.grid(alpha=0.3)
-    _annotate_peak(a, ts["t"], ts["speed_mps"], "peak speed", "m/s")
+    _annotate_peak(a, ts["t"], ts["speed_mps"], "peak speed", "m/s", (-15, -30), "right")
     b = a.twinx()
     b.plot(ts["t"], ts["yaw_rate_dps"], color="#ff7f0e", label="yaw rate")
     b.set_ylabel("yaw rate [deg/s]", color="#ff7f0e")
-    _annotate_peak(b, ts["t"], ts["yaw_rate_dps"], "peak turn rate", "deg/s")
+    _annotate_peak(b, ts["t"], ts["yaw_rate_dps"], "peak turn rate", "deg/s", (15, -45))
     fig.suptitle("Speed and yaw-rate profile (ground truth)")
     return _save(fig, os.path.join(out_dir, "plot_profile.png"))
 
@@ -104,19 +105,21 @@ def plot_latency(up, out_dir):
 
 
 def plot_degeneracy(up, out_dir):
-    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
-    a.plot(up["t"], up["matches"], color="#2ca02c", linewidth=1)
+    t = up["t"]
+    fig, (a, b, c) = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True)
+    events = [i for i, d in enumerate(up["degenerate_dirs"]) if d > 0]
+    for ax in (a, b, c):
+        for i in events:  # shade degenerate updates on every panel
+            ax.axvspan(t[max(i - 1, 0)], t[i], color="#d62728", alpha=0.15, linewidth=0)
+        ax.grid(alpha=0.3)
+    a.plot(t, up["matches"], color="#2ca02c", linewidth=1)
     a.set_ylabel("matches")
-    a.grid(alpha=0.3)
-    a2 = a.twinx()
-    a2.step(up["t"], up["iterations"], color="#7f7f7f", where="post", linewidth=1)
-    a2.set_ylabel("iterations", color="#7f7f7f")
-    b.step(up["t"], up["degenerate_dirs"], color="#d62728", where="post")
-    events = [t for t, d in zip(up["t"], up["degenerate_dirs"]) if d > 0]
-    b.set_ylabel("degenerate directions")
-    b.set_xlabel("time [s]")
-    b.grid(alpha=0.3)
-    b.set_title(f"{len(events)} degenerate updates", fontsize=10)
+    b.plot(t, up["iterations"], ".", color="#555", markersize=3)
+    b.set_ylabel("iterations")
+    c.step(t, up["degenerate_dirs"], color="#d62728", where="post")
+    c.set_ylabel("degenerate dirs")
+    c.set_xlabel("time [s]")
+    a.set_title(f"{len(events)} of {len(t)} updates degenerate (shaded)", fontsize=10)
     fig.suptitle("Matches, iterations and degeneracy per update")
     return _save(fig, os.path.join(out_dir, "plot_degeneracy.png"))
 

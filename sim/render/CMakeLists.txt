@@ -18,7 +18,7 @@ target_include_directories(limo_render_base PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_link_libraries(limo_render_base PUBLIC Eigen3::Eigen mujoco::mujoco PRIVATE PNG::PNG)
 limo_set_target_properties(limo_render_base)
 
-add_library(limo_render src/offscreen_renderer.cpp)
+add_library(limo_render src/offscreen_renderer.cpp src/run_renders.cpp)
 target_link_libraries(limo_render PUBLIC limo_render_base PRIVATE PkgConfig::OSMESA)
 limo_set_target_properties(limo_render)
 

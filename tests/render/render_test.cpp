@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
 #include "limo/sim/render/colormap.hpp"
 #include "limo/sim/render/offscreen_renderer.hpp"
+#include "limo/sim/render/run_renders.hpp"
 #include "mjcf_fixture.hpp"
 
 namespace limo::sim::render {
@@ -459,6 +461,87 @@ TEST(ColorMap, EndpointsClampingAndNan) {
   EXPECT_EQ(colors[0], colormap(ColorMap::kViridis, 0.0));
   EXPECT_EQ(colors[1], colormap(ColorMap::kViridis, 0.5));
   EXPECT_THROW(colorize(v, 1.0F, 1.0F), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace limo::sim::render
+
+// ---------------------------------------------------------------------------------------
+// The standard run renders (top, map, chase, cones).
+
+namespace limo::sim::render {
+namespace {
+
+int count_near(const Image& img, Rgb8 want, int tol) {
+  int n = 0;
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      n += near_color(img.at(x, y), want, tol) ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+TEST(RunRenders, WritesEveryViewWithTheContractColours) {
+  // Four "cones" (cylinders r = 0.12 m, h = 0.33 m) on a grey ground.
+  const auto model = load_xml(R"(<mujoco>
+  <visual><headlight ambient="0.6 0.6 0.6" diffuse="0.4 0.4 0.4" specular="0 0 0"/></visual>
+  <worldbody>
+    <geom type="plane" size="30 30 0.1" rgba="0.5 0.5 0.5 1"/>
+    <geom type="cylinder" pos="2 0 0.165" size="0.12 0.165" rgba="0.1 0.2 0.9 1"/>
+    <geom type="cylinder" pos="2 1 0.165" size="0.12 0.165" rgba="0.1 0.2 0.9 1"/>
+    <geom type="cylinder" pos="3 0 0.165" size="0.12 0.165" rgba="0.9 0.8 0.1 1"/>
+    <geom type="cylinder" pos="3 1 0.165" size="0.12 0.165" rgba="0.9 0.8 0.1 1"/>
+  </worldbody></mujoco>)");
+  DataPtr data(mj_makeData(model.get()));
+  mj_forward(model.get(), data.get());
+
+  RunRenderInputs in;
+  for (int i = 0; i <= 100; ++i) {
+    const float a = float(2 * M_PI * i / 100);
+    in.gt_path.emplace_back(6 * std::cos(a), 6 * std::sin(a), 0.3F);
+    in.est_path.emplace_back(6.3F * std::cos(a), 6.3F * std::sin(a), 0.3F);
+  }
+  // Map points exactly on the cone surfaces (distance 0) and some 0.2 m off (distance max).
+  for (const auto& [cx, cy] : {std::pair{2.0F, 0.0F}, {2.0F, 1.0F}, {3.0F, 0.0F}, {3.0F, 1.0F}}) {
+    for (int k = 0; k < 400; ++k) {
+      const float a = float(2 * M_PI * k / 400);
+      const float z = 0.33F * float(k % 20) / 20.0F;
+      in.map_points.emplace_back(cx + 0.12F * std::cos(a), cy + 0.12F * std::sin(a), z);
+      in.map_distance.push_back(0.0F);
+    }
+  }
+  for (int k = 0; k < 300; ++k) {
+    in.map_points.emplace_back(-4.0F + 0.02F * k, 4.0F, 0.2F);
+    in.map_distance.push_back(0.2F);
+  }
+  in.chase_frames.push_back({Eigen::Vector3d(0, -6, 0.3), 0.0, {{2, 0, 0.1F}, {2, 1, 0.1F}}});
+  in.cones_lookat = {2.5, 0.5, 0.15};
+  in.cones_distance = 3.0;
+
+  OffscreenRenderer r(model.get(), 480, 320);
+  const auto dir = std::filesystem::temp_directory_path() / "limo_run_renders";
+  std::filesystem::remove_all(dir);
+  const auto names = write_run_renders(r, data.get(), in, dir);
+  EXPECT_EQ(names, (std::vector<std::string>{"top.png", "map.png", "chase_000.png", "cones.png"}));
+  for (const auto& n : names) {
+    EXPECT_GT(load_png(dir / n).distinct_colors(), 10) << n;
+  }
+  const Image top = load_png(dir / "top.png");
+  EXPECT_GT(count_near(top, {0, 204, 0}, 30), 300) << "ground-truth path colour";
+  EXPECT_GT(count_near(top, {255, 0, 255}, 30), 300) << "estimate path colour";
+  const Image map = load_png(dir / "map.png");
+  EXPECT_GT(count_near(map, colormap(ColorMap::kTurbo, 0.0), 20), 20) << "on-surface points";
+  EXPECT_GT(count_near(map, colormap(ColorMap::kTurbo, 1.0), 20), 50) << "off-surface points";
+  // Points lying exactly on the cone surfaces stay visible with the depth test on.
+  const Image cones = load_png(dir / "cones.png");
+  EXPECT_GT(count_near(cones, colormap(ColorMap::kTurbo, 0.0), 20), 200);
+  if (std::getenv("LIMO_KEEP_RENDERS") == nullptr) {  // set it to look at the images
+    std::filesystem::remove_all(dir);
+  }
+
+  in.map_distance.pop_back();
+  EXPECT_THROW(write_run_renders(r, data.get(), in, dir), std::invalid_argument);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <GL/gl.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,7 @@ struct OverlayPainter::Gl {
   void(GLAPIENTRY* Disable)(GLenum);
   void(GLAPIENTRY* BlendFunc)(GLenum, GLenum);
   void(GLAPIENTRY* DepthFunc)(GLenum);
+  void(GLAPIENTRY* DepthRange)(GLdouble, GLdouble);
   void(GLAPIENTRY* PointSize)(GLfloat);
   void(GLAPIENTRY* LineWidth)(GLfloat);
   void(GLAPIENTRY* Color4f)(GLfloat, GLfloat, GLfloat, GLfloat);
@@ -62,6 +64,7 @@ OverlayPainter::OverlayPainter(const GlProcLoader& load) : gl_(std::make_unique<
   load_into(g.Disable, load, "glDisable");
   load_into(g.BlendFunc, load, "glBlendFunc");
   load_into(g.DepthFunc, load, "glDepthFunc");
+  load_into(g.DepthRange, load, "glDepthRange");
   load_into(g.PointSize, load, "glPointSize");
   load_into(g.LineWidth, load, "glLineWidth");
   load_into(g.Color4f, load, "glColor4f");
@@ -121,6 +124,7 @@ void OverlayPainter::draw(const GlCamera& camera, int width, int height,
       continue;
     }
     cloud.depth_test ? g.Enable(GL_DEPTH_TEST) : g.Disable(GL_DEPTH_TEST);
+    g.DepthRange(0.0, 1.0 - std::clamp(double(cloud.depth_bias), 0.0, 0.5));
     g.PointSize(cloud.size_px);
     g.VertexPointer(3, GL_FLOAT, sizeof(Eigen::Vector3f), cloud.points.data());
     if (cloud.colors.empty()) {
@@ -133,6 +137,7 @@ void OverlayPainter::draw(const GlCamera& camera, int width, int height,
     g.DrawArrays(GL_POINTS, 0, GLsizei(cloud.points.size()));
     g.DisableClientState(GL_COLOR_ARRAY);
   }
+  g.DepthRange(0.0, 1.0);
 
   for (const Polyline& line : overlays.polylines) {
     if (line.points.size() < 2) {

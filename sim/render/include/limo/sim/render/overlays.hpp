@@ -32,6 +32,9 @@ struct PointCloud {
   Rgb8 uniform_color{255, 255, 255};    ///< used when `colors` is empty
   float size_px = 2.0F;                 ///< point size [px]
   bool depth_test = true;               ///< true: hidden behind nearer scene surfaces
+  /// With depth_test, points win against the surface they lie on: window depth is pulled
+  /// toward the camera by up to this much (glDepthRange(0, 1 - bias)) [-, of the 0..1 range]
+  float depth_bias = 2e-4F;
 };
 
 /// A single highlighted position (drawn as a square dot).
