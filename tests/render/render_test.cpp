@@ -28,7 +28,10 @@ std::string scene_xml(double box_x, double box_y) {
   <compiler autolimits="true" angle="radian"/>
   <visual><headlight ambient="1 1 1" diffuse="0 0 0" specular="0 0 0"/>
           <rgba haze="0 0 0 1"/></visual>
+  <asset><mesh name="slab" vertex="-1 -1 0  1 -1 0  1 1 0  -1 1 0
+                                   -1 -1 0.2  1 -1 0.2  1 1 0.2  -1 1 0.2"/></asset>
   <worldbody>
+    <geom name="mesh" type="mesh" mesh="slab" pos="-4 5 0" rgba="0 1 0 1"/>
     <geom name="ground" type="plane" size="40 40 0.1" rgba="0.5 0.5 0.5 1"/>
     <geom name="red" type="box" pos=")" +
          std::to_string(box_x) + " " + std::to_string(box_y) +
@@ -173,6 +176,8 @@ TEST_P(TopViewBox, RedBoxLandsOnItsProjectedPixels) {
   const auto [u1, v1] = ref.pixel(c.x + 0.5, c.y - 0.5, 0.5);
   const auto [uc, vc] = ref.pixel(c.x, c.y, 0.5);
   EXPECT_TRUE(is_red(img.at(int(uc), int(vc))));
+  const auto [um, vm] = ref.pixel(-4.0, 5.0, 0.2);  // the static mesh slab, top face
+  EXPECT_TRUE(near_color(img.at(int(um), int(vm)), {0, 255, 0}, 20));
   // Inner 70 % of the face is red; a ring 60 % beyond the face half-size is ground grey
   // (the ring is beyond the box sides, which perspective shows as slightly larger below).
   int red_inside = 0;
