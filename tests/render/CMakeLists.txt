@@ -4,7 +4,7 @@ limo_add_gtest(render_test SOURCES render_test.cpp LIBS limo_render)
 # Tests that start Xvfb share the RESOURCE_LOCK "xvfb": two `xvfb-run -a` started at the
 # same moment can pick the same display number and one of them fails.
 add_executable(render_viewer_smoke_test viewer_smoke_test.cpp)
-target_link_libraries(render_viewer_smoke_test PRIVATE limo_render_base GTest::gtest
+target_link_libraries(render_viewer_smoke_test PRIVATE limo_viewer GTest::gtest
   GTest::gtest_main)
 limo_set_target_properties(render_viewer_smoke_test)
 add_dependencies(render_viewer_smoke_test limo_viewer_demo)

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "limo/sim/render/image.hpp"
+#include "limo/sim/render/viewer.hpp"
+#include "mjcf_fixture.hpp"
 
 namespace limo::sim::render {
 namespace {
@@ -43,6 +45,21 @@ TEST_P(ViewerSmoke, DemoWindowRendersFramesAndWritesAScreenshot) {
   }
   EXPECT_GT(magenta, 5);
   std::filesystem::remove(shot);
+}
+
+// Without a display the window cannot open: a clear exception, not a crash or a hang.
+TEST(ViewerNoDisplay, ConstructorThrowsAClearError) {
+  const auto model =
+      test::load_xml("<mujoco><worldbody><geom type='plane' size='1 1 0.1'/></worldbody></mujoco>");
+  ::unsetenv("DISPLAY");
+  ::unsetenv("WAYLAND_DISPLAY");
+  try {
+    Viewer v(model.get());
+    FAIL() << "a window opened without a display";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Viewer(nullptr), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, ViewerSmoke, ::testing::Values("chase", "top", "free"));
