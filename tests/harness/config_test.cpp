@@ -1,0 +1,806 @@
+// Tests of the scenario configuration layer (sim/harness/config.hpp) on structs of its own,
+// shaped like a real scenario: sections, lists of sections, enums, Eigen vectors, angles,
+// optionals, paths. Expected values (lines, columns, radians) are worked out by hand from the
+// YAML text, never taken from the code under test.
+#include "harness/config.hpp"
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+namespace fs = std::filesystem;
+namespace config = limo::sim::config;
+using config::Binder;
+using config::Check;
+using config::ConfigError;
+using config::Range;
+
+namespace testcfg {
+
+enum class LidarModel { kVlp16, kHdl32, kOs1_64 };
+constexpr auto enum_names(LidarModel) {
+  return std::array<std::pair<LidarModel, std::string_view>, 3>{{
+      {LidarModel::kVlp16, "vlp16"},
+      {LidarModel::kHdl32, "hdl32"},
+      {LidarModel::kOs1_64, "os1_64"},
+  }};
+}
+
+struct Lidar {
+  LidarModel model = LidarModel::kVlp16;                ///< sensor preset
+  double rate_hz = 10.0;                                ///< Hz, rotation rate
+  int downsample = 1;                                   ///< keep every n-th point
+  Eigen::Vector3d mount_xyz = {0.0, 0.0, 0.3};          ///< m, LiDAR in body frame
+  Eigen::Vector3d mount_rpy = Eigen::Vector3d::Zero();  ///< rad, LiDAR rotation in body frame
+  std::optional<double> max_range_m;                    ///< m, unset: the model's own
+  std::vector<int> dead_rings;                          ///< laser indices that never return
+  float intensity_gain = 1.0f;                          ///< -, scale on returned intensity
+  bool operator==(const Lidar&) const = default;
+};
+void describe(Binder& b, Lidar& s) {
+  b.field("model", s.model, "LiDAR model preset");
+  b.field("rate_hz", s.rate_hz, Range{1, 50}, "rotation rate, Hz");
+  b.field("downsample", s.downsample, Range::at_least(1), "keep every n-th point");
+  b.field("mount_xyz", s.mount_xyz, "LiDAR position in the body frame, m");
+  b.angle_deg("mount_rpy_deg", s.mount_rpy, Range{-180, 180}, "LiDAR roll, pitch, yaw, deg");
+  b.field("max_range_m", s.max_range_m, Range::above(0), "maximum range, m (null: model's)");
+  b.field("dead_rings", s.dead_rings, "rings that never return");
+  b.field("intensity_gain", s.intensity_gain);
+}
+
+struct Imu {
+  double rate_hz = 400.0;        ///< Hz
+  double gyro_noise = 1e-4;      ///< rad/s/sqrt(Hz)
+  bool enabled = true;           ///< false: no IMU samples at all
+  std::uint16_t decimation = 1;  ///< -, keep every n-th sample
+  bool operator==(const Imu&) const = default;
+};
+void describe(Binder& b, Imu& s) {
+  b.field("rate_hz", s.rate_hz, Range::above(0), "IMU sample rate, Hz");
+  b.field("gyro_noise", s.gyro_noise, Range::at_least(0), "gyro noise density, rad/s/sqrt(Hz)");
+  b.field("enabled", s.enabled);
+  b.field("decimation", s.decimation);
+}
+
+struct Sensors {
+  Lidar lidar;
+  Imu imu;
+  bool operator==(const Sensors&) const = default;
+};
+void describe(Binder& b, Sensors& s) {
+  b.field("lidar", s.lidar);
+  b.field("imu", s.imu);
+}
+
+struct Manoeuvre {
+  std::string kind = "throttle";  ///< what the driver does
+  double t_start = 0.0;           ///< s
+  double t_end = 1.0;             ///< s
+  double yaw_rate = 0.0;          ///< rad/s, target yaw rate
+  bool operator==(const Manoeuvre&) const = default;
+};
+void describe(Binder& b, Manoeuvre& s) {
+  b.field("kind", s.kind);
+  b.field("t_start", s.t_start, Range::at_least(0), "start time, s");
+  b.field("t_end", s.t_end, "end time, s");
+  b.angle_deg("yaw_rate_dps", s.yaw_rate, "target yaw rate, deg/s");
+  b.require(s.t_end > s.t_start, "t_end must be after t_start");
+}
+
+struct Faults {
+  std::vector<std::array<double, 2>> imu_loss;  ///< s, [t0, t1] windows without IMU
+  std::vector<Eigen::Vector2d> lidar_loss;      ///< s, [t0, t1] windows without LiDAR
+  double time_offset_s = 0.0;                   ///< s, LiDAR clock minus IMU clock
+  bool operator==(const Faults&) const = default;
+};
+void describe(Binder& b, Faults& s) {
+  b.field("imu_loss", s.imu_loss, Range::at_least(0), "IMU loss windows [t0, t1], s");
+  b.field("lidar_loss", s.lidar_loss, Range::at_least(0), "LiDAR loss windows [t0, t1], s");
+  b.field("time_offset_s", s.time_offset_s,
+          Check{[](double v) { return std::abs(v) < 1.0; }, "must be below 1 s in magnitude"});
+}
+
+struct Pass {
+  double max_ate_m = 1.0;  ///< m
+  bool operator==(const Pass&) const = default;
+};
+void describe(Binder& b, Pass& s) {
+  b.field("max_ate_m", s.max_ate_m, Range::above(0));
+}
+
+struct Scenario {
+  std::string name = "unnamed";       ///< run folder name
+  fs::path track;                     ///< track file
+  unsigned seed = 1;                  ///< RNG seed
+  double duration_s = 30.0;           ///< s
+  double start_yaw = 0.0;             ///< rad
+  std::vector<double> waypoint_yaws;  ///< rad
+  Sensors sensors;                    ///< sensor models
+  std::vector<Manoeuvre> manoeuvres;  ///< scripted driving
+  Faults faults;                      ///< injected faults
+  std::optional<Pass> pass;           ///< pass criteria; none: always passes
+  bool operator==(const Scenario&) const = default;
+};
+void describe(Binder& b, Scenario& s) {
+  b.field("name", s.name, "scenario name");
+  b.field("track", s.track, "track file, relative to this file");
+  b.field("seed", s.seed);
+  b.field("duration_s", s.duration_s, Range::above(0), "simulated time, s");
+  b.angle_deg("start_yaw_deg", s.start_yaw, Range{-180, 180}, "initial heading, deg");
+  b.angle_deg("waypoint_yaws_deg", s.waypoint_yaws);
+  b.field("sensors", s.sensors);
+  b.field("manoeuvres", s.manoeuvres);
+  b.field("faults", s.faults);
+  b.field("pass", s.pass);
+}
+
+struct Twice {
+  int a = 0;
+};
+void describe(Binder& b, Twice& s) {
+  b.field("a", s.a);
+  b.field("a", s.a);
+}
+
+}  // namespace testcfg
+
+namespace {
+
+using testcfg::LidarModel;
+using testcfg::Manoeuvre;
+using testcfg::Scenario;
+
+constexpr double kPi = std::numbers::pi;
+
+Scenario from_yaml(const std::string& text) {
+  Scenario s;
+  config::load_yaml(text, s, "case.yaml", "/scenarios");
+  return s;
+}
+
+/// A fresh directory under the system temp dir, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("limo_config_test_" + std::string(info->test_suite_name()) + "_" + info->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+  fs::path write(const fs::path& relative, const std::string& text) const {
+    const fs::path file = path_ / relative;
+    fs::create_directories(file.parent_path());
+    std::ofstream(file) << text;
+    return file;
+  }
+
+ private:
+  fs::path path_;
+};
+
+// ---- Defaults, partial files, round trips ------------------------------------------------------
+
+TEST(ConfigLoad, EmptyYamlKeepsAllDefaults) {
+  EXPECT_EQ(from_yaml(""), Scenario{});
+  EXPECT_EQ(from_yaml("# nothing but a comment\n"), Scenario{});
+  EXPECT_EQ(from_yaml("sensors:\n"), Scenario{});  // an empty section changes nothing
+}
+
+TEST(ConfigLoad, PartialYamlChangesOnlyTheKeysGiven) {
+  const Scenario s = from_yaml(
+      "name: hairpin\n"
+      "sensors:\n"
+      "  lidar:\n"
+      "    rate_hz: 20\n"
+      "    model: os1_64\n"
+      "  imu:\n"
+      "    enabled: false\n");
+  Scenario expected;
+  expected.name = "hairpin";
+  expected.sensors.lidar.rate_hz = 20.0;
+  expected.sensors.lidar.model = LidarModel::kOs1_64;
+  expected.sensors.imu.enabled = false;
+  EXPECT_EQ(s, expected);
+}
+
+TEST(ConfigLoad, AllFieldTypesWithValidValues) {
+  const Scenario s = from_yaml(
+      "seed: 42\n"
+      "duration_s: 12.5\n"
+      "sensors:\n"
+      "  lidar:\n"
+      "    downsample: 3\n"
+      "    mount_xyz: [0.1, -0.2, 0.35]\n"
+      "    max_range_m: 80\n"
+      "    dead_rings: [3, 7]\n"
+      "    intensity_gain: 0.5\n"
+      "  imu:\n"
+      "    decimation: 4\n"
+      "manoeuvres:\n"
+      "  - kind: brake\n"
+      "    t_start: 2\n"
+      "    t_end: 3\n"
+      "  - {t_start: 5, t_end: 9}\n"
+      "faults:\n"
+      "  imu_loss: [[5, 6], [10.5, 11]]\n"
+      "  lidar_loss:\n"
+      "    - [1, 2]\n"
+      "pass:\n"
+      "  max_ate_m: 0.25\n");
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.duration_s, 12.5);
+  EXPECT_EQ(s.sensors.lidar.downsample, 3);
+  EXPECT_EQ(s.sensors.lidar.mount_xyz, Eigen::Vector3d(0.1, -0.2, 0.35));
+  EXPECT_EQ(s.sensors.lidar.max_range_m, std::optional<double>(80.0));
+  EXPECT_EQ(s.sensors.lidar.dead_rings, (std::vector<int>{3, 7}));
+  EXPECT_EQ(s.sensors.lidar.intensity_gain, 0.5f);
+  EXPECT_EQ(s.sensors.imu.decimation, 4);
+  ASSERT_EQ(s.manoeuvres.size(), 2u);
+  EXPECT_EQ(s.manoeuvres[0], (Manoeuvre{"brake", 2.0, 3.0, 0.0}));
+  EXPECT_EQ(s.manoeuvres[1], (Manoeuvre{"throttle", 5.0, 9.0, 0.0}));  // element defaults kept
+  using W = std::array<double, 2>;
+  EXPECT_EQ(s.faults.imu_loss, (std::vector<W>{W{5, 6}, W{10.5, 11}}));
+  ASSERT_EQ(s.faults.lidar_loss.size(), 1u);
+  EXPECT_EQ(s.faults.lidar_loss[0], Eigen::Vector2d(1, 2));
+  ASSERT_TRUE(s.pass.has_value());
+  EXPECT_EQ(s.pass->max_ate_m, 0.25);
+}
+
+Scenario rich_scenario() {
+  return from_yaml(
+      "name: 'true'\n"  // a string that reads like a bool must stay a string through a dump
+      "track: tracks/skidpad.yaml\n"
+      "seed: 7\n"
+      "start_yaw_deg: 33.3\n"
+      "waypoint_yaws_deg: [0, 90, -135.5, 1e-3]\n"
+      "sensors:\n"
+      "  lidar: {model: hdl32, rate_hz: 20, downsample: 4, mount_xyz: [0.1, 0, 0.4],\n"
+      "          mount_rpy_deg: [0.5, -2, 179.9], dead_rings: [1], intensity_gain: 0.1}\n"
+      "  imu: {rate_hz: 1000, gyro_noise: 2.5e-5, enabled: false, decimation: 2}\n"
+      "manoeuvres:\n"
+      "  - {kind: steer, t_start: 1, t_end: 2.5, yaw_rate_dps: 500}\n"
+      "  - {kind: brake, t_start: 3, t_end: 4}\n"
+      "faults: {imu_loss: [[5, 6]], lidar_loss: [[7, 8.25]], time_offset_s: -0.01}\n"
+      "pass: {max_ate_m: 0.3}\n");
+}
+
+TEST(ConfigDump, DumpThenLoadGivesTheSameStruct) {
+  const Scenario original = rich_scenario();
+  ASSERT_NE(original, Scenario{});
+  const std::string text = config::dump(original);
+  Scenario reloaded;
+  config::load_yaml(text, reloaded, "dump.yaml", "/elsewhere");  // paths were made absolute
+  EXPECT_EQ(reloaded, original) << text;
+  EXPECT_EQ(config::dump(reloaded), text);
+
+  Scenario from_defaults;
+  config::load_yaml(config::dump(Scenario{}), from_defaults);
+  EXPECT_EQ(from_defaults, Scenario{});
+}
+
+TEST(ConfigDump, IsDeterministicAndInDeclarationOrder) {
+  const Scenario s = rich_scenario();
+  const std::string text = config::dump(s);
+  EXPECT_EQ(config::dump(s), text);
+  const std::vector<std::string> order = {
+      "name:",    "track:", "seed:",  "duration_s:", "start_yaw_deg:", "waypoint_yaws_deg:",
+      "sensors:", "lidar:", "model:", "imu:",        "manoeuvres:",    "faults:",
+      "pass:"};
+  std::size_t at = 0;
+  for (const std::string& key : order) {
+    const std::size_t found = text.find(key, at);
+    ASSERT_NE(found, std::string::npos) << key << " missing or out of order in\n" << text;
+    at = found;
+  }
+}
+
+TEST(ConfigDump, WritesEveryFieldInReadableYaml) {
+  Scenario s;
+  s.name = "demo";
+  s.track = "/data/track.yaml";
+  s.start_yaw = kPi / 2;
+  s.manoeuvres = {Manoeuvre{"steer", 1.0, 2.0, kPi}};
+  s.faults.imu_loss = {{5.0, 6.0}};
+  const std::string expected =
+      "name: demo\n"
+      "track: /data/track.yaml\n"
+      "seed: 1\n"
+      "duration_s: 30.0\n"
+      "start_yaw_deg: 90.0\n"
+      "waypoint_yaws_deg: []\n"
+      "sensors:\n"
+      "  lidar:\n"
+      "    model: vlp16\n"
+      "    rate_hz: 10.0\n"
+      "    downsample: 1\n"
+      "    mount_xyz: [0.0, 0.0, 0.3]\n"
+      "    mount_rpy_deg: [0.0, 0.0, 0.0]\n"
+      "    max_range_m: ~\n"
+      "    dead_rings: []\n"
+      "    intensity_gain: 1.0\n"
+      "  imu:\n"
+      "    rate_hz: 400.0\n"
+      "    gyro_noise: 0.0001\n"
+      "    enabled: true\n"
+      "    decimation: 1\n"
+      "manoeuvres:\n"
+      "  - kind: steer\n"
+      "    t_start: 1.0\n"
+      "    t_end: 2.0\n"
+      "    yaw_rate_dps: 180.0\n"
+      "faults:\n"
+      "  imu_loss: [[5.0, 6.0]]\n"
+      "  lidar_loss: []\n"
+      "  time_offset_s: 0.0\n"
+      "pass: ~\n";
+  EXPECT_EQ(config::dump(s), expected);
+}
+
+TEST(ConfigDump, WithDocsAddsCommentsThatStillLoad) {
+  const std::string text = config::dump(Scenario{}, {.with_docs = true});
+  EXPECT_NE(text.find("rate_hz: 10.0  # rotation rate, Hz [in [1, 50]]"), std::string::npos)
+      << text;
+  Scenario reloaded;
+  config::load_yaml(text, reloaded);
+  EXPECT_EQ(reloaded, Scenario{});
+}
+
+// ---- Degrees in YAML, radians in code ----------------------------------------------------------
+
+TEST(ConfigAngles, DegreesInYamlAreRadiansInTheStruct) {
+  const Scenario s = from_yaml(
+      "start_yaw_deg: 90\n"
+      "waypoint_yaws_deg: [180, -45, 0]\n"
+      "sensors: {lidar: {mount_rpy_deg: [0, 30, -60]}}\n"
+      "manoeuvres: [{t_start: 0, t_end: 1, yaw_rate_dps: 500}]\n");
+  EXPECT_NEAR(s.start_yaw, kPi / 2, 1e-15);
+  ASSERT_EQ(s.waypoint_yaws.size(), 3u);
+  EXPECT_NEAR(s.waypoint_yaws[0], kPi, 1e-15);
+  EXPECT_NEAR(s.waypoint_yaws[1], -kPi / 4, 1e-15);
+  EXPECT_EQ(s.waypoint_yaws[2], 0.0);
+  EXPECT_NEAR(s.sensors.lidar.mount_rpy.y(), kPi / 6, 1e-15);
+  EXPECT_NEAR(s.sensors.lidar.mount_rpy.z(), -kPi / 3, 1e-15);
+  EXPECT_NEAR(s.manoeuvres[0].yaw_rate, 500.0 * kPi / 180.0, 1e-12);
+}
+
+TEST(ConfigAngles, DumpWritesDegreesBack) {
+  const std::string text =
+      config::dump(from_yaml("start_yaw_deg: 90\n"
+                             "waypoint_yaws_deg: [180, -45, 33.3]\n"));
+  EXPECT_NE(text.find("start_yaw_deg: 90.0\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("waypoint_yaws_deg: [180.0, -45.0, 33.3]\n"), std::string::npos) << text;
+}
+
+TEST(ConfigAngles, RangeIsCheckedInDegrees) {
+  EXPECT_NO_THROW(from_yaml("start_yaw_deg: 180\n"));
+  try {
+    from_yaml("start_yaw_deg: 181\n");
+    FAIL() << "181 deg accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "start_yaw_deg");
+    EXPECT_EQ(e.detail(), "must be in [-180, 180], got 181.0");
+  }
+}
+
+// Any angle written in decimal degrees survives radians -> dump -> load bit for bit.
+TEST(ConfigAngles, DegreesFromRadiansIsExactForLoadedAngles) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> deg(-720.0, 720.0);
+  for (int i = 0; i < 20000; ++i) {
+    const double d = deg(rng);
+    const double rad = d * config::kRadPerDeg;
+    const double back = config::degrees_from_radians(rad);
+    ASSERT_EQ(back * config::kRadPerDeg, rad) << "deg " << d;
+    ASSERT_NEAR(back, d, 1e-12 * std::max(1.0, std::abs(d)));
+  }
+  EXPECT_EQ(config::degrees_from_radians(kPi / 2 + 0.0), 90.0);  // shortest of the exact ones
+  EXPECT_EQ(config::degrees_from_radians(90.0 * config::kRadPerDeg), 90.0);
+}
+
+// ---- Errors: file, line, column, field, message ------------------------------------------------
+
+struct ErrorCase {
+  const char* name;
+  const char* yaml;
+  int line;
+  int column;
+  const char* field;
+  const char* detail;  // a substring of ConfigError::detail()
+};
+
+void PrintTo(const ErrorCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class ConfigErrors : public ::testing::TestWithParam<ErrorCase> {};
+
+TEST_P(ConfigErrors, NameFileLineAndField) {
+  const ErrorCase& c = GetParam();
+  try {
+    from_yaml(c.yaml);
+    FAIL() << "no error for:\n" << c.yaml;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), "case.yaml");
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(e.column(), c.column) << e.what();
+    EXPECT_EQ(e.field(), c.field) << e.what();
+    EXPECT_NE(e.detail().find(c.detail), std::string::npos) << e.what();
+    std::string prefix = "case.yaml:" + std::to_string(c.line) + ":" + std::to_string(c.column);
+    prefix += std::string(c.field).empty() ? ": " : ": field '" + std::string(c.field) + "': ";
+    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
+  }
+}
+
+// Columns are 1-based, counted by hand: "    rate_hz: fast" has 'fast' at column 14.
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ConfigErrors,
+    ::testing::Values(
+        ErrorCase{"UnknownKeyWithSuggestion", "sensors:\n  lidar:\n    rate_h: 5\n", 3, 5,
+                  "sensors.lidar.rate_h",
+                  "unknown key (did you mean 'rate_hz'?); valid keys in 'sensors.lidar': "
+                  "model, rate_hz, downsample, mount_xyz, mount_rpy_deg, max_range_m, "
+                  "dead_rings, intensity_gain"},
+        ErrorCase{"UnknownTopLevelKey", "name: x\nzzzzzz: 1\n", 2, 1, "zzzzzz",
+                  "unknown key; valid keys: name, track, seed"},
+        ErrorCase{"UnknownKeyInListElement", "manoeuvres:\n  - kind: brake\n    t_strat: 1\n", 3, 5,
+                  "manoeuvres.0.t_strat", "did you mean 't_start'?"},
+        ErrorCase{"WrongType", "sensors:\n  lidar:\n    rate_hz: fast\n", 3, 14,
+                  "sensors.lidar.rate_hz", "expected a number, got 'fast'"},
+        ErrorCase{"QuotedNumber", "duration_s: \"10\"\n", 1, 13, "duration_s",
+                  "expected a number, got the quoted string \"10\""},
+        ErrorCase{"ListWhereNumber", "duration_s: [1, 2]\n", 1, 13, "duration_s",
+                  "expected a number, got a list of 2"},
+        ErrorCase{"NullWhereNumber", "name: x\nduration_s:\n", 2, 1, "duration_s",
+                  "expected a number, got nothing (null)"},
+        ErrorCase{"NotAnInteger", "sensors: {lidar: {downsample: 1.5}}\n", 1, 31,
+                  "sensors.lidar.downsample", "expected an integer, got '1.5'"},
+        ErrorCase{"NegativeUnsigned", "seed: -1\n", 1, 7, "seed",
+                  "expected an integer >= 0, got '-1'"},
+        ErrorCase{"IntegerTooBig", "sensors:\n  imu:\n    decimation: 70000\n", 3, 17,
+                  "sensors.imu.decimation", "must be an integer in [0, 65535], got 70000"},
+        ErrorCase{"NotABool", "sensors:\n  imu:\n    enabled: yes\n", 3, 14, "sensors.imu.enabled",
+                  "expected true or false, got 'yes'"},
+        ErrorCase{"NotFinite", "duration_s: .nan\n", 1, 13, "duration_s",
+                  "expected a number, got '.nan'"},
+        ErrorCase{"OutOfRange", "sensors:\n  lidar:\n    rate_hz: 100\n", 3, 14,
+                  "sensors.lidar.rate_hz", "must be in [1, 50], got 100.0"},
+        ErrorCase{"OutOfOpenRange", "duration_s: 0\n", 1, 13, "duration_s", "must be > 0, got 0.0"},
+        ErrorCase{"OutOfRangeInsideListOfWindows", "faults:\n  imu_loss: [[5, 6], [7, -1]]\n", 2,
+                  26, "faults.imu_loss.1.1", "must be >= 0, got -1.0"},
+        ErrorCase{"CustomCheck", "faults: {time_offset_s: 2}\n", 1, 25, "faults.time_offset_s",
+                  "must be below 1 s in magnitude (got 2.0)"},
+        ErrorCase{"WrongVectorLength", "sensors:\n  lidar:\n    mount_xyz: [1, 2]\n", 3, 16,
+                  "sensors.lidar.mount_xyz", "expected 3 elements ([number x3]), got a list of 2"},
+        ErrorCase{"WrongVectorElement", "sensors:\n  lidar:\n    mount_xyz: [1, x, 2]\n", 3, 20,
+                  "sensors.lidar.mount_xyz.1", "expected a number, got 'x'"},
+        ErrorCase{"WrongWindowLength", "faults:\n  imu_loss: [[5, 6, 7]]\n", 2, 14,
+                  "faults.imu_loss.0", "expected 2 elements ([number x2]), got a list of 3"},
+        ErrorCase{"UnknownEnumName", "sensors:\n  lidar:\n    model: vlp61\n", 3, 12,
+                  "sensors.lidar.model",
+                  "unknown value 'vlp61' (did you mean 'vlp16'?); allowed: vlp16, hdl32, os1_64"},
+        ErrorCase{"SectionIsNotAMapping", "name: x\nsensors: 5\n", 2, 10, "sensors",
+                  "expected a section of 'key: value' lines, got '5'"},
+        ErrorCase{"TopLevelIsNotAMapping", "- 1\n- 2\n", 1, 1, "",
+                  "expected a section of 'key: value' lines, got a list of 2"},
+        ErrorCase{"DuplicateKey", "name: a\nseed: 2\nname: b\n", 3, 1, "name",
+                  "duplicate key (first given on line 1)"},
+        ErrorCase{"CrossFieldRule",
+                  "manoeuvres:\n  - {t_start: 1, t_end: 2}\n  - {t_start: 5, t_end: 4}\n", 3, 5,
+                  "manoeuvres.1", "t_end must be after t_start"},
+        ErrorCase{"MalformedYaml", "name: ok\nseed: 1\nduration_s: 3: 4\n", 3, 14, "",
+                  "YAML syntax error: illegal map value"},
+        ErrorCase{"MalformedFlowList", "name: ok\nseed: [1, 2\n", 3, 1, "",
+                  "YAML syntax error: end of sequence flow not found"}),
+    [](const ::testing::TestParamInfo<ErrorCase>& info) { return std::string(info.param.name); });
+
+TEST(ConfigFiles, ErrorsNameTheFile) {
+  TempDir dir;
+  const fs::path file = dir.write("bad.yaml", "name: x\nsensors:\n  imu:\n    rate_hz: -5\n");
+  try {
+    config::load_file<Scenario>(file);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), file.string());
+    EXPECT_EQ(std::string(e.what()),
+              file.string() + ":4:14: field 'sensors.imu.rate_hz': must be > 0, got -5.0");
+  }
+}
+
+TEST(ConfigFiles, MissingFileIsAClearError) {
+  const fs::path missing = fs::temp_directory_path() / "limo_no_such_dir" / "nope.yaml";
+  try {
+    config::load_file<Scenario>(missing);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), missing.string());
+    EXPECT_EQ(e.line(), 0);
+    EXPECT_EQ(std::string(e.what()),
+              missing.string() + ": cannot open scenario file: No such file or directory");
+  }
+  TempDir dir;
+  EXPECT_THROW(config::load_file<Scenario>(dir.path()), ConfigError);  // a directory
+}
+
+TEST(ConfigFiles, RelativePathsResolveAgainstTheScenarioFile) {
+  TempDir dir;
+  const fs::path file = dir.write("scenarios/sub/run.yaml", "track: ../../tracks/fs.yaml\n");
+  const Scenario s = config::load_file<Scenario>(file);
+  EXPECT_EQ(s.track, dir.path() / "tracks" / "fs.yaml");
+
+  const fs::path absolute = dir.write("abs.yaml", "track: /opt/tracks/a.yaml\n");
+  EXPECT_EQ(config::load_file<Scenario>(absolute).track, fs::path("/opt/tracks/a.yaml"));
+
+  EXPECT_EQ(from_yaml("track: tracks/b.yaml\n").track, fs::path("/scenarios/tracks/b.yaml"));
+  EXPECT_EQ(from_yaml("track: ''\n").track, fs::path());
+}
+
+TEST(ConfigFiles, BaseFileIsOverriddenKeyByKey) {
+  TempDir dir;
+  dir.write("common/base.yaml",
+            "name: base\n"
+            "track: tracks/t.yaml\n"  // relative to common/
+            "sensors:\n"
+            "  lidar: {rate_hz: 20, downsample: 2}\n"
+            "  imu: {rate_hz: 200}\n"
+            "manoeuvres:\n"
+            "  - {t_start: 1, t_end: 2}\n"
+            "  - {t_start: 3, t_end: 4}\n");
+  const fs::path child = dir.write("child.yaml",
+                                   "base: common/base.yaml\n"
+                                   "name: child\n"
+                                   "sensors:\n"
+                                   "  lidar: {downsample: 8}\n"
+                                   "manoeuvres:\n"
+                                   "  - {t_start: 10, t_end: 11}\n");
+  const Scenario s = config::load_file<Scenario>(child);
+  Scenario expected;
+  expected.name = "child";
+  expected.track = dir.path() / "common" / "tracks" / "t.yaml";
+  expected.sensors.lidar.rate_hz = 20;  // from the base: sections merge key by key
+  expected.sensors.lidar.downsample = 8;
+  expected.sensors.imu.rate_hz = 200;
+  expected.manoeuvres = {Manoeuvre{"throttle", 10, 11, 0}};  // lists are replaced whole
+  EXPECT_EQ(s, expected);
+}
+
+TEST(ConfigFiles, BaseLoopsAndMissingBasesAreErrors) {
+  TempDir dir;
+  dir.write("a.yaml", "base: b.yaml\n");
+  const fs::path b = dir.write("b.yaml", "name: b\nbase: a.yaml\n");
+  try {
+    config::load_file<Scenario>(b);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.detail().find("base files form a loop"), std::string::npos) << e.what();
+  }
+  const fs::path orphan = dir.write("orphan.yaml", "name: x\nbase: gone.yaml\n");
+  try {
+    config::load_file<Scenario>(orphan);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), orphan.string());
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_EQ(e.column(), 7);
+    EXPECT_NE(e.detail().find("base file not found"), std::string::npos) << e.what();
+  }
+}
+
+// ---- --set overrides ---------------------------------------------------------------------------
+
+Scenario two_manoeuvres() {
+  return from_yaml(
+      "manoeuvres:\n"
+      "  - {kind: steer, t_start: 1, t_end: 2}\n"
+      "  - {kind: brake, t_start: 4, t_end: 10}\n");
+}
+
+TEST(ConfigSet, OverridesNestedFields) {
+  Scenario s;
+  config::apply_overrides(
+      s, std::vector<std::string>{"sensors.lidar.rate_hz=20", "sensors.lidar.model=hdl32", "seed=9",
+                                  "sensors.lidar.mount_xyz.2=0.5"});
+  Scenario expected;
+  expected.sensors.lidar.rate_hz = 20;
+  expected.sensors.lidar.model = LidarModel::kHdl32;
+  expected.seed = 9;
+  expected.sensors.lidar.mount_xyz.z() = 0.5;
+  EXPECT_EQ(s, expected);
+}
+
+TEST(ConfigSet, OverridesListElementsAndWholeLists) {
+  Scenario s = two_manoeuvres();
+  config::apply_override(s, "manoeuvres.1.t_start=3");
+  EXPECT_EQ(s.manoeuvres[1], (Manoeuvre{"brake", 3, 10, 0}));
+  EXPECT_EQ(s.manoeuvres[0], (Manoeuvre{"steer", 1, 2, 0}));
+
+  config::apply_override(s, "faults.imu_loss=[[5,6]]");
+  EXPECT_EQ(s.faults.imu_loss, (std::vector<std::array<double, 2>>{{5, 6}}));
+  config::apply_override(s, "faults.imu_loss.0.1=6.5");
+  EXPECT_EQ(s.faults.imu_loss[0][1], 6.5);
+
+  config::apply_override(s, "manoeuvres=[{t_start: 7, t_end: 8}]");
+  EXPECT_EQ(s.manoeuvres, (std::vector<Manoeuvre>{{"throttle", 7, 8, 0}}));
+  config::apply_override(s, "manoeuvres=[]");
+  EXPECT_TRUE(s.manoeuvres.empty());
+}
+
+TEST(ConfigSet, MappingValueMergesIntoASection) {
+  Scenario s = from_yaml("sensors: {imu: {gyro_noise: 0.5, decimation: 3}}\n");
+  config::apply_override(s, "sensors.imu={rate_hz: 100, enabled: false}");
+  EXPECT_EQ(s.sensors.imu.rate_hz, 100);
+  EXPECT_FALSE(s.sensors.imu.enabled);
+  EXPECT_EQ(s.sensors.imu.gyro_noise, 0.5);  // untouched keys keep their values
+  EXPECT_EQ(s.sensors.imu.decimation, 3);
+}
+
+TEST(ConfigSet, AnglesOptionalsAndPaths) {
+  Scenario s;
+  config::apply_overrides(
+      s, std::vector<std::string>{"start_yaw_deg=45", "sensors.lidar.mount_rpy_deg.2=-90",
+                                  "sensors.lidar.max_range_m=80", "pass.max_ate_m=0.5",
+                                  "track=tracks/x.yaml"});
+  EXPECT_NEAR(s.start_yaw, kPi / 4, 1e-15);
+  EXPECT_NEAR(s.sensors.lidar.mount_rpy.z(), -kPi / 2, 1e-15);
+  EXPECT_EQ(s.sensors.lidar.max_range_m, std::optional<double>(80));
+  ASSERT_TRUE(s.pass.has_value());  // an unset optional section is created with its defaults
+  EXPECT_EQ(s.pass->max_ate_m, 0.5);
+  EXPECT_EQ(s.track, fs::current_path() / "tracks" / "x.yaml");  // relative to where you run
+  config::apply_override(s, "sensors.lidar.max_range_m=null");
+  EXPECT_FALSE(s.sensors.lidar.max_range_m.has_value());
+  config::apply_override(s, "pass=~");
+  EXPECT_FALSE(s.pass.has_value());
+}
+
+TEST(ConfigSet, CrossFieldRulesAreCheckedAfterAllOverrides) {
+  // Moving the window later needs t_end first or t_start first: each alone breaks t_end > t_start.
+  Scenario s = two_manoeuvres();
+  const std::vector<std::string> both = {"manoeuvres.1.t_start=12", "manoeuvres.1.t_end=20"};
+  EXPECT_NO_THROW(config::apply_overrides(s, both));
+  EXPECT_EQ(s.manoeuvres[1].t_start, 12);
+  try {
+    config::apply_override(s, "manoeuvres.1.t_end=11");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--set manoeuvres.1.t_end=11: field 'manoeuvres.1': t_end must be after t_start");
+  }
+}
+
+struct SetErrorCase {
+  const char* name;
+  const char* assignment;
+  const char* field;
+  const char* detail;  // a substring of ConfigError::detail()
+};
+
+void PrintTo(const SetErrorCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class ConfigSetErrors : public ::testing::TestWithParam<SetErrorCase> {};
+
+TEST_P(ConfigSetErrors, NameTheOverrideAndField) {
+  const SetErrorCase& c = GetParam();
+  Scenario s = two_manoeuvres();
+  const Scenario before = s;
+  try {
+    config::apply_override(s, c.assignment);
+    FAIL() << "no error for --set " << c.assignment;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.source(), "--set " + std::string(c.assignment));
+    EXPECT_EQ(e.line(), 0);
+    EXPECT_EQ(e.field(), c.field) << e.what();
+    EXPECT_NE(e.detail().find(c.detail), std::string::npos) << e.what();
+    std::string prefix = "--set " + std::string(c.assignment) + ": ";
+    if (!std::string(c.field).empty()) prefix += "field '" + std::string(c.field) + "': ";
+    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ConfigSetErrors,
+    ::testing::Values(
+        SetErrorCase{"UnknownKey", "sensors.lidar.rate_h=5", "sensors.lidar.rate_h",
+                     "unknown key (did you mean 'rate_hz'?); valid keys in 'sensors.lidar'"},
+        SetErrorCase{"UnknownSection", "sensor.lidar.rate_hz=5", "sensor",
+                     "did you mean 'sensors'?"},
+        SetErrorCase{"PathThroughANumber", "sensors.lidar.rate_hz.x=1", "sensors.lidar.rate_hz",
+                     "is a number and has no key 'x'"},
+        SetErrorCase{"BadValue", "sensors.lidar.rate_hz=fast", "sensors.lidar.rate_hz",
+                     "expected a number, got 'fast'"},
+        SetErrorCase{"OutOfRange", "sensors.lidar.rate_hz=500", "sensors.lidar.rate_hz",
+                     "must be in [1, 50], got 500.0"},
+        SetErrorCase{"UnknownEnum", "sensors.lidar.model=velodyne", "sensors.lidar.model",
+                     "allowed: vlp16, hdl32, os1_64"},
+        SetErrorCase{"IndexOutOfRange", "manoeuvres.2.t_start=1", "manoeuvres",
+                     "index 2 is out of range: the list has 2 element(s)"},
+        SetErrorCase{"NotAnIndex", "manoeuvres.first.t_start=1", "manoeuvres",
+                     "'first' is not an element index"},
+        SetErrorCase{"WrongListShape", "faults.imu_loss=[5,6]", "faults.imu_loss.0",
+                     "expected a list ([number x2]), got '5'"},
+        SetErrorCase{"InvalidYamlValue", "faults.imu_loss=[[5,6]", "faults.imu_loss",
+                     "value is not valid YAML"},
+        SetErrorCase{"MissingEquals", "sensors.lidar.rate_hz", "", "expected key.path=value"},
+        SetErrorCase{"EmptyPathSegment", "sensors..rate_hz=1", "", "empty key in path"},
+        SetErrorCase{"UnsetOptionalNumber", "sensors.lidar.max_range_m.x=1",
+                     "sensors.lidar.max_range_m", "is null; set it as a whole"},
+        SetErrorCase{"ElementRule", "manoeuvres.0.t_start=-1", "manoeuvres.0.t_start",
+                     "must be >= 0, got -1.0"}),
+    [](const ::testing::TestParamInfo<SetErrorCase>& info) {
+      return std::string(info.param.name);
+    });
+
+// ---- Listing keys, validating configs built in code --------------------------------------------
+
+TEST(ConfigKeys, ListsEveryLeafWithTypeDefaultAndDoc) {
+  const std::vector<config::KeyInfo> keys = config::list_keys<Scenario>();
+  auto find = [&](const std::string& path) -> const config::KeyInfo& {
+    for (const auto& k : keys) {
+      if (k.path == path) return k;
+    }
+    throw std::runtime_error("no key " + path);
+  };
+  const auto& rate = find("sensors.lidar.rate_hz");
+  EXPECT_EQ(rate.type, "number");
+  EXPECT_EQ(rate.default_value, "10.0");
+  EXPECT_EQ(rate.doc, "rotation rate, Hz");
+  EXPECT_EQ(rate.constraint, "in [1, 50]");
+  EXPECT_EQ(find("sensors.lidar.model").type, "one of {vlp16, hdl32, os1_64}");
+  EXPECT_EQ(find("sensors.lidar.mount_xyz").default_value, "[0.0, 0.0, 0.3]");
+  EXPECT_EQ(find("sensors.lidar.mount_xyz").type, "[number x3]");
+  EXPECT_EQ(find("sensors.lidar.max_range_m").type, "number or null");
+  EXPECT_EQ(find("sensors.imu.decimation").type, "integer >= 0");
+  EXPECT_EQ(find("start_yaw_deg").type, "number, degrees");
+  EXPECT_EQ(find("faults.imu_loss").type, "[[number x2], ...]");
+  EXPECT_EQ(find("manoeuvres").type, "[section, ...]");
+  EXPECT_EQ(find("manoeuvres.<i>.t_start").default_value, "0.0");
+  EXPECT_EQ(find("manoeuvres.<i>.yaw_rate_dps").type, "number, degrees");
+  EXPECT_EQ(find("pass").type, "section or null");
+  EXPECT_EQ(find("pass.max_ate_m").constraint, "> 0");
+  EXPECT_EQ(keys.front().path, "name");  // declaration order
+  EXPECT_EQ(keys.back().path, "pass.max_ate_m");
+
+  const std::string table = config::format_keys(keys);
+  EXPECT_EQ(table.substr(0, 3), "KEY");
+  EXPECT_NE(table.find("sensors.lidar.rate_hz"), std::string::npos);
+  EXPECT_NE(table.find("rotation rate, Hz"), std::string::npos);
+}
+
+TEST(ConfigValidate, ChecksConfigsBuiltInCode) {
+  Scenario s;
+  EXPECT_NO_THROW(config::validate(s));
+  s.manoeuvres = {Manoeuvre{"x", 0, 1, 0}, Manoeuvre{"y", 5, 2, 0}};
+  try {
+    config::validate(s, "code");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "code: field 'manoeuvres.1': t_end must be after t_start");
+  }
+  s.manoeuvres.clear();
+  s.sensors.lidar.mount_rpy.x() = 4.0;  // rad: 229 deg, outside [-180, 180]
+  try {
+    config::validate(s, "code");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "sensors.lidar.mount_rpy_deg.0");
+  }
+}
+
+TEST(ConfigSchema, KeyDeclaredTwiceIsAProgrammingError) {
+  testcfg::Twice t;
+  EXPECT_THROW(config::load_yaml("a: 1\n", t), std::logic_error);
+}
+
+}  // namespace
