@@ -13,7 +13,7 @@
 //   }
 //
 //   auto p = config::load_file<Scenario>("scenarios/hairpin.yaml");  // only keys present change
-//   config::apply_overrides(p, {"sensors.imu.rate_hz=200"});        // `limo run --set`
+//   config::apply_override(p, "sensors.imu.rate_hz=200");           // `limo run --set`
 //   std::string resolved = config::dump(p);                          // reproducible run record
 //   auto keys = config::list_keys<Scenario>();                       // `--help-config`
 //

@@ -630,7 +630,7 @@ void encode(YAML::Emitter& out, const T& value, const DumpOptions& options) {
   } else if constexpr (NamedEnum<T>) {
     out << std::string(enum_name(value));
   } else if constexpr (Sequence<T>) {
-    if constexpr (is_flow<T>()) out << YAML::Flow;
+    if (is_flow<T>() || value.size() == 0) out << YAML::Flow;  // `[]`, not a dangling block
     out << YAML::BeginSeq;
     for (std::size_t i = 0; i < std::size_t(value.size()); ++i) encode(out, value[i], options);
     out << YAML::EndSeq;

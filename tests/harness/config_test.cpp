@@ -290,6 +290,35 @@ TEST(ConfigDump, DumpThenLoadGivesTheSameStruct) {
   EXPECT_EQ(from_defaults, Scenario{});
 }
 
+TEST(ConfigDump, StringsAndNumbersSurviveTheRoundTrip) {
+  // Strings that a YAML reader would take for something else, and numbers at the extremes.
+  const std::vector<std::string> names = {"true", "no",   "5",  "1e3", "",      "null",
+                                          "~",    "a: b", "#x", "[1]", " pad ", "it's \"q\""};
+  const std::vector<double> numbers = {
+      0.1,       -0.0,     1e-300, 2.5e-9, 1.7976931348623157e308, 123456789012345678.0,
+      1.0 / 3.0, -4.9e-324};
+  for (const std::string& name : names) {
+    Scenario s;
+    s.name = name;
+    s.manoeuvres = {Manoeuvre{name, 0, 1, 0}};
+    Scenario back;
+    config::load_yaml(config::dump(s), back);
+    EXPECT_EQ(back, s) << "name '" << name << "' dumped as\n" << config::dump(s);
+  }
+  for (double v : numbers) {
+    Scenario s;
+    s.sensors.lidar.mount_xyz = {v, -v, v * 0.5};
+    s.sensors.lidar.intensity_gain = static_cast<float>(v > 1e30 ? 1e30 : v);
+    Scenario back;
+    config::load_yaml(config::dump(s), back);
+    EXPECT_EQ(back, s) << config::dump(s);
+    EXPECT_EQ(std::signbit(back.sensors.lidar.mount_xyz.x()), std::signbit(v));
+  }
+  Scenario s;
+  s.sensors.lidar.intensity_gain = 0.1f;
+  EXPECT_NE(config::dump(s).find("intensity_gain: 0.1\n"), std::string::npos);  // float's own
+}
+
 TEST(ConfigDump, IsDeterministicAndInDeclarationOrder) {
   const Scenario s = rich_scenario();
   const std::string text = config::dump(s);
@@ -350,6 +379,7 @@ TEST(ConfigDump, WritesEveryFieldInReadableYaml) {
 
 TEST(ConfigDump, WithDocsAddsCommentsThatStillLoad) {
   const std::string text = config::dump(Scenario{}, {.with_docs = true});
+  EXPECT_NE(text.find("\nmanoeuvres: []\n"), std::string::npos) << text;
   EXPECT_NE(text.find("rate_hz: 10.0  # rotation rate, Hz [in [1, 50]]"), std::string::npos)
       << text;
   Scenario reloaded;
@@ -573,6 +603,19 @@ TEST(ConfigFiles, BaseFileIsOverriddenKeyByKey) {
   expected.sensors.imu.rate_hz = 200;
   expected.manoeuvres = {Manoeuvre{"throttle", 10, 11, 0}};  // lists are replaced whole
   EXPECT_EQ(s, expected);
+}
+
+TEST(ConfigFiles, ErrorsInABaseFileNameTheBaseFile) {
+  TempDir dir;
+  const fs::path base = dir.write("base.yaml", "name: b\nseed: many\n");
+  const fs::path child = dir.write("child.yaml", "base: base.yaml\n");
+  try {
+    config::load_file<Scenario>(child);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              base.string() + ":2:7: field 'seed': expected an integer >= 0, got 'many'");
+  }
 }
 
 TEST(ConfigFiles, BaseLoopsAndMissingBasesAreErrors) {
