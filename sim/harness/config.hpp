@@ -154,11 +154,11 @@ void load_yaml(std::string_view text, T& config, const std::string& source_name 
 /// (`manoeuvres.1.t_start=3`); a section given a mapping is merged, a list is replaced.
 /// Relative paths in values resolve against the current directory.
 template <Describable T>
-void apply_overrides(T& config, std::span<const std::string> assignments);
+void apply_overrides(T& config, const std::vector<std::string>& assignments);
 
 template <Describable T>
 void apply_override(T& config, const std::string& assignment) {
-  apply_overrides(config, std::span<const std::string>(&assignment, 1));
+  apply_overrides(config, std::vector<std::string>{assignment});
 }
 
 // --- Checking, dumping, listing ---------------------------------------------------------------

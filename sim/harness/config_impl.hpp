@@ -789,7 +789,7 @@ void load_yaml(std::string_view text, T& config, const std::string& source_name,
 }
 
 template <Describable T>
-void apply_overrides(T& config, std::span<const std::string> assignments) {
+void apply_overrides(T& config, const std::vector<std::string>& assignments) {
   std::string all;
   for (const std::string& assignment : assignments) {
     const detail::Override override_ = detail::parse_override(assignment);

@@ -651,9 +651,8 @@ Scenario two_manoeuvres() {
 
 TEST(ConfigSet, OverridesNestedFields) {
   Scenario s;
-  config::apply_overrides(
-      s, std::vector<std::string>{"sensors.lidar.rate_hz=20", "sensors.lidar.model=hdl32", "seed=9",
-                                  "sensors.lidar.mount_xyz.2=0.5"});
+  config::apply_overrides(s, {"sensors.lidar.rate_hz=20", "sensors.lidar.model=hdl32", "seed=9",
+                              "sensors.lidar.mount_xyz.2=0.5"});
   Scenario expected;
   expected.sensors.lidar.rate_hz = 20;
   expected.sensors.lidar.model = LidarModel::kHdl32;
@@ -691,9 +690,8 @@ TEST(ConfigSet, MappingValueMergesIntoASection) {
 TEST(ConfigSet, AnglesOptionalsAndPaths) {
   Scenario s;
   config::apply_overrides(
-      s, std::vector<std::string>{"start_yaw_deg=45", "sensors.lidar.mount_rpy_deg.2=-90",
-                                  "sensors.lidar.max_range_m=80", "pass.max_ate_m=0.5",
-                                  "track=tracks/x.yaml"});
+      s, {"start_yaw_deg=45", "sensors.lidar.mount_rpy_deg.2=-90", "sensors.lidar.max_range_m=80",
+          "pass.max_ate_m=0.5", "track=tracks/x.yaml"});
   EXPECT_NEAR(s.start_yaw, kPi / 4, 1e-15);
   EXPECT_NEAR(s.sensors.lidar.mount_rpy.z(), -kPi / 2, 1e-15);
   EXPECT_EQ(s.sensors.lidar.max_range_m, std::optional<double>(80));
