@@ -146,7 +146,15 @@ detail::Document parse_document(const std::string& text, const std::string& name
                                 const std::filesystem::path& base_dir) {
   detail::Document document{YAML::Node(), detail::Source{name, base_dir, true}};
   try {
-    document.root = YAML::Load(text);
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      const YAML::Mark second = documents[1].Mark();
+      throw ConfigError(name, second.is_null() ? 0 : second.line + 1,
+                        second.is_null() ? 0 : second.column + 1, "",
+                        "a scenario file holds one YAML document, this one has " +
+                            std::to_string(documents.size()) + " (separated by '---')");
+    }
+    if (!documents.empty()) document.root = documents.front();
   } catch (const YAML::Exception& e) {
     const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
     const int column = e.mark.is_null() ? 0 : e.mark.column + 1;

@@ -222,7 +222,7 @@ void encode(YAML::Emitter& out, const T& value, const DumpOptions& options);
 template <class T>
 std::string type_name();
 template <class T>
-void set_path(T& value, const Override& override_, std::size_t depth, const Where& at);
+void set_path(T& value, const Override& request, std::size_t depth, const Where& at);
 template <class T>
 std::string flow_text(const T& value);
 
@@ -384,22 +384,22 @@ class Loader {
 
 class Setter {
  public:
-  Setter(const Override& override_, std::size_t depth, const Where& section, bool& found)
-      : override_(&override_), depth_(depth), section_(section), found_(&found) {}
+  Setter(const Override& request, std::size_t depth, const Where& section, bool& found)
+      : request_(&request), depth_(depth), section_(section), found_(&found) {}
 
   template <class T, class... Rules>
   void field(const FieldSpec<Rules...>& spec, T& value) {
-    if (spec.key != override_->segments[depth_]) return;
+    if (spec.key != request_->segments[depth_]) return;
     *found_ = true;
     const Where at = section_.key(spec.key, YAML::Mark::null_mark());
     update_field(value, spec, at, YAML::Node(),
-                 [&](T& v) { set_path(v, *override_, depth_ + 1, at); });
+                 [&](T& v) { set_path(v, *request_, depth_ + 1, at); });
   }
   // Cross-field rules wait until every override is in (apply_overrides validates at the end).
   void require(bool, std::string_view) {}
 
  private:
-  const Override* override_;
+  const Override* request_;
   std::size_t depth_;
   Where section_;
   bool* found_;
@@ -476,7 +476,7 @@ class Validator {
 class Mode {
  public:
   template <class State>
-  explicit Mode(State state) : state(std::move(state)) {}
+  explicit Mode(State initial) : state(std::move(initial)) {}
 
   std::variant<KeyCollector, Loader, Setter, Dumper, Lister, Validator> state;
 };
@@ -691,21 +691,21 @@ std::string type_name() {
 // ---- set_path: one `--set` override ----------------------------------------------------------
 
 template <class T>
-void set_path(T& value, const Override& override_, std::size_t depth, const Where& at) {
-  if (depth == override_.segments.size()) {  // the path ends here: the value replaces (or merges)
-    decode(override_.value, value, at);
+void set_path(T& value, const Override& request, std::size_t depth, const Where& at) {
+  if (depth == request.segments.size()) {  // the path ends here: the value replaces (or merges)
+    decode(request.value, value, at);
     return;
   }
-  const std::string& segment = override_.segments[depth];
+  const std::string& segment = request.segments[depth];
   if constexpr (Describable<T>) {
     bool found = false;
-    Mode mode{Setter{override_, depth, at, found}};
+    Mode mode{Setter{request, depth, at, found}};
     run(mode, value);
     if (!found) fail_unknown_key(at, segment, declared_keys(value), YAML::Mark::null_mark());
   } else if constexpr (Sequence<T>) {
     static_assert(!std::is_same_v<T, std::vector<bool>>, "use std::vector<char> or a struct");
     const std::size_t i = parse_index(segment, std::size_t(value.size()), at);
-    set_path(value[i], override_, depth + 1, at.index(i, YAML::Node()));
+    set_path(value[i], request, depth + 1, at.index(i, YAML::Node()));
   } else if constexpr (Optional<T>) {
     if (!value) {
       if constexpr (Describable<ElementOf<T>>) {
@@ -714,7 +714,7 @@ void set_path(T& value, const Override& override_, std::size_t depth, const Wher
         fail(at, cat({"is null; set it as a whole, not '", segment, "' inside it"}));
       }
     }
-    set_path(*value, override_, depth, at);
+    set_path(*value, request, depth, at);
   } else {
     fail(at, cat({"is a ", type_name<T>(), " and has no key '", segment, "'"}));
   }
@@ -792,9 +792,9 @@ template <Describable T>
 void apply_overrides(T& config, const std::vector<std::string>& assignments) {
   std::string all;
   for (const std::string& assignment : assignments) {
-    const detail::Override override_ = detail::parse_override(assignment);
-    detail::set_path(config, override_, 0,
-                     detail::Where{&override_.source, "", YAML::Mark::null_mark()});
+    const detail::Override request = detail::parse_override(assignment);
+    detail::set_path(config, request, 0,
+                     detail::Where{&request.source, "", YAML::Mark::null_mark()});
     all += (all.empty() ? "--set " : " --set ") + assignment;
   }
   if (!all.empty()) validate(config, all);

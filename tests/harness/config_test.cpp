@@ -531,6 +531,8 @@ INSTANTIATE_TEST_SUITE_P(
                   "manoeuvres.1", "t_end must be after t_start"},
         ErrorCase{"MalformedYaml", "name: ok\nseed: 1\nduration_s: 3: 4\n", 3, 14, "",
                   "YAML syntax error: illegal map value"},
+        ErrorCase{"TwoDocuments", "name: a\n---\nname: b\n", 3, 1, "",
+                  "a scenario file holds one YAML document, this one has 2"},
         ErrorCase{"MalformedFlowList", "name: ok\nseed: [1, 2\n", 3, 1, "",
                   "YAML syntax error: end of sequence flow not found"}),
     [](const ::testing::TestParamInfo<ErrorCase>& info) { return std::string(info.param.name); });
