@@ -509,6 +509,8 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"OutOfOpenRange", "duration_s: 0\n", 1, 13, "duration_s", "must be > 0, got 0.0"},
         ErrorCase{"OutOfRangeInsideListOfWindows", "faults:\n  imu_loss: [[5, 6], [7, -1]]\n", 2,
                   26, "faults.imu_loss.1.1", "must be >= 0, got -1.0"},
+        ErrorCase{"OutOfRangeOptional", "sensors:\n  lidar:\n    max_range_m: -1\n", 3, 18,
+                  "sensors.lidar.max_range_m", "must be > 0, got -1.0"},
         ErrorCase{"CustomCheck", "faults: {time_offset_s: 2}\n", 1, 25, "faults.time_offset_s",
                   "must be below 1 s in magnitude (got 2.0)"},
         ErrorCase{"WrongVectorLength", "sensors:\n  lidar:\n    mount_xyz: [1, 2]\n", 3, 16,
@@ -779,6 +781,8 @@ INSTANTIATE_TEST_SUITE_P(
         SetErrorCase{"EmptyPathSegment", "sensors..rate_hz=1", "", "empty key in path"},
         SetErrorCase{"UnsetOptionalNumber", "sensors.lidar.max_range_m.x=1",
                      "sensors.lidar.max_range_m", "is null; set it as a whole"},
+        SetErrorCase{"CustomCheck", "faults.time_offset_s=-3", "faults.time_offset_s",
+                     "must be below 1 s in magnitude (got -3.0)"},
         SetErrorCase{"ElementRule", "manoeuvres.0.t_start=-1", "manoeuvres.0.t_start",
                      "must be >= 0, got -1.0"}),
     [](const ::testing::TestParamInfo<SetErrorCase>& info) {
