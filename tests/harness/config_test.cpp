@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -167,13 +169,13 @@ Scenario from_yaml(const std::string& text) {
   return s;
 }
 
-/// A fresh directory under the system temp dir, removed at the end of the test.
+/// A fresh directory under the system temp dir (unique per process and test), removed after.
 class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("limo_config_test_" + std::string(info->test_suite_name()) + "_" + info->name());
+    path_ = fs::temp_directory_path() / ("limo_config_test_" + std::to_string(::getpid()) + "_" +
+                                         std::string(info->test_suite_name()) + "_" + info->name());
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
