@@ -30,7 +30,6 @@ struct EmbreeSceneConfig {
   double plane_half_size = 500.0;   ///< m, half-size of the quad that stands in for an infinite plane
   bool include_visual_only = false; ///< true: also add geoms with contype = conaffinity = 0
   std::vector<int> excluded_groups = {2};  ///< MuJoCo geom groups left out (2 = the car)
-  int cylinder_segments = 0;        ///< 0: exact analytic cylinders/spheres (user geometry)
 };
 
 /// A ray hit.
@@ -43,6 +42,8 @@ struct RayHit {
 
 /// Builds an Embree scene from the geoms of the MuJoCo world body (body 0): planes (finite quad),
 /// boxes, meshes (triangles) and cylinders, spheres, capsules (exact, Embree user geometry).
+/// Geoms of bodies welded to the world (no joint on the way) count as static too. Height
+/// fields and ellipsoids are rejected with std::invalid_argument naming the geom.
 /// Owns the Embree device and scene. Thread-safe for queries once built.
 class EmbreeScene {
  public:

@@ -1,6 +1,7 @@
 // A spinning LiDAR whose every ray is cast from the sensor pose at its own firing time.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -30,7 +31,9 @@ struct SpinningLidarConfig {
 /// Generates the rays of `model` whose firing times fall in (t_a, t_b], casts each from the
 /// LiDAR pose interpolated on SE(3) (slerp + lerp) between the poses at t_a and t_b, and appends
 /// one limo::Point per return, in firing-time order. Deterministic for a given seed: the noise
-/// of a ray depends only on (seed, global column index, beam), never on how the calls are cut.
+/// of a ray depends only on (seed, global column index, beam), never on how the calls are cut
+/// or on threads (long intervals, >= 256 columns, run columns in parallel with TBB and join
+/// them in order). The point is range * (beam direction) in the LiDAR frame at its firing time.
 class SpinningLidar {
  public:
   SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config = {});
@@ -51,7 +54,7 @@ class SpinningLidar {
   double sweep_start_time(std::int64_t sweep) const;
 
   /// Rays cast so far (for benchmarks).
-  std::uint64_t rays_cast() const { return rays_cast_; }
+  std::uint64_t rays_cast() const { return rays_cast_.load(); }
 
  private:
   struct Beam {
@@ -66,7 +69,7 @@ class SpinningLidar {
   LidarModel model_;
   SpinningLidarConfig config_;
   std::vector<Beam> firing_order_;  ///< beams sorted by firing offset (then ring)
-  mutable std::uint64_t rays_cast_ = 0;
+  mutable std::atomic<std::uint64_t> rays_cast_{0};
 };
 
 /// Pose at time t between (T_a, t_a) and (T_b, t_b): slerp of the rotation, lerp of the translation.

@@ -1,0 +1,435 @@
+#include "limo/sim/sensors/embree_scene.hpp"
+
+#include <embree3/rtcore.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace limo::sim::sensors {
+
+namespace {
+
+enum class Shape { kTriangles, kSphere, kCylinder, kCapsule };
+
+SurfaceKind kind_from_name(const std::string& name, int type) {
+  if (name.starts_with("cone_big_orange")) return SurfaceKind::kConeBigOrange;
+  if (name.starts_with("cone_orange")) return SurfaceKind::kConeOrange;
+  if (name.starts_with("cone_blue")) return SurfaceKind::kConeBlue;
+  if (name.starts_with("cone_yellow")) return SurfaceKind::kConeYellow;
+  if (type == mjGEOM_PLANE) return SurfaceKind::kGround;
+  return SurfaceKind::kOther;
+}
+
+float reflectivity_of(SurfaceKind kind) {
+  switch (kind) {
+    case SurfaceKind::kGround: return 0.15f;  // asphalt
+    case SurfaceKind::kConeBlue: return 0.3f;
+    case SurfaceKind::kConeYellow: return 0.7f;
+    case SurfaceKind::kConeOrange:
+    case SurfaceKind::kConeBigOrange: return 0.6f;
+    case SurfaceKind::kOther: break;
+  }
+  return 0.4f;
+}
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, §5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+/// One Embree geometry: triangles (world coordinates) or an analytic primitive in its frame.
+struct Geometry {
+  Shape shape = Shape::kTriangles;
+  std::vector<float> vertices;          // x, y, z (+1 pad) per vertex, world frame
+  std::vector<unsigned> indices;        // 3 per triangle
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // world <- local (analytic shapes)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0, half_height = 0.0;
+
+  // Smallest t in [t_min, t_max] where the local ray o + t d meets the primitive; local normal.
+  bool intersect_local(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max,
+                       double& t_hit, Eigen::Vector3d& n) const {
+    bool found = false;
+    auto consider = [&](double t, const Eigen::Vector3d& normal) {
+      if (t >= t_min && t <= t_max && (!found || t < t_hit)) {
+        t_hit = t;
+        n = normal;
+        found = true;
+      }
+    };
+    auto sphere_at = [&](const Eigen::Vector3d& c) {
+      const Eigen::Vector3d oc = o - c;
+      const double a = d.squaredNorm(), b = oc.dot(d), cc = oc.squaredNorm() - radius * radius;
+      const double disc = b * b - a * cc;
+      if (disc < 0) return;
+      const double s = std::sqrt(disc);
+      for (double t : {(-b - s) / a, (-b + s) / a}) {
+        const Eigen::Vector3d q = o + t * d;
+        if (shape == Shape::kCapsule && std::abs(q.z()) < half_height) continue;  // lateral part
+        if (shape == Shape::kCapsule && (q.z() - c.z()) * c.z() < 0) continue;     // other half
+        consider(t, (q - c) / radius);
+      }
+    };
+    if (shape == Shape::kSphere) {
+      sphere_at(Eigen::Vector3d::Zero());
+      return found;
+    }
+    // Lateral surface of the cylinder x^2 + y^2 = r^2, |z| <= h.
+    const double a = d.x() * d.x() + d.y() * d.y();
+    if (a > 0) {
+      const double b = o.x() * d.x() + o.y() * d.y();
+      const double c = o.x() * o.x() + o.y() * o.y() - radius * radius;
+      const double disc = b * b - a * c;
+      if (disc >= 0) {
+        const double s = std::sqrt(disc);
+        for (double t : {(-b - s) / a, (-b + s) / a}) {
+          const Eigen::Vector3d q = o + t * d;
+          if (std::abs(q.z()) <= half_height) consider(t, Eigen::Vector3d(q.x(), q.y(), 0) / radius);
+        }
+      }
+    }
+    if (shape == Shape::kCylinder) {
+      if (d.z() != 0) {
+        for (double zc : {-half_height, half_height}) {
+          const double t = (zc - o.z()) / d.z();
+          const Eigen::Vector3d q = o + t * d;
+          if (q.x() * q.x() + q.y() * q.y() <= radius * radius)
+            consider(t, Eigen::Vector3d(0, 0, zc > 0 ? 1 : -1));
+        }
+      }
+    } else {  // capsule end caps
+      sphere_at(Eigen::Vector3d(0, 0, half_height));
+      sphere_at(Eigen::Vector3d(0, 0, -half_height));
+    }
+    return found;
+  }
+
+  // Distance from a local point to the primitive's surface.
+  double distance_local(const Eigen::Vector3d& p) const {
+    switch (shape) {
+      case Shape::kSphere: return std::abs(p.norm() - radius);
+      case Shape::kCapsule: {
+        const Eigen::Vector3d axis_point(0, 0, std::clamp(p.z(), -half_height, half_height));
+        return std::abs((p - axis_point).norm() - radius);
+      }
+      case Shape::kCylinder: {
+        const double rho = std::hypot(p.x(), p.y());
+        const double dr = rho - radius, dz = std::abs(p.z()) - half_height;
+        if (dr <= 0 && dz <= 0) return std::min(-dr, -dz);
+        return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
+      }
+      case Shape::kTriangles: break;
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+
+  double bounding_radius() const { return radius + half_height; }
+};
+
+struct EmbreeScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<SurfaceInfo> surfaces;
+  std::vector<Geometry> geometries;  // parallel to surfaces (index = Embree geomID)
+  std::size_t triangles = 0;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void add_triangles(Geometry&& g, SurfaceInfo&& info) {
+    const unsigned id = unsigned(geometries.size());
+    geometries.push_back(std::move(g));
+    surfaces.push_back(std::move(info));
+    Geometry& geo = geometries.back();
+    RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, geo.vertices.data(), 0,
+                               4 * sizeof(float), geo.vertices.size() / 4);
+    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, geo.indices.data(), 0,
+                               3 * sizeof(unsigned), geo.indices.size() / 3);
+    rtcSetGeometryMask(rg, 0xFFFFFFFFu);
+    rtcCommitGeometry(rg);
+    rtcAttachGeometryByID(scene, rg, id);
+    rtcReleaseGeometry(rg);
+    triangles += geo.indices.size() / 3;
+  }
+
+  void add_analytic(Geometry&& g, SurfaceInfo&& info);
+};
+
+namespace {
+
+void bounds_callback(const RTCBoundsFunctionArguments* args) {
+  const auto* g = static_cast<const Geometry*>(args->geometryUserPtr);
+  const double r = g->bounding_radius();
+  args->bounds_o->lower_x = float(g->center.x() - r) - 1e-4f;
+  args->bounds_o->lower_y = float(g->center.y() - r) - 1e-4f;
+  args->bounds_o->lower_z = float(g->center.z() - r) - 1e-4f;
+  args->bounds_o->upper_x = float(g->center.x() + r) + 1e-4f;
+  args->bounds_o->upper_y = float(g->center.y() + r) + 1e-4f;
+  args->bounds_o->upper_z = float(g->center.z() + r) + 1e-4f;
+}
+
+void intersect_callback(const RTCIntersectFunctionNArguments* args) {
+  const auto* g = static_cast<const Geometry*>(args->geometryUserPtr);
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  const unsigned N = args->N;
+  for (unsigned i = 0; i < N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const Eigen::Vector3d o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+    const Eigen::Vector3d d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+    double t = 0;
+    Eigen::Vector3d n;
+    if (!g->intersect_local(g->R.transpose() * (o - g->center), g->R.transpose() * d,
+                            RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), t, n))
+      continue;
+    const Eigen::Vector3d nw = g->R * n;
+    RTCRayN_tfar(ray, N, i) = float(t);
+    RTCHitN_Ng_x(hit, N, i) = float(nw.x());
+    RTCHitN_Ng_y(hit, N, i) = float(nw.y());
+    RTCHitN_Ng_z(hit, N, i) = float(nw.z());
+    RTCHitN_u(hit, N, i) = 0.f;
+    RTCHitN_v(hit, N, i) = 0.f;
+    RTCHitN_primID(hit, N, i) = args->primID;
+    RTCHitN_geomID(hit, N, i) = args->geomID;
+    RTCHitN_instID(hit, N, i, 0) = args->context->instID[0];
+  }
+}
+
+void occluded_callback(const RTCOccludedFunctionNArguments* args) {
+  const auto* g = static_cast<const Geometry*>(args->geometryUserPtr);
+  const unsigned N = args->N;
+  for (unsigned i = 0; i < N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const Eigen::Vector3d o(RTCRayN_org_x(args->ray, N, i), RTCRayN_org_y(args->ray, N, i),
+                            RTCRayN_org_z(args->ray, N, i));
+    const Eigen::Vector3d d(RTCRayN_dir_x(args->ray, N, i), RTCRayN_dir_y(args->ray, N, i),
+                            RTCRayN_dir_z(args->ray, N, i));
+    double t = 0;
+    Eigen::Vector3d n;
+    if (g->intersect_local(g->R.transpose() * (o - g->center), g->R.transpose() * d,
+                           RTCRayN_tnear(args->ray, N, i), RTCRayN_tfar(args->ray, N, i), t, n))
+      RTCRayN_tfar(args->ray, N, i) = -std::numeric_limits<float>::infinity();
+  }
+}
+
+struct PointQueryState {
+  const EmbreeScene::Impl* impl;
+  Eigen::Vector3d p;
+  double best = std::numeric_limits<double>::infinity();
+};
+
+bool point_query_callback(RTCPointQueryFunctionArguments* args) {
+  auto* state = static_cast<PointQueryState*>(args->userPtr);
+  const Geometry& g = state->impl->geometries[args->geomID];
+  const Eigen::Vector3d& p = state->p;
+  double d;
+  if (g.shape == Shape::kTriangles) {
+    const unsigned* tri = &g.indices[3 * args->primID];
+    auto vertex = [&](unsigned k) {
+      return Eigen::Vector3d(g.vertices[4 * k], g.vertices[4 * k + 1], g.vertices[4 * k + 2]);
+    };
+    d = (closest_on_triangle(p, vertex(tri[0]), vertex(tri[1]), vertex(tri[2])) - p).norm();
+  } else {
+    d = g.distance_local(g.R.transpose() * (p - g.center));
+  }
+  if (d < state->best) {
+    state->best = d;
+    args->query->radius = float(d) * (1.f + 1e-6f) + 1e-6f;  // never prune the exact closest
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void EmbreeScene::Impl::add_analytic(Geometry&& g, SurfaceInfo&& info) {
+  const unsigned id = unsigned(geometries.size());
+  geometries.push_back(std::move(g));
+  surfaces.push_back(std::move(info));
+  Geometry* geo = &geometries.back();
+  RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(rg, 1);
+  rtcSetGeometryUserData(rg, geo);
+  rtcSetGeometryBoundsFunction(rg, bounds_callback, nullptr);
+  rtcSetGeometryIntersectFunction(rg, intersect_callback);
+  rtcSetGeometryOccludedFunction(rg, occluded_callback);
+  rtcSetGeometryPointQueryFunction(rg, point_query_callback);
+  rtcSetGeometryMask(rg, 0xFFFFFFFFu);
+  rtcCommitGeometry(rg);
+  rtcAttachGeometryByID(scene, rg, id);
+  rtcReleaseGeometry(rg);
+}
+
+EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : impl_(std::make_unique<Impl>()) {
+  if (!m) throw std::invalid_argument("EmbreeScene: null mjModel");
+  if (!(config.plane_half_size > 0))
+    throw std::invalid_argument("EmbreeSceneConfig.plane_half_size must be > 0");
+  impl_->device = rtcNewDevice("threads=1");
+  if (!impl_->device) throw std::runtime_error("EmbreeScene: rtcNewDevice failed");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+
+  // World poses of the static geoms from the model's reference configuration.
+  mjData* d = mj_makeData(m);
+  mj_kinematics(m, d);
+  // Geometry vectors must not reallocate once Embree holds pointers into them.
+  impl_->geometries.reserve(std::size_t(m->ngeom));
+  for (int gi = 0; gi < m->ngeom; ++gi) {
+    if (m->body_weldid[m->geom_bodyid[gi]] != 0) continue;  // moves with a joint
+    if (std::find(config.excluded_groups.begin(), config.excluded_groups.end(), m->geom_group[gi]) !=
+        config.excluded_groups.end())
+      continue;
+    if (!config.include_visual_only && m->geom_contype[gi] == 0 && m->geom_conaffinity[gi] == 0) continue;
+
+    const char* raw_name = mj_id2name(m, mjOBJ_GEOM, gi);
+    SurfaceInfo info;
+    info.mj_geom = gi;
+    info.name = raw_name ? raw_name : "";
+    info.kind = kind_from_name(info.name, m->geom_type[gi]);
+    info.reflectivity = reflectivity_of(info.kind);
+    const std::string label = "geom " + std::to_string(gi) + (info.name.empty() ? "" : " '" + info.name + "'");
+
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c) = d->geom_xmat[9 * gi + 3 * r + c];
+    const Eigen::Vector3d pos(d->geom_xpos[3 * gi], d->geom_xpos[3 * gi + 1], d->geom_xpos[3 * gi + 2]);
+    const double* size = m->geom_size + 3 * gi;
+
+    Geometry g;
+    g.R = R;
+    g.center = pos;
+    auto push_vertex = [&](const Eigen::Vector3d& local) {
+      const Eigen::Vector3d w = pos + R * local;
+      g.vertices.insert(g.vertices.end(), {float(w.x()), float(w.y()), float(w.z()), 0.f});
+    };
+    switch (m->geom_type[gi]) {
+      case mjGEOM_PLANE: {
+        const double hx = size[0] > 0 ? size[0] : config.plane_half_size;
+        const double hy = size[1] > 0 ? size[1] : config.plane_half_size;
+        for (auto [x, y] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) push_vertex({x, y, 0});
+        g.indices = {0, 1, 2, 0, 2, 3};
+        impl_->add_triangles(std::move(g), std::move(info));
+        break;
+      }
+      case mjGEOM_BOX: {
+        for (int k = 0; k < 8; ++k)
+          push_vertex({k & 1 ? size[0] : -size[0], k & 2 ? size[1] : -size[1], k & 4 ? size[2] : -size[2]});
+        // Two triangles per face (outward winding does not matter for ray casting).
+        g.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                     2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+        impl_->add_triangles(std::move(g), std::move(info));
+        break;
+      }
+      case mjGEOM_MESH: {
+        const int mesh = m->geom_dataid[gi];
+        const int vadr = m->mesh_vertadr[mesh], nv = m->mesh_vertnum[mesh];
+        const int fadr = m->mesh_faceadr[mesh], nf = m->mesh_facenum[mesh];
+        for (int v = 0; v < nv; ++v) {
+          const float* mv = m->mesh_vert + 3 * (vadr + v);
+          push_vertex({mv[0], mv[1], mv[2]});
+        }
+        for (int f = 0; f < nf; ++f)
+          for (int k = 0; k < 3; ++k) g.indices.push_back(unsigned(m->mesh_face[3 * (fadr + f) + k]));
+        impl_->add_triangles(std::move(g), std::move(info));
+        break;
+      }
+      case mjGEOM_SPHERE:
+        g.shape = Shape::kSphere;
+        g.radius = size[0];
+        impl_->add_analytic(std::move(g), std::move(info));
+        break;
+      case mjGEOM_CYLINDER:
+      case mjGEOM_CAPSULE:
+        g.shape = m->geom_type[gi] == mjGEOM_CYLINDER ? Shape::kCylinder : Shape::kCapsule;
+        g.radius = size[0];
+        g.half_height = size[1];
+        impl_->add_analytic(std::move(g), std::move(info));
+        break;
+      default:
+        mj_deleteData(d);
+        throw std::invalid_argument("EmbreeScene: " + label + " has an unsupported type (" +
+                                    std::to_string(m->geom_type[gi]) +
+                                    "; supported: plane, box, mesh, sphere, cylinder, capsule)");
+    }
+  }
+  mj_deleteData(d);
+  rtcCommitScene(impl_->scene);
+}
+
+EmbreeScene::~EmbreeScene() = default;
+
+RayHit EmbreeScene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                              double max_range) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  const Eigen::Vector3d u = direction.normalized();
+  rh.ray.org_x = float(origin.x());
+  rh.ray.org_y = float(origin.y());
+  rh.ray.org_z = float(origin.z());
+  rh.ray.dir_x = float(u.x());
+  rh.ray.dir_y = float(u.y());
+  rh.ray.dir_z = float(u.z());
+  rh.ray.tnear = 0.f;
+  rh.ray.tfar = float(std::min(max_range, 1e30));
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.time = 0.f;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  RayHit out;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return out;
+  out.hit = true;
+  out.range = rh.ray.tfar;
+  out.normal = Eigen::Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+  out.geom = rh.hit.geomID;
+  return out;
+}
+
+double EmbreeScene::distance_to_surface(const Eigen::Vector3d& p) const {
+  alignas(16) RTCPointQuery query;
+  query.x = float(p.x());
+  query.y = float(p.y());
+  query.z = float(p.z());
+  query.time = 0.f;
+  query.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  PointQueryState state{impl_.get(), p};
+  rtcPointQuery(impl_->scene, &query, &context, point_query_callback, &state);
+  return state.best;
+}
+
+const std::vector<SurfaceInfo>& EmbreeScene::surfaces() const { return impl_->surfaces; }
+std::size_t EmbreeScene::triangle_count() const { return impl_->triangles; }
+void* EmbreeScene::rtc_scene() const { return impl_->scene; }
+
+}  // namespace limo::sim::sensors

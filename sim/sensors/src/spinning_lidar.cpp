@@ -1,0 +1,227 @@
+#include "limo/sim/sensors/spinning_lidar.hpp"
+
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#if defined(__SSE__)
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+#endif
+
+#include "limo/sim/sensors/random.hpp"
+
+namespace limo::sim::sensors {
+
+namespace {
+
+constexpr int kPacket = 16;
+
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+
+// Embree recommends flush-to-zero / denormals-are-zero for speed (set per thread).
+void set_ftz_daz() {
+#if defined(__SSE__)
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+#endif
+}
+
+}  // namespace
+
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a, const Eigen::Isometry3d& T_b,
+                                   double t_b, double t) {
+  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
+  const Eigen::Quaterniond q_a(T_a.linear()), q_b(T_b.linear());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
+  T.translation() = (1.0 - s) * T_a.translation() + s * T_b.translation();
+  return T;
+}
+
+SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
+    : scene_(scene), model_(std::move(model)), config_(config) {
+  model_.validate();
+  if (!(config_.intensity_range_ref > 0))
+    throw std::invalid_argument("SpinningLidarConfig.intensity_range_ref must be > 0");
+  for (std::size_t b = 0; b < model_.beams(); ++b)
+    firing_order_.push_back({std::uint16_t(b), model_.vertical_angle[b], model_.beam_azimuth_offset(b),
+                             model_.beam_firing_offset(b)});
+  std::stable_sort(firing_order_.begin(), firing_order_.end(),
+                   [](const Beam& a, const Beam& b) { return a.firing_offset < b.firing_offset; });
+}
+
+std::int64_t SpinningLidar::column_index(double t) const {
+  // A tiny tolerance so that a ray fired exactly at a column start maps to that column.
+  return std::int64_t(std::floor((t - model_.phase) * model_.rotation_rate * model_.columns + 1e-6));
+}
+
+double SpinningLidar::column_time(std::int64_t g) const {
+  return model_.phase + double(g) / (model_.rotation_rate * model_.columns);
+}
+
+std::int64_t SpinningLidar::sweep_index(double t) const { return floor_div(column_index(t), model_.columns); }
+
+double SpinningLidar::sweep_start_time(std::int64_t sweep) const {
+  return column_time(sweep * std::int64_t(model_.columns));
+}
+
+void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
+                         const Eigen::Isometry3d& T_world_lidar_b, double t_b, std::vector<limo::Point>& out,
+                         std::vector<PointTag>* tags) const {
+  if (!std::isfinite(t_a) || !std::isfinite(t_b))
+    throw std::invalid_argument("SpinningLidar::scan: non-finite time");
+  if (t_b < t_a)
+    throw std::invalid_argument("SpinningLidar::scan: time goes backwards (t_b = " + std::to_string(t_b) +
+                                " < t_a = " + std::to_string(t_a) + ")");
+  if (t_b == t_a) return;
+  set_ftz_daz();
+  // Columns that may hold a ray fired in (t_a, t_b]: from the one containing t_a to the one
+  // containing t_b (firing offsets are in [0, column_period)).
+  const std::int64_t g_first = column_index(t_a) - 1, g_last = column_index(t_b);
+  const std::int64_t n = g_last - g_first + 1;
+  constexpr std::int64_t kParallelColumns = 256;
+  if (n < kParallelColumns) {
+    for (std::int64_t g = g_first; g <= g_last; ++g)
+      cast_column(g, T_world_lidar_a, t_a, T_world_lidar_b, t_b, out, tags);
+    return;
+  }
+  // Long intervals: columns in parallel into their own buffers, joined in order (deterministic).
+  std::vector<std::vector<limo::Point>> points(static_cast<std::size_t>(n));
+  std::vector<std::vector<PointTag>> column_tags(tags ? std::size_t(n) : 0);
+  tbb::parallel_for(std::int64_t(0), n, [&](std::int64_t i) {
+    set_ftz_daz();
+    cast_column(g_first + i, T_world_lidar_a, t_a, T_world_lidar_b, t_b, points[i],
+                tags ? &column_tags[i] : nullptr);
+  });
+  for (std::int64_t i = 0; i < n; ++i) {
+    out.insert(out.end(), points[i].begin(), points[i].end());
+    if (tags) tags->insert(tags->end(), column_tags[i].begin(), column_tags[i].end());
+  }
+}
+
+void SpinningLidar::cast_column(std::int64_t g, const Eigen::Isometry3d& T_world_lidar_a, double t_a,
+                                const Eigen::Isometry3d& T_world_lidar_b, double t_b,
+                                std::vector<limo::Point>& out, std::vector<PointTag>* tags) const {
+  const std::size_t B = model_.beams();
+  const double t_column = column_time(g);
+  const std::int64_t sweep = floor_div(g, model_.columns);
+  const std::int64_t column = g - sweep * model_.columns;
+  const double t_sweep = sweep_start_time(sweep);
+  const double spin = model_.clockwise ? -1.0 : 1.0;
+  const double head_angle = 2.0 * std::numbers::pi * double(column) / model_.columns;
+
+  // Noise and dropout draws for every beam of the column, in ring order, from the column's own
+  // stream: identical however the (t_a, t_b] intervals cut the column.
+  Rng rng(config_.seed, std::uint64_t(g));
+  thread_local std::vector<double> noise, coin;
+  noise.resize(B);
+  coin.resize(B);
+  for (std::size_t b = 0; b < B; ++b) {
+    noise[b] = rng.normal();
+    coin[b] = rng.uniform();
+  }
+
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[kPacket];
+  struct Lane {
+    const Beam* beam;
+    double t;
+    Eigen::Vector3d dir_lidar;
+  };
+  Lane lanes[kPacket];
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  double T_time = std::numeric_limits<double>::quiet_NaN();
+  auto* rtc_scene = static_cast<RTCScene>(scene_.rtc_scene());
+  const auto& surfaces = scene_.surfaces();
+  std::uint64_t rays = 0;
+
+  std::size_t next = 0;
+  while (next < B) {
+    // Fill one packet with the next rays of this column that fire inside (t_a, t_b].
+    int used = 0;
+    for (; next < B && used < kPacket; ++next) {
+      const Beam& beam = firing_order_[next];
+      const double t = t_column + beam.firing_offset;
+      if (!(t > t_a && t <= t_b)) continue;
+      if (t != T_time) {  // beams fired together share one interpolated pose
+        T = interpolate_pose(T_world_lidar_a, t_a, T_world_lidar_b, t_b, t);
+        T_time = t;
+      }
+      const double azimuth =
+          spin * (head_angle + 2.0 * std::numbers::pi * model_.rotation_rate * beam.firing_offset) +
+          beam.azimuth_offset;
+      const double ce = std::cos(beam.elevation);
+      const Eigen::Vector3d d_l(ce * std::cos(azimuth), ce * std::sin(azimuth), std::sin(beam.elevation));
+      const Eigen::Vector3d d_w = T.linear() * d_l;
+      const Eigen::Vector3d o_w = T.translation();
+      lanes[used] = {&beam, t, d_l};
+      packet.ray.org_x[used] = float(o_w.x());
+      packet.ray.org_y[used] = float(o_w.y());
+      packet.ray.org_z[used] = float(o_w.z());
+      packet.ray.dir_x[used] = float(d_w.x());
+      packet.ray.dir_y[used] = float(d_w.y());
+      packet.ray.dir_z[used] = float(d_w.z());
+      packet.ray.tnear[used] = 0.f;
+      packet.ray.tfar[used] = float(model_.max_range);
+      packet.ray.mask[used] = 0xFFFFFFFFu;
+      packet.ray.time[used] = 0.f;
+      packet.ray.flags[used] = 0;
+      packet.ray.id[used] = unsigned(used);
+      packet.hit.geomID[used] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][used] = RTC_INVALID_GEOMETRY_ID;
+      valid[used] = -1;
+      ++used;
+    }
+    if (used == 0) break;
+    for (int i = used; i < kPacket; ++i) valid[i] = 0;
+    rtcIntersect16(valid, rtc_scene, &context, &packet);
+    rays += unsigned(used);
+
+    for (int i = 0; i < used; ++i) {
+      if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      const double range = packet.ray.tfar[i];
+      if (range < model_.min_range || range > model_.max_range) continue;
+      const Beam& beam = *lanes[i].beam;
+      // Random dropout plus a range-dependent dropout growing to 1 at max_range.
+      double p_drop = model_.dropout_probability;
+      if (model_.dropout_range_start > 0 && range > model_.dropout_range_start)
+        p_drop = 1.0 - (1.0 - p_drop) * (1.0 - (range - model_.dropout_range_start) /
+                                                   (model_.max_range - model_.dropout_range_start));
+      if (p_drop > 0 && coin[beam.ring] < p_drop) continue;
+      const double measured = range + model_.range_noise_sigma * noise[beam.ring];
+      if (measured <= 0) continue;
+      // Intensity: Lambertian reflectivity * cos(incidence), falling as 1/r^2 past the reference range.
+      const Eigen::Vector3d n(packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]);
+      const Eigen::Vector3d d_w(packet.ray.dir_x[i], packet.ray.dir_y[i], packet.ray.dir_z[i]);
+      const double cos_incidence = std::abs(n.dot(d_w)) / std::max(n.norm() * d_w.norm(), 1e-12);
+      const double falloff = std::min(1.0, std::pow(config_.intensity_range_ref / range, 2));
+      const SurfaceInfo& surface = surfaces[packet.hit.geomID[i]];
+      const double intensity = std::clamp(255.0 * surface.reflectivity * cos_incidence * falloff, 0.0, 255.0);
+
+      limo::Point p;
+      const Eigen::Vector3d xyz = measured * lanes[i].dir_lidar;
+      p.x = float(xyz.x());
+      p.y = float(xyz.y());
+      p.z = float(xyz.z());
+      p.intensity = float(intensity);
+      p.t = lanes[i].t;
+      p.ring = beam.ring;
+      out.push_back(p);
+      if (tags)
+        tags->push_back({sweep, std::uint32_t(column), float(lanes[i].t - t_sweep), packet.hit.geomID[i]});
+    }
+  }
+  rays_cast_.fetch_add(rays, std::memory_order_relaxed);
+}
+
+}  // namespace limo::sim::sensors
