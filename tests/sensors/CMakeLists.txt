@@ -1,0 +1,7 @@
+set(SENSOR_TEST_LIBS limo_sensors mujoco::mujoco)
+limo_add_gtest(sensors_lidar_model_test SOURCES lidar_model_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_embree_scene_test SOURCES embree_scene_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_spinning_lidar_test SOURCES spinning_lidar_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_imu_model_test SOURCES imu_model_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_fault_injector_test SOURCES fault_injector_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_kitti_export_test SOURCES kitti_export_test.cpp LIBS ${SENSOR_TEST_LIBS})
