@@ -1,1 +1,306 @@
+// SpinningLidar: closed-form ranges, in-sweep timing under fast motion, noise statistics,
+// determinism however the time axis is cut.
+#include "limo/sim/sensors/spinning_lidar.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <limits>
+#include <numbers>
+
+#include "mjcf.hpp"
+
+namespace limo::sim::sensors {
+namespace {
+
+using test::load_mjcf;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A closed box room of half-sizes (6, 8, 3) centred at the origin.
+static constexpr char kRoom[] = R"(<mujoco><worldbody>
+    <geom name="room" type="box" size="6 8 3"/>
+  </worldbody></mujoco>)";
+const Eigen::Vector3d kRoomHalf(6, 8, 3);
+
+double range_in_box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h) {
+  double t = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    if (d[i] != 0) t = std::min(t, ((d[i] > 0 ? h[i] : -h[i]) - o[i]) / d[i]);
+  return t;
+}
+
+Eigen::Isometry3d pose(const Eigen::Vector3d& p, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+
+// Scans [t0, t1] in steps of dt from a pose function, as the harness does each physics step.
+template <class PoseAt>
+std::vector<limo::Point> scan_steps(const SpinningLidar& lidar, PoseAt pose_at, double t0, double t1, double dt,
+                                    std::vector<PointTag>* tags = nullptr) {
+  std::vector<limo::Point> out;
+  const int steps = int(std::llround((t1 - t0) / dt));
+  for (int k = 0; k < steps; ++k) {
+    const double ta = t0 + k * dt, tb = t0 + (k + 1) * dt;
+    lidar.scan(pose_at(ta), ta, pose_at(tb), tb, out, tags);
+  }
+  return out;
+}
+
+// Brute-force number of rays of `m` fired in (t0, t1].
+std::size_t rays_in(const LidarModel& m, double t0, double t1) {
+  std::size_t n = 0;
+  const double tc = 1.0 / (m.rotation_rate * m.columns);
+  for (std::int64_t g = std::int64_t(std::floor(t0 / tc)) - 2; g * tc <= t1 + tc; ++g)
+    for (std::size_t b = 0; b < m.beams(); ++b) {
+      const double t = m.phase + double(g) / (m.rotation_rate * m.columns) + m.beam_firing_offset(b);
+      if (t > t0 && t <= t1) ++n;
+    }
+  return n;
+}
+
+class StaticInRoom : public testing::TestWithParam<const char*> {};
+
+TEST_P(StaticInRoom, RangesAreTheBoxRangesAndEveryRayReturns) {
+  auto model = load_mjcf(kRoom);
+  EmbreeScene scene(model.get());
+  LidarModel m = lidar_model(GetParam());
+  m.range_noise_sigma = 0;
+  m.min_range = 0.1;
+  SpinningLidar lidar(scene, m);
+  const Eigen::Vector3d o(0.7, -1.1, 0.4);
+  const Eigen::Isometry3d T = pose(o, 0.3);
+  std::vector<PointTag> tags;
+  auto pts = scan_steps(lidar, [&](double) { return T; }, -0.0004, 0.1006, 0.001, &tags);
+  ASSERT_EQ(pts.size(), rays_in(m, -0.0004, 0.1006));
+  ASSERT_EQ(tags.size(), pts.size());
+  double max_err = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d p = pts[i].xyz();
+    const Eigen::Vector3d d_w = T.linear() * p.normalized();
+    max_err = std::max(max_err, std::abs(p.norm() - range_in_box(o, d_w, kRoomHalf)));
+    if (i > 0) {
+      ASSERT_GE(pts[i].t, pts[i - 1].t) << "points not in time order at " << i;
+    }
+    // The ray's elevation is its ring's vertical angle, its time its column's plus the offset.
+    ASSERT_NEAR(std::asin(p.z() / p.norm()), m.vertical_angle[pts[i].ring], 1e-5);
+    ASSERT_NEAR(pts[i].t, lidar.column_time(tags[i].sweep * m.columns + tags[i].column) +
+                              m.beam_firing_offset(pts[i].ring), 1e-12);
+    ASSERT_EQ(lidar.sweep_index(pts[i].t), tags[i].sweep);
+  }
+  EXPECT_LT(max_err, 1e-4);
+  std::cout << GetParam() << ": " << pts.size() << " points, max range error " << max_err << " m\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, StaticInRoom, testing::Values("VLP-16", "HDL-32E", "HDL-64E", "OS1-128"),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           for (char& c : s)
+                             if (c == '-') c = '_';
+                           return s;
+                         });
+
+// ---- In-sweep timing: a sensor driving past a wall while yawing fast. ----
+
+struct Motion {
+  const char* name;
+  double speed;     // m/s along world x
+  double yaw_rate;  // rad/s
+};
+
+class PastAWall : public testing::TestWithParam<Motion> {};
+
+// Two walls: a side wall with face y = 5 and a front wall with face x = 40.
+static constexpr char kWalls[] = R"(<mujoco><worldbody>
+    <geom name="side_wall" type="box" size="150 0.25 30" pos="0 5.25 0"/>
+    <geom name="front_wall" type="box" size="0.25 77.5 30" pos="40.25 -72.5 0"/>
+  </worldbody></mujoco>)";
+
+// m, distance of a world point from the plane of the wall it was measured on.
+double off_wall(const Eigen::Vector3d& p_world, const std::string& wall) {
+  return wall == "side_wall" ? std::abs(p_world.y() - 5.0) : std::abs(p_world.x() - 40.0);
+}
+
+TEST_P(PastAWall, PointsLieOnTheWallOnlyWithThePerRayPose) {
+  const Motion mo = GetParam();
+  auto model = load_mjcf(kWalls);
+  EmbreeScene scene(model.get());
+  LidarModel m = lidar_model("VLP-16");
+  m.range_noise_sigma = 0;
+  SpinningLidar lidar(scene, m);
+  auto truth = [&](double t) { return pose({mo.speed * t, 0, 1}, mo.yaw_rate * t); };
+  std::vector<PointTag> tags;
+  const auto pts = scan_steps(lidar, truth, 0.0, 0.1, 0.001, &tags);
+  ASSERT_GT(pts.size(), 5000u);
+  const Eigen::Isometry3d T_start = truth(0.0);
+  double max_err_true = 0, max_err_start = 0, sum2_start = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::string& wall = scene.surfaces()[tags[i].surface].name;
+    max_err_true = std::max(max_err_true, off_wall(truth(pts[i].t) * pts[i].xyz(), wall));
+    const double e = off_wall(T_start * pts[i].xyz(), wall);
+    max_err_start = std::max(max_err_start, e);
+    sum2_start += e * e;
+  }
+  const double rms_start = std::sqrt(sum2_start / pts.size());
+  std::cout << mo.name << ": " << pts.size() << " wall points; off-wall max with per-ray pose "
+            << max_err_true << " m; with sweep-start pose max " << max_err_start << " m, rms " << rms_start
+            << " m\n";
+  RecordProperty("max_err_per_ray_pose_m", std::to_string(max_err_true));
+  RecordProperty("max_err_sweep_start_pose_m", std::to_string(max_err_start));
+  EXPECT_LT(max_err_true, 1e-4);
+  if (mo.speed > 0 || mo.yaw_rate > 0) {
+    EXPECT_GT(max_err_start, 0.5);  // the distortion is real
+  } else {
+    EXPECT_LT(max_err_start, 1e-4);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Motions, PastAWall,
+                         testing::Values(Motion{"static", 0, 0}, Motion{"drive_20mps", 20, 0},
+                                         Motion{"yaw_500dps", 0, 500 * kDeg},
+                                         Motion{"drive_20mps_yaw_500dps", 20, 500 * kDeg}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// ---- Noise, dropout, determinism. ----
+
+LidarModel noisy_vlp16() {
+  LidarModel m = lidar_model("VLP-16");
+  m.range_noise_sigma = 0.03;
+  m.dropout_probability = 0.2;
+  m.min_range = 0.1;
+  return m;
+}
+
+bool same_bytes(const std::vector<limo::Point>& a, const std::vector<limo::Point>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z || a[i].intensity != b[i].intensity ||
+        a[i].t != b[i].t || a[i].ring != b[i].ring)
+      return false;
+  return true;
+}
+
+TEST(SpinningLidar, RangeNoiseAndDropoutHaveTheirStatistics) {
+  auto model = load_mjcf(kRoom);
+  EmbreeScene scene(model.get());
+  const LidarModel m = noisy_vlp16();
+  SpinningLidar lidar(scene, m);
+  const Eigen::Vector3d o(0.7, -1.1, 0.4);
+  const Eigen::Isometry3d T = pose(o, 0);
+  const auto pts = scan_steps(lidar, [&](double) { return T; }, 0.0, 0.5, 0.001);
+  const std::size_t rays = rays_in(m, 0.0, 0.5);
+  const double kept = double(pts.size()) / rays;
+  double sum = 0, sum2 = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d v = p.xyz();
+    const double e = v.norm() - range_in_box(o, v.normalized(), kRoomHalf);
+    sum += e;
+    sum2 += e * e;
+  }
+  const double mean = sum / pts.size(), sd = std::sqrt(sum2 / pts.size() - mean * mean);
+  std::cout << "kept " << kept << " of rays (expect 0.8), noise mean " << mean << " sd " << sd << "\n";
+  EXPECT_NEAR(kept, 0.8, 0.005);
+  EXPECT_NEAR(sd, 0.03, 0.03 * 0.05);
+  EXPECT_NEAR(mean, 0.0, 0.001);
+}
+
+TEST(SpinningLidar, RangeDependentDropoutGrowsToMaxRange) {
+  // Ground plane seen from 2 m: the range of ring r is fixed, so its return rate is known.
+  auto model = load_mjcf(R"(<mujoco><worldbody><geom type="plane" size="0 0 1"/></worldbody></mujoco>)");
+  EmbreeScene scene(model.get());
+  LidarModel m = lidar_model("HDL-64E");
+  m.range_noise_sigma = 0;
+  m.max_range = 60;
+  m.dropout_range_start = 10;
+  SpinningLidar lidar(scene, m);
+  const auto pts = scan_steps(lidar, [](double) { return pose({0, 0, 2}, 0); }, 0.0, 0.5, 0.001);
+  std::vector<int> count(m.beams(), 0);
+  for (const auto& p : pts) ++count[p.ring];
+  const double rays_per_ring = 0.5 * m.rotation_rate * m.columns;
+  int checked = 0;
+  for (std::size_t r = 0; r < m.beams(); ++r) {
+    if (m.vertical_angle[r] >= 0) continue;
+    const double range = 2.0 / std::sin(-m.vertical_angle[r]);
+    double expected = range > m.max_range ? 0.0 : 1.0;
+    if (range > m.dropout_range_start && range <= m.max_range)
+      expected = 1.0 - (range - m.dropout_range_start) / (m.max_range - m.dropout_range_start);
+    EXPECT_NEAR(count[r] / rays_per_ring, expected, 0.02) << "ring " << r << " range " << range;
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+TEST(SpinningLidar, SameOutputHoweverTheTimeAxisIsCut) {
+  auto model = load_mjcf(kRoom);
+  EmbreeScene scene(model.get());
+  SpinningLidar lidar(scene, noisy_vlp16());
+  auto truth = [](double t) { return pose({3 * t, 0.2 * t, 0.1}, 2.0 * t); };
+  const auto steps_1ms = scan_steps(lidar, truth, 0.0, 0.2, 0.001);
+  std::vector<limo::Point> one_call;  // 0.2 s in one call: the parallel (TBB) path
+  lidar.scan(truth(0.0), 0.0, truth(0.2), 0.2, one_call);
+  // Uneven cuts, including cuts inside a firing sequence.
+  std::vector<limo::Point> uneven;
+  double t = 0.0;
+  for (int k = 0; t < 0.2; ++k) {
+    const double tb = std::min(0.2, t + 1e-6 * (1 + (k * 7919) % 3000));
+    lidar.scan(truth(t), t, truth(tb), tb, uneven);
+    t = tb;
+  }
+  ASSERT_GT(steps_1ms.size(), 20000u);
+  // Noise and dropout are identical; points differ only through the pose interpolation, which
+  // for this motion (constant velocity and yaw rate) is exact: compare in the world frame.
+  ASSERT_EQ(steps_1ms.size(), uneven.size());
+  for (std::size_t i = 0; i < uneven.size(); ++i) {
+    ASSERT_EQ(steps_1ms[i].t, uneven[i].t);
+    ASSERT_EQ(steps_1ms[i].ring, uneven[i].ring);
+    ASSERT_LT((steps_1ms[i].xyz() - uneven[i].xyz()).norm(), 1e-4);
+  }
+  // A static pose removes the interpolation: then all three must be the same bytes.
+  auto still = [](double) { return pose({0.5, 0.5, 0}, 0.1); };
+  const auto a = scan_steps(lidar, still, 0.0, 0.2, 0.001);
+  std::vector<limo::Point> b;
+  lidar.scan(still(0), 0.0, still(0), 0.2, b);
+  EXPECT_TRUE(same_bytes(a, b));
+  EXPECT_EQ(one_call.size(), steps_1ms.size());
+}
+
+TEST(SpinningLidar, SeedSelectsTheNoise) {
+  auto model = load_mjcf(kRoom);
+  EmbreeScene scene(model.get());
+  auto run = [&](std::uint64_t seed) {
+    SpinningLidarConfig c;
+    c.seed = seed;
+    SpinningLidar lidar(scene, noisy_vlp16(), c);
+    return scan_steps(lidar, [](double) { return pose({0, 0, 0}, 0); }, 0.0, 0.05, 0.001);
+  };
+  EXPECT_TRUE(same_bytes(run(5), run(5)));
+  EXPECT_FALSE(same_bytes(run(5), run(6)));
+}
+
+TEST(SpinningLidar, RejectsTimeGoingBackwards) {
+  auto model = load_mjcf(kRoom);
+  EmbreeScene scene(model.get());
+  SpinningLidar lidar(scene, lidar_model("VLP-16"));
+  std::vector<limo::Point> out;
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  EXPECT_THROW(lidar.scan(T, 1.0, T, 0.5, out), std::invalid_argument);
+  EXPECT_THROW(lidar.scan(T, 0.0, T, std::nan(""), out), std::invalid_argument);
+  LidarModel bad = lidar_model("VLP-16");
+  bad.columns = 0;
+  EXPECT_THROW(SpinningLidar(scene, bad), std::invalid_argument);
+}
+
+TEST(SpinningLidar, InterpolatePoseIsExactForConstantTwist) {
+  const Eigen::Isometry3d a = pose({1, 2, 3}, 0.1), b = pose({2, 4, 3}, 0.6);
+  const Eigen::Isometry3d mid = interpolate_pose(a, 10.0, b, 11.0, 10.25);
+  EXPECT_LT((mid.translation() - Eigen::Vector3d(1.25, 2.5, 3)).norm(), 1e-12);
+  EXPECT_LT((mid.linear() - pose({0, 0, 0}, 0.225).linear()).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace limo::sim::sensors
