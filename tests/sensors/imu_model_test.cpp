@@ -1,1 +1,246 @@
+// ImuModel and ImuDecimator against the Kalibr noise model's closed-form statistics.
+#include "limo/sim/sensors/imu_model.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <vector>
+
+namespace limo::sim::sensors {
+namespace {
+
+constexpr double kG = 9.80665;
+const Eigen::Vector3d kAtRest(0, 0, kG);  // specific force of a level IMU at rest: +g up
+
+// Runs `seconds` of physics at `physics_rate` with a constant truth; returns the output samples.
+std::vector<limo::ImuSample> run(ImuModel& imu, double seconds, double physics_rate = 1000.0,
+                                 const Eigen::Vector3d& f = kAtRest,
+                                 const Eigen::Vector3d& w = Eigen::Vector3d::Zero()) {
+  std::vector<limo::ImuSample> out;
+  const int n = int(std::llround(seconds * physics_rate));
+  for (int k = 1; k <= n; ++k)
+    if (auto s = imu.push(k / physics_rate, f, w)) out.push_back(*s);
+  return out;
+}
+
+ImuConfig quiet(double rate = 200.0) {
+  ImuConfig c;
+  c.rate = rate;
+  c.noise = ImuNoise{0, 0, 0, 0, 0, 0};
+  return c;
+}
+
+TEST(ImuModel, AtRestReadsGravityUpAndZeroRate) {
+  ImuConfig c;  // default noise
+  c.rate = 200;
+  ImuModel imu(c);
+  const auto out = run(imu, 10.0);
+  ASSERT_EQ(out.size(), 2000u);
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero(), gyr = Eigen::Vector3d::Zero();
+  for (const auto& s : out) {
+    acc += s.acc / out.size();
+    gyr += s.gyr / out.size();
+  }
+  // Mean within white-noise error plus the bias walked in 10 s (sigma_b * sqrt(10)).
+  const double tol_acc = 4 * (c.noise.accelerometer_noise_density * std::sqrt(200.0 / 2000.0) +
+                              c.noise.accelerometer_random_walk * std::sqrt(10.0));
+  const double tol_gyr = 4 * (c.noise.gyroscope_noise_density * std::sqrt(200.0 / 2000.0) +
+                              c.noise.gyroscope_random_walk * std::sqrt(10.0));
+  EXPECT_LT((acc - kAtRest).cwiseAbs().maxCoeff(), tol_acc) << acc.transpose();
+  EXPECT_LT(gyr.cwiseAbs().maxCoeff(), tol_gyr) << gyr.transpose();
+}
+
+class WhiteNoise : public testing::TestWithParam<double> {};  // output rate, Hz
+
+TEST_P(WhiteNoise, SampleStdIsDensityOverSqrtDt) {
+  const double rate = GetParam();
+  ImuConfig c = quiet(rate);
+  c.noise.accelerometer_noise_density = 2e-3;
+  c.noise.gyroscope_noise_density = 1.7e-4;
+  ImuModel imu(c);
+  const auto out = run(imu, 60.0);
+  double s2a = 0, s2g = 0;
+  for (const auto& s : out) {
+    s2a += (s.acc - kAtRest).squaredNorm();
+    s2g += s.gyr.squaredNorm();
+  }
+  const double sd_acc = std::sqrt(s2a / (3.0 * out.size())), sd_gyr = std::sqrt(s2g / (3.0 * out.size()));
+  const double dt = 1.0 / rate;
+  EXPECT_NEAR(sd_acc / (2e-3 / std::sqrt(dt)), 1.0, 0.05);
+  EXPECT_NEAR(sd_gyr / (1.7e-4 / std::sqrt(dt)), 1.0, 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Rates, WhiteNoise, testing::Values(100.0, 400.0, 1000.0));
+
+TEST(ImuModel, BiasRandomWalkVarianceGrowsLinearly) {
+  // Across many seeds, Var[b(t)] = sigma_b^2 t (Kalibr random walk).
+  const double sb_acc = 3e-3, sb_gyr = 2e-5;
+  std::vector<double> a1, a4, g4;
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    ImuConfig c = quiet(100);
+    c.noise.accelerometer_random_walk = sb_acc;
+    c.noise.gyroscope_random_walk = sb_gyr;
+    c.seed = seed;
+    ImuModel imu(c);
+    const auto out = run(imu, 4.0);
+    ASSERT_EQ(out.size(), 400u);
+    for (int i = 0; i < 3; ++i) {
+      a1.push_back(out[99].acc[i] - kAtRest[i]);  // t = 1 s
+      a4.push_back(out[399].acc[i] - kAtRest[i]);  // t = 4 s
+      g4.push_back(out[399].gyr[i]);
+    }
+  }
+  auto var = [](const std::vector<double>& v) {
+    double s2 = 0;
+    for (double x : v) s2 += x * x;  // zero-mean by construction
+    return s2 / v.size();
+  };
+  // 900 draws: the variance estimate has ~5 % standard error.
+  EXPECT_NEAR(var(a1) / (sb_acc * sb_acc * 1.0), 1.0, 0.2);
+  EXPECT_NEAR(var(a4) / (sb_acc * sb_acc * 4.0), 1.0, 0.2);
+  EXPECT_NEAR(var(g4) / (sb_gyr * sb_gyr * 4.0), 1.0, 0.2);
+  EXPECT_NEAR(var(a4) / var(a1), 4.0, 1.0);
+}
+
+TEST(ImuModel, TurnOnBiasIsDrawnOncePerInstance) {
+  ImuConfig c = quiet(100);
+  c.noise.accelerometer_turn_on_bias = 0.1;
+  c.noise.gyroscope_turn_on_bias = 0.01;
+  ImuModel imu(c);
+  const Eigen::Vector3d b = imu.accelerometer_bias();
+  EXPECT_GT(b.norm(), 0.0);
+  const auto out = run(imu, 1.0);
+  for (const auto& s : out) ASSERT_LT((s.acc - kAtRest - b).norm(), 1e-12);
+}
+
+TEST(ImuDecimator, AveragesInsteadOfPicking) {
+  // A 500 Hz tone sampled at 1 kHz (+A, -A, ...): picking every 10th sample reads +A or -A
+  // forever; the interval average reads 0.
+  ImuModel imu(quiet(100));
+  std::vector<limo::ImuSample> out;
+  for (int k = 1; k <= 1000; ++k) {
+    const double a = (k % 2 ? 1.0 : -1.0);
+    if (auto s = imu.push(k / 1000.0, kAtRest + Eigen::Vector3d(a, 0, 0), Eigen::Vector3d(0, 0, a)))
+      out.push_back(*s);
+  }
+  ASSERT_EQ(out.size(), 100u);
+  for (const auto& s : out) {
+    ASSERT_NEAR(s.acc.x(), 0.0, 1e-12);
+    ASSERT_NEAR(s.gyr.z(), 0.0, 1e-12);
+  }
+}
+
+TEST(ImuDecimator, LinearSignalIsExactAtTheStampAndRatesMatch) {
+  // f(t) = a + b t: the box average stamped at the mean time equals f at the stamp.
+  for (double rate : {400.0, 250.0, 12.5}) {
+    ImuModel imu(quiet(rate));
+    std::vector<limo::ImuSample> out;
+    for (int k = 1; k <= 2000; ++k) {
+      const double t = k / 1000.0;
+      if (auto s = imu.push(t, Eigen::Vector3d(1 + 3 * t, -2 * t, kG), Eigen::Vector3d(0.5 * t, 0, 0)))
+        out.push_back(*s);
+    }
+    EXPECT_EQ(out.size(), std::size_t(std::llround(2.0 * rate))) << rate;
+    for (const auto& s : out) {
+      ASSERT_NEAR(s.acc.x(), 1 + 3 * s.t, 1e-9) << rate;
+      ASSERT_NEAR(s.acc.y(), -2 * s.t, 1e-9);
+      ASSERT_NEAR(s.gyr.x(), 0.5 * s.t, 1e-9);
+    }
+    // Output spacing is the output interval.
+    for (std::size_t i = 2; i < out.size(); ++i) ASSERT_NEAR(out[i].t - out[i - 1].t, 1.0 / rate, 1e-3);
+  }
+}
+
+TEST(ImuDecimator, PreservesTheMean) {
+  ImuModel imu(quiet(50));
+  double in_sum = 0, out_sum = 0;
+  int n_out = 0;
+  for (int k = 1; k <= 10000; ++k) {
+    const double t = k / 1000.0, a = std::sin(2 * std::numbers::pi * 37 * t) + 0.3 * std::cos(3 * t);
+    in_sum += a;
+    if (auto s = imu.push(t, Eigen::Vector3d(a, 0, 0), Eigen::Vector3d::Zero())) {
+      out_sum += s->acc.x();
+      ++n_out;
+    }
+  }
+  ASSERT_EQ(n_out, 500);
+  EXPECT_NEAR(out_sum / n_out, in_sum / 10000, 1e-12);
+}
+
+TEST(ImuModel, SaturatesAndQuantises) {
+  ImuConfig c;
+  c.rate = 100;
+  c.accelerometer_resolution = 0.01;
+  c.gyroscope_resolution = 0.001;
+  ImuModel imu(c);
+  const auto out = run(imu, 1.0, 1000.0, Eigen::Vector3d(30 * kG, -30 * kG, kG),
+                       Eigen::Vector3d(3000 * std::numbers::pi / 180, 0.2, 0));
+  ASSERT_EQ(out.size(), 100u);
+  for (const auto& s : out) {
+    EXPECT_NEAR(s.acc.x(), c.accelerometer_range, 0.005 + 1e-12);  // clipped, then quantised
+    EXPECT_NEAR(s.acc.y(), -c.accelerometer_range, 0.005 + 1e-12);
+    EXPECT_NEAR(s.gyr.x(), c.gyroscope_range, 0.0005 + 1e-12);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(s.acc[i] / 0.01, std::round(s.acc[i] / 0.01), 1e-6);
+      EXPECT_NEAR(s.gyr[i] / 0.001, std::round(s.gyr[i] / 0.001), 1e-6);
+    }
+  }
+}
+
+TEST(ImuModel, TimestampJitterKeepsStampsIncreasing) {
+  ImuConfig c = quiet(1000);
+  c.timestamp_jitter = 1e-4;
+  ImuModel imu(c);
+  const auto out = run(imu, 20.0);
+  double s2 = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double nominal = (i + 1) / 1000.0;
+    s2 += (out[i].t - nominal) * (out[i].t - nominal);
+    if (i > 0) {
+      ASSERT_GT(out[i].t, out[i - 1].t);
+    }
+  }
+  EXPECT_NEAR(std::sqrt(s2 / out.size()), 1e-4, 1e-5);
+}
+
+bool same_bytes(const std::vector<limo::ImuSample>& a, const std::vector<limo::ImuSample>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i].t, &b[i].t, sizeof(double)) || std::memcmp(a[i].acc.data(), b[i].acc.data(), 24) ||
+        std::memcmp(a[i].gyr.data(), b[i].gyr.data(), 24))
+      return false;
+  return true;
+}
+
+TEST(ImuModel, SeedAndStreamSelectTheNoise) {
+  auto make = [](std::uint64_t seed, std::uint64_t stream) {
+    ImuConfig c;
+    c.seed = seed;
+    c.stream = stream;
+    c.noise.accelerometer_turn_on_bias = 0.05;
+    ImuModel imu(c);
+    return run(imu, 1.0);
+  };
+  EXPECT_TRUE(same_bytes(make(3, 0), make(3, 0)));
+  EXPECT_FALSE(same_bytes(make(3, 0), make(4, 0)));
+  EXPECT_FALSE(same_bytes(make(3, 0), make(3, 1)));
+}
+
+TEST(ImuModel, RejectsBadInput) {
+  ImuModel imu(quiet());
+  EXPECT_THROW(imu.push(0.001, Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d::Zero()),
+               std::invalid_argument);
+  imu.push(0.002, kAtRest, Eigen::Vector3d::Zero());
+  EXPECT_THROW(imu.push(0.001, kAtRest, Eigen::Vector3d::Zero()), std::invalid_argument);
+  ImuConfig c;
+  c.rate = 0;
+  EXPECT_THROW(ImuModel{c}, std::invalid_argument);
+  c = ImuConfig{};
+  c.noise.gyroscope_noise_density = -1;
+  EXPECT_THROW(ImuModel{c}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace limo::sim::sensors
