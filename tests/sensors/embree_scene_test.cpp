@@ -84,23 +84,31 @@ std::string quat_attr(const Eigen::Quaterniond& q) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shapes, RangesInsideShape,
-    testing::Values(
-        ShapeCase{"box", R"(<geom type="box" size="3 4 2"/>)", {0.5, -0.3, 0.2},
-                  [](auto& o, auto& d) { return range_in_box(o, d, kBoxHalf); }},
-        ShapeCase{"rotated_box",
-                  "<geom type=\"box\" size=\"3 4 2\" pos=\"1 2 3\" quat=\"" + quat_attr(kBoxRot) + "\"/>",
-                  {1.3, 2.2, 2.9},
-                  [](auto& o, auto& d) {
-                    const Eigen::Matrix3d R = kBoxRot.toRotationMatrix();
-                    return range_in_box(R.transpose() * (o - Eigen::Vector3d(1, 2, 3)), R.transpose() * d,
-                                        kBoxHalf);
-                  }},
-        ShapeCase{"cylinder", R"(<geom type="cylinder" size="5 2" pos="0 0 1"/>)", {1.0, 0.5, 1.3},
-                  [](auto& o, auto& d) {
-                    return range_in_cylinder(o - Eigen::Vector3d(0, 0, 1), d, 5, 2);
-                  }},
-        ShapeCase{"sphere", R"(<geom type="sphere" size="6" pos="1 0 0"/>)", {0.5, 0.5, 0.5},
-                  [](auto& o, auto& d) { return range_in_sphere(o - Eigen::Vector3d(1, 0, 0), d, 6); }}),
+    testing::Values(ShapeCase{"box",
+                              R"(<geom type="box" size="3 4 2"/>)",
+                              {0.5, -0.3, 0.2},
+                              [](auto& o, auto& d) { return range_in_box(o, d, kBoxHalf); }},
+                    ShapeCase{"rotated_box",
+                              "<geom type=\"box\" size=\"3 4 2\" pos=\"1 2 3\" quat=\"" +
+                                  quat_attr(kBoxRot) + "\"/>",
+                              {1.3, 2.2, 2.9},
+                              [](auto& o, auto& d) {
+                                const Eigen::Matrix3d R = kBoxRot.toRotationMatrix();
+                                return range_in_box(R.transpose() * (o - Eigen::Vector3d(1, 2, 3)),
+                                                    R.transpose() * d, kBoxHalf);
+                              }},
+                    ShapeCase{"cylinder",
+                              R"(<geom type="cylinder" size="5 2" pos="0 0 1"/>)",
+                              {1.0, 0.5, 1.3},
+                              [](auto& o, auto& d) {
+                                return range_in_cylinder(o - Eigen::Vector3d(0, 0, 1), d, 5, 2);
+                              }},
+                    ShapeCase{"sphere",
+                              R"(<geom type="sphere" size="6" pos="1 0 0"/>)",
+                              {0.5, 0.5, 0.5},
+                              [](auto& o, auto& d) {
+                                return range_in_sphere(o - Eigen::Vector3d(1, 0, 0), d, 6);
+                              }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The same box as a mesh: MuJoCo builds the convex hull and re-centres it on its centroid.
@@ -147,11 +155,11 @@ TEST(EmbreeScene, DistanceToSurfaceOfAnalyticShapes) {
       <geom type="sphere" size="1" pos="10 0 0"/>
     </worldbody></mujoco>)");
   EmbreeScene scene(model.get());
-  EXPECT_NEAR(scene.distance_to_surface({2, 0, 0}), 1.5, 1e-9);     // radial
-  EXPECT_NEAR(scene.distance_to_surface({0, 0, 3}), 2.0, 1e-9);     // above the cap
+  EXPECT_NEAR(scene.distance_to_surface({2, 0, 0}), 1.5, 1e-9);                     // radial
+  EXPECT_NEAR(scene.distance_to_surface({0, 0, 3}), 2.0, 1e-9);                     // above the cap
   EXPECT_NEAR(scene.distance_to_surface({1.5, 0, 2}), std::hypot(1.0, 1.0), 1e-9);  // rim
-  EXPECT_NEAR(scene.distance_to_surface({0.1, 0, 0.2}), 0.4, 1e-9);  // inside
-  EXPECT_NEAR(scene.distance_to_surface({10, 0, 3}), 2.0, 1e-9);    // sphere
+  EXPECT_NEAR(scene.distance_to_surface({0.1, 0, 0.2}), 0.4, 1e-9);                 // inside
+  EXPECT_NEAR(scene.distance_to_surface({10, 0, 3}), 2.0, 1e-9);                    // sphere
 }
 
 TEST(EmbreeScene, SelectsStaticSceneGeomsAndNamesSurfaces) {
@@ -169,7 +177,8 @@ TEST(EmbreeScene, SelectsStaticSceneGeomsAndNamesSurfaces) {
   EmbreeScene scene(model.get());
   std::vector<std::string> names;
   for (const auto& s : scene.surfaces()) names.push_back(s.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"ground", "cone_blue_12", "cone_big_orange_3", "pole"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"ground", "cone_blue_12", "cone_big_orange_3", "pole"}));
   EXPECT_EQ(scene.surfaces()[0].kind, SurfaceKind::kGround);
   EXPECT_EQ(scene.surfaces()[1].kind, SurfaceKind::kConeBlue);
   EXPECT_EQ(scene.surfaces()[2].kind, SurfaceKind::kConeBigOrange);
@@ -185,7 +194,8 @@ TEST(EmbreeScene, SelectsStaticSceneGeomsAndNamesSurfaces) {
 }
 
 TEST(EmbreeScene, UnsupportedGeomTypeNamesTheGeom) {
-  auto model = load_mjcf(R"(<mujoco><worldbody><geom name="egg" type="ellipsoid" size="1 2 3"/></worldbody></mujoco>)");
+  auto model = load_mjcf(
+      R"(<mujoco><worldbody><geom name="egg" type="ellipsoid" size="1 2 3"/></worldbody></mujoco>)");
   try {
     EmbreeScene scene(model.get());
     FAIL() << "no exception";

@@ -45,7 +45,8 @@ TEST(FaultInjector, LidarLossWindowLeavesExactlyThatGap) {
   const auto in = point_stream();
   const auto out = filter_in_chunks(f, in);
   std::size_t expected = 0;
-  for (const auto& p : in) expected += !((p.t >= 0.3 && p.t <= 0.5) || (p.t >= 0.8 && p.t <= 0.8001));
+  for (const auto& p : in)
+    expected += !((p.t >= 0.3 && p.t <= 0.5) || (p.t >= 0.8 && p.t <= 0.8001));
   EXPECT_EQ(out.size(), expected);
   double largest_gap = 0, gap_start = 0;
   for (std::size_t i = 1; i < out.size(); ++i)
@@ -145,7 +146,9 @@ TEST(FaultInjector, LostSectorsReturnNothing) {
   FaultInjector f(c);
   const auto in = point_stream();
   const auto out = filter_in_chunks(f, in);
-  auto lost = [](double az_deg) { return (az_deg >= 80 && az_deg < 100) || az_deg >= 170 || az_deg < -170; };
+  auto lost = [](double az_deg) {
+    return (az_deg >= 80 && az_deg < 100) || az_deg >= 170 || az_deg < -170;
+  };
   std::size_t expected = 0;
   for (const auto& p : in) expected += !lost(std::atan2(p.y, p.x) / kDeg);
   EXPECT_EQ(out.size(), expected);

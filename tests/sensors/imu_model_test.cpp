@@ -66,7 +66,8 @@ TEST_P(WhiteNoise, SampleStdIsDensityOverSqrtDt) {
     s2a += (s.acc - kAtRest).squaredNorm();
     s2g += s.gyr.squaredNorm();
   }
-  const double sd_acc = std::sqrt(s2a / (3.0 * out.size())), sd_gyr = std::sqrt(s2g / (3.0 * out.size()));
+  const double sd_acc = std::sqrt(s2a / (3.0 * out.size())),
+               sd_gyr = std::sqrt(s2g / (3.0 * out.size()));
   const double dt = 1.0 / rate;
   EXPECT_NEAR(sd_acc / (2e-3 / std::sqrt(dt)), 1.0, 0.05);
   EXPECT_NEAR(sd_gyr / (1.7e-4 / std::sqrt(dt)), 1.0, 0.05);
@@ -87,7 +88,7 @@ TEST(ImuModel, BiasRandomWalkVarianceGrowsLinearly) {
     const auto out = run(imu, 4.0);
     ASSERT_EQ(out.size(), 400u);
     for (int i = 0; i < 3; ++i) {
-      a1.push_back(out[99].acc[i] - kAtRest[i]);  // t = 1 s
+      a1.push_back(out[99].acc[i] - kAtRest[i]);   // t = 1 s
       a4.push_back(out[399].acc[i] - kAtRest[i]);  // t = 4 s
       g4.push_back(out[399].gyr[i]);
     }
@@ -139,7 +140,8 @@ TEST(ImuDecimator, LinearSignalIsExactAtTheStampAndRatesMatch) {
     std::vector<limo::ImuSample> out;
     for (int k = 1; k <= 2000; ++k) {
       const double t = k / 1000.0;
-      if (auto s = imu.push(t, Eigen::Vector3d(1 + 3 * t, -2 * t, kG), Eigen::Vector3d(0.5 * t, 0, 0)))
+      if (auto s =
+              imu.push(t, Eigen::Vector3d(1 + 3 * t, -2 * t, kG), Eigen::Vector3d(0.5 * t, 0, 0)))
         out.push_back(*s);
     }
     EXPECT_EQ(out.size(), std::size_t(std::llround(2.0 * rate))) << rate;
@@ -149,7 +151,8 @@ TEST(ImuDecimator, LinearSignalIsExactAtTheStampAndRatesMatch) {
       ASSERT_NEAR(s.gyr.x(), 0.5 * s.t, 1e-9);
     }
     // Output spacing is the output interval.
-    for (std::size_t i = 2; i < out.size(); ++i) ASSERT_NEAR(out[i].t - out[i - 1].t, 1.0 / rate, 1e-3);
+    for (std::size_t i = 2; i < out.size(); ++i)
+      ASSERT_NEAR(out[i].t - out[i - 1].t, 1.0 / rate, 1e-3);
   }
 }
 
@@ -158,7 +161,8 @@ TEST(ImuDecimator, PreservesTheMean) {
   double in_sum = 0, out_sum = 0;
   int n_out = 0;
   for (int k = 1; k <= 10000; ++k) {
-    const double t = k / 1000.0, a = std::sin(2 * std::numbers::pi * 37 * t) + 0.3 * std::cos(3 * t);
+    const double t = k / 1000.0,
+                 a = std::sin(2 * std::numbers::pi * 37 * t) + 0.3 * std::cos(3 * t);
     in_sum += a;
     if (auto s = imu.push(t, Eigen::Vector3d(a, 0, 0), Eigen::Vector3d::Zero())) {
       out_sum += s->acc.x();
@@ -208,7 +212,8 @@ TEST(ImuModel, TimestampJitterKeepsStampsIncreasing) {
 bool same_bytes(const std::vector<limo::ImuSample>& a, const std::vector<limo::ImuSample>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::memcmp(&a[i].t, &b[i].t, sizeof(double)) || std::memcmp(a[i].acc.data(), b[i].acc.data(), 24) ||
+    if (std::memcmp(&a[i].t, &b[i].t, sizeof(double)) ||
+        std::memcmp(a[i].acc.data(), b[i].acc.data(), 24) ||
         std::memcmp(a[i].gyr.data(), b[i].gyr.data(), 24))
       return false;
   return true;

@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
-#include <algorithm>
 
 #include "limo/sim/sensors/spinning_lidar.hpp"
 #include "mjcf.hpp"
@@ -50,7 +50,8 @@ TEST(SweepAssembler, CutsTheStreamIntoWholeRevolutions) {
     const Sweep& s = sweeps[i];
     EXPECT_EQ(s.index, std::int64_t(i) - 1);
     EXPECT_NEAR(s.t_start, 0.013 + 0.1 * s.index, 1e-12);
-    EXPECT_EQ(s.points.size(), std::size_t(m.columns) * m.beams()) << "sweep " << s.index;  // closed room
+    EXPECT_EQ(s.points.size(), std::size_t(m.columns) * m.beams())
+        << "sweep " << s.index;  // closed room
     for (const auto& p : s.points) {
       ASSERT_GE(p.t, s.t_start);
       ASSERT_LT(p.t, s.t_end);
@@ -89,7 +90,8 @@ std::vector<std::vector<double>> read_rows(const fs::path& p, char sep = ' ', bo
 }
 
 TEST(KittiWriter, WritesFilesThatReadBack) {
-  const fs::path dir = fs::temp_directory_path() / ("limo_kitti_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("limo_kitti_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   Sweep s0, s1;
   s0.index = 0;
@@ -131,7 +133,7 @@ TEST(KittiWriter, WritesFilesThatReadBack) {
     EXPECT_EQ(xyzi[4 * i], float(i));
     EXPECT_EQ(xyzi[4 * i + 1], float(-i));
     EXPECT_FLOAT_EQ(xyzi[4 * i + 3], 51.f * i / 255.f);  // KITTI reflectance in [0, 1]
-    EXPECT_NEAR(xyzt[4 * i + 3], 0.01 * i, 1e-7);         // seconds from the sweep start
+    EXPECT_NEAR(xyzt[4 * i + 3], 0.01 * i, 1e-7);        // seconds from the sweep start
   }
   const auto poses = read_rows(dir / "poses.txt");
   ASSERT_EQ(poses.size(), 2u);
@@ -157,15 +159,17 @@ TEST(KittiWriter, WritesFilesThatReadBack) {
   EXPECT_NEAR(times[1][0], 0.1, 1e-9);
   std::ifstream calib(dir / "calib.txt");
   std::string text((std::istreambuf_iterator<char>(calib)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("T_imu_lidar: 1.000000000e+00 0.000000000e+00 0.000000000e+00 1.000000000e-01"),
-            std::string::npos)
+  EXPECT_NE(
+      text.find("T_imu_lidar: 1.000000000e+00 0.000000000e+00 0.000000000e+00 1.000000000e-01"),
+      std::string::npos)
       << text;
   EXPECT_NE(text.find("VLP-16"), std::string::npos);
   fs::remove_all(dir);
 }
 
 TEST(KittiWriter, UnwritableFolderNamesThePath) {
-  const fs::path file = fs::temp_directory_path() / ("limo_kitti_file_" + std::to_string(::getpid()));
+  const fs::path file =
+      fs::temp_directory_path() / ("limo_kitti_file_" + std::to_string(::getpid()));
   std::ofstream(file) << "x";
   try {
     KittiWriter w(file / "out");

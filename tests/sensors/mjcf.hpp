@@ -15,7 +15,9 @@ struct ModelDeleter {
 };
 using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 
-inline void throw_mujoco_error(const char* msg) { throw std::runtime_error(std::string("MuJoCo error: ") + msg); }
+inline void throw_mujoco_error(const char* msg) {
+  throw std::runtime_error(std::string("MuJoCo error: ") + msg);
+}
 inline void throw_mujoco_warning(const char* msg) {
   throw std::runtime_error(std::string("MuJoCo warning: ") + msg);
 }
@@ -27,7 +29,8 @@ inline ModelPtr load_mjcf(const std::string& xml) {
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "scene.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, int(xml.size())) != 0) throw std::runtime_error("VFS full");
+  if (mj_makeEmptyFileVFS(vfs.get(), name, int(xml.size())) != 0)
+    throw std::runtime_error("VFS full");
   const int i = mj_findFileVFS(vfs.get(), name);
   std::memcpy(vfs->filedata[i], xml.data(), xml.size());
   char error[1000] = "";

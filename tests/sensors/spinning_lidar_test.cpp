@@ -41,8 +41,8 @@ Eigen::Isometry3d pose(const Eigen::Vector3d& p, double yaw) {
 
 // Scans [t0, t1] in steps of dt from a pose function, as the harness does each physics step.
 template <class PoseAt>
-std::vector<limo::Point> scan_steps(const SpinningLidar& lidar, PoseAt pose_at, double t0, double t1, double dt,
-                                    std::vector<PointTag>* tags = nullptr) {
+std::vector<limo::Point> scan_steps(const SpinningLidar& lidar, PoseAt pose_at, double t0,
+                                    double t1, double dt, std::vector<PointTag>* tags = nullptr) {
   std::vector<limo::Point> out;
   const int steps = int(std::llround((t1 - t0) / dt));
   for (int k = 0; k < steps; ++k) {
@@ -58,7 +58,8 @@ std::size_t rays_in(const LidarModel& m, double t0, double t1) {
   const double tc = 1.0 / (m.rotation_rate * m.columns);
   for (std::int64_t g = std::int64_t(std::floor(t0 / tc)) - 2; g * tc <= t1 + tc; ++g)
     for (std::size_t b = 0; b < m.beams(); ++b) {
-      const double t = m.phase + double(g) / (m.rotation_rate * m.columns) + m.beam_firing_offset(b);
+      const double t =
+          m.phase + double(g) / (m.rotation_rate * m.columns) + m.beam_firing_offset(b);
       if (t > t0 && t <= t1) ++n;
     }
   return n;
@@ -76,7 +77,8 @@ TEST_P(StaticInRoom, RangesAreTheBoxRangesAndEveryRayReturns) {
   const Eigen::Vector3d o(0.7, -1.1, 0.4);
   const Eigen::Isometry3d T = pose(o, 0.3);
   std::vector<PointTag> tags;
-  auto pts = scan_steps(lidar, [&](double) { return T; }, -0.0004, 0.1006, 0.001, &tags);
+  auto pts = scan_steps(
+      lidar, [&](double) { return T; }, -0.0004, 0.1006, 0.001, &tags);
   ASSERT_EQ(pts.size(), rays_in(m, -0.0004, 0.1006));
   ASSERT_EQ(tags.size(), pts.size());
   double max_err = 0;
@@ -89,15 +91,18 @@ TEST_P(StaticInRoom, RangesAreTheBoxRangesAndEveryRayReturns) {
     }
     // The ray's elevation is its ring's vertical angle, its time its column's plus the offset.
     ASSERT_NEAR(std::asin(p.z() / p.norm()), m.vertical_angle[pts[i].ring], 1e-5);
-    ASSERT_NEAR(pts[i].t, lidar.column_time(tags[i].sweep * m.columns + tags[i].column) +
-                              m.beam_firing_offset(pts[i].ring), 1e-12);
+    ASSERT_NEAR(pts[i].t,
+                lidar.column_time(tags[i].sweep * m.columns + tags[i].column) +
+                    m.beam_firing_offset(pts[i].ring),
+                1e-12);
     ASSERT_EQ(lidar.sweep_index(pts[i].t), tags[i].sweep);
   }
   EXPECT_LT(max_err, 1e-4);
   std::cout << GetParam() << ": " << pts.size() << " points, max range error " << max_err << " m\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, StaticInRoom, testing::Values("VLP-16", "HDL-32E", "HDL-64E", "OS1-128"),
+INSTANTIATE_TEST_SUITE_P(Models, StaticInRoom,
+                         testing::Values("VLP-16", "HDL-32E", "HDL-64E", "OS1-128"),
                          [](const auto& info) {
                            std::string s = info.param;
                            for (char& c : s)
@@ -148,8 +153,8 @@ TEST_P(PastAWall, PointsLieOnTheWallOnlyWithThePerRayPose) {
   }
   const double rms_start = std::sqrt(sum2_start / pts.size());
   std::cout << mo.name << ": " << pts.size() << " wall points; off-wall max with per-ray pose "
-            << max_err_true << " m; with sweep-start pose max " << max_err_start << " m, rms " << rms_start
-            << " m\n";
+            << max_err_true << " m; with sweep-start pose max " << max_err_start << " m, rms "
+            << rms_start << " m\n";
   RecordProperty("max_err_per_ray_pose_m", std::to_string(max_err_true));
   RecordProperty("max_err_sweep_start_pose_m", std::to_string(max_err_start));
   EXPECT_LT(max_err_true, 1e-4);
@@ -179,8 +184,8 @@ LidarModel noisy_vlp16() {
 bool same_bytes(const std::vector<limo::Point>& a, const std::vector<limo::Point>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z || a[i].intensity != b[i].intensity ||
-        a[i].t != b[i].t || a[i].ring != b[i].ring)
+    if (a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z ||
+        a[i].intensity != b[i].intensity || a[i].t != b[i].t || a[i].ring != b[i].ring)
       return false;
   return true;
 }
@@ -192,7 +197,8 @@ TEST(SpinningLidar, RangeNoiseAndDropoutHaveTheirStatistics) {
   SpinningLidar lidar(scene, m);
   const Eigen::Vector3d o(0.7, -1.1, 0.4);
   const Eigen::Isometry3d T = pose(o, 0);
-  const auto pts = scan_steps(lidar, [&](double) { return T; }, 0.0, 0.5, 0.001);
+  const auto pts = scan_steps(
+      lidar, [&](double) { return T; }, 0.0, 0.5, 0.001);
   const std::size_t rays = rays_in(m, 0.0, 0.5);
   const double kept = double(pts.size()) / rays;
   double sum = 0, sum2 = 0;
@@ -203,7 +209,8 @@ TEST(SpinningLidar, RangeNoiseAndDropoutHaveTheirStatistics) {
     sum2 += e * e;
   }
   const double mean = sum / pts.size(), sd = std::sqrt(sum2 / pts.size() - mean * mean);
-  std::cout << "kept " << kept << " of rays (expect 0.8), noise mean " << mean << " sd " << sd << "\n";
+  std::cout << "kept " << kept << " of rays (expect 0.8), noise mean " << mean << " sd " << sd
+            << "\n";
   EXPECT_NEAR(kept, 0.8, 0.005);
   EXPECT_NEAR(sd, 0.03, 0.03 * 0.05);
   EXPECT_NEAR(mean, 0.0, 0.001);
@@ -211,14 +218,20 @@ TEST(SpinningLidar, RangeNoiseAndDropoutHaveTheirStatistics) {
 
 TEST(SpinningLidar, RangeDependentDropoutGrowsToMaxRange) {
   // Ground plane seen from 2 m: the range of ring r is fixed, so its return rate is known.
-  auto model = load_mjcf(R"(<mujoco><worldbody><geom type="plane" size="0 0 1"/></worldbody></mujoco>)");
+  auto model =
+      load_mjcf(R"(<mujoco><worldbody><geom type="plane" size="0 0 1"/></worldbody></mujoco>)");
   EmbreeScene scene(model.get());
   LidarModel m = lidar_model("HDL-64E");
   m.range_noise_sigma = 0;
   m.max_range = 60;
   m.dropout_range_start = 10;
   SpinningLidar lidar(scene, m);
-  const auto pts = scan_steps(lidar, [](double) { return pose({0, 0, 2}, 0); }, 0.0, 0.5, 0.001);
+  const auto pts = scan_steps(
+      lidar,
+      [](double) {
+        return pose({0, 0, 2}, 0);
+      },
+      0.0, 0.5, 0.001);
   std::vector<int> count(m.beams(), 0);
   for (const auto& p : pts) ++count[p.ring];
   const double rays_per_ring = 0.5 * m.rotation_rate * m.columns;
@@ -276,7 +289,12 @@ TEST(SpinningLidar, SeedSelectsTheNoise) {
     SpinningLidarConfig c;
     c.seed = seed;
     SpinningLidar lidar(scene, noisy_vlp16(), c);
-    return scan_steps(lidar, [](double) { return pose({0, 0, 0}, 0); }, 0.0, 0.05, 0.001);
+    return scan_steps(
+        lidar,
+        [](double) {
+          return pose({0, 0, 0}, 0);
+        },
+        0.0, 0.05, 0.001);
   };
   EXPECT_TRUE(same_bytes(run(5), run(5)));
   EXPECT_FALSE(same_bytes(run(5), run(6)));

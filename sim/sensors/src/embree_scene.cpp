@@ -26,12 +26,17 @@ SurfaceKind kind_from_name(const std::string& name, int type) {
 
 float reflectivity_of(SurfaceKind kind) {
   switch (kind) {
-    case SurfaceKind::kGround: return 0.15f;  // asphalt
-    case SurfaceKind::kConeBlue: return 0.3f;
-    case SurfaceKind::kConeYellow: return 0.7f;
+    case SurfaceKind::kGround:
+      return 0.15f;  // asphalt
+    case SurfaceKind::kConeBlue:
+      return 0.3f;
+    case SurfaceKind::kConeYellow:
+      return 0.7f;
     case SurfaceKind::kConeOrange:
-    case SurfaceKind::kConeBigOrange: return 0.6f;
-    case SurfaceKind::kOther: break;
+    case SurfaceKind::kConeBigOrange:
+      return 0.6f;
+    case SurfaceKind::kOther:
+      break;
   }
   return 0.4f;
 }
@@ -64,15 +69,15 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
 /// One Embree geometry: triangles (world coordinates) or an analytic primitive in its frame.
 struct Geometry {
   Shape shape = Shape::kTriangles;
-  std::vector<float> vertices;          // x, y, z (+1 pad) per vertex, world frame
-  std::vector<unsigned> indices;        // 3 per triangle
+  std::vector<float> vertices;                      // x, y, z (+1 pad) per vertex, world frame
+  std::vector<unsigned> indices;                    // 3 per triangle
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // world <- local (analytic shapes)
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0, half_height = 0.0;
 
   // Smallest t in [t_min, t_max] where the local ray o + t d meets the primitive; local normal.
-  bool intersect_local(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max,
-                       double& t_hit, Eigen::Vector3d& n) const {
+  bool intersect_local(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min,
+                       double t_max, double& t_hit, Eigen::Vector3d& n) const {
     bool found = false;
     auto consider = [&](double t, const Eigen::Vector3d& normal) {
       if (t >= t_min && t <= t_max && (!found || t < t_hit)) {
@@ -90,7 +95,7 @@ struct Geometry {
       for (double t : {(-b - s) / a, (-b + s) / a}) {
         const Eigen::Vector3d q = o + t * d;
         if (shape == Shape::kCapsule && std::abs(q.z()) < half_height) continue;  // lateral part
-        if (shape == Shape::kCapsule && (q.z() - c.z()) * c.z() < 0) continue;     // other half
+        if (shape == Shape::kCapsule && (q.z() - c.z()) * c.z() < 0) continue;    // other half
         consider(t, (q - c) / radius);
       }
     };
@@ -108,7 +113,8 @@ struct Geometry {
         const double s = std::sqrt(disc);
         for (double t : {(-b - s) / a, (-b + s) / a}) {
           const Eigen::Vector3d q = o + t * d;
-          if (std::abs(q.z()) <= half_height) consider(t, Eigen::Vector3d(q.x(), q.y(), 0) / radius);
+          if (std::abs(q.z()) <= half_height)
+            consider(t, Eigen::Vector3d(q.x(), q.y(), 0) / radius);
         }
       }
     }
@@ -131,7 +137,8 @@ struct Geometry {
   // Distance from a local point to the primitive's surface.
   double distance_local(const Eigen::Vector3d& p) const {
     switch (shape) {
-      case Shape::kSphere: return std::abs(p.norm() - radius);
+      case Shape::kSphere:
+        return std::abs(p.norm() - radius);
       case Shape::kCapsule: {
         const Eigen::Vector3d axis_point(0, 0, std::clamp(p.z(), -half_height, half_height));
         return std::abs((p - axis_point).norm() - radius);
@@ -142,7 +149,8 @@ struct Geometry {
         if (dr <= 0 && dz <= 0) return std::min(-dr, -dz);
         return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
       }
-      case Shape::kTriangles: break;
+      case Shape::kTriangles:
+        break;
     }
     return std::numeric_limits<double>::infinity();
   }
@@ -168,10 +176,10 @@ struct EmbreeScene::Impl {
     surfaces.push_back(std::move(info));
     Geometry& geo = geometries.back();
     RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, geo.vertices.data(), 0,
-                               4 * sizeof(float), geo.vertices.size() / 4);
-    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, geo.indices.data(), 0,
-                               3 * sizeof(unsigned), geo.indices.size() / 3);
+    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               geo.vertices.data(), 0, 4 * sizeof(float), geo.vertices.size() / 4);
+    rtcSetSharedGeometryBuffer(rg, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, geo.indices.data(),
+                               0, 3 * sizeof(unsigned), geo.indices.size() / 3);
     rtcSetGeometryMask(rg, 0xFFFFFFFFu);
     rtcCommitGeometry(rg);
     rtcAttachGeometryByID(scene, rg, id);
@@ -202,8 +210,10 @@ void intersect_callback(const RTCIntersectFunctionNArguments* args) {
   const unsigned N = args->N;
   for (unsigned i = 0; i < N; ++i) {
     if (args->valid[i] != -1) continue;
-    const Eigen::Vector3d o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
-    const Eigen::Vector3d d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+    const Eigen::Vector3d o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
+                            RTCRayN_org_z(ray, N, i));
+    const Eigen::Vector3d d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
+                            RTCRayN_dir_z(ray, N, i));
     double t = 0;
     Eigen::Vector3d n;
     if (!g->intersect_local(g->R.transpose() * (o - g->center), g->R.transpose() * d,
@@ -287,14 +297,16 @@ void EmbreeScene::Impl::add_analytic(Geometry&& g, SurfaceInfo&& info) {
   rtcReleaseGeometry(rg);
 }
 
-EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : impl_(std::make_unique<Impl>()) {
+EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config)
+    : impl_(std::make_unique<Impl>()) {
   if (!m) throw std::invalid_argument("EmbreeScene: null mjModel");
   if (!(config.plane_half_size > 0))
     throw std::invalid_argument("EmbreeSceneConfig.plane_half_size must be > 0");
   impl_->device = rtcNewDevice("threads=1");
   if (!impl_->device) throw std::runtime_error("EmbreeScene: rtcNewDevice failed");
   impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  // Default (non-robust) traversal: the closed-room tests show no ray leaking through edges,
+  // and RTC_SCENE_FLAG_ROBUST costs throughput.
 
   // World poses of the static geoms from the model's reference configuration.
   mjData* d = mj_makeData(m);
@@ -303,10 +315,11 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : im
   impl_->geometries.reserve(std::size_t(m->ngeom));
   for (int gi = 0; gi < m->ngeom; ++gi) {
     if (m->body_weldid[m->geom_bodyid[gi]] != 0) continue;  // moves with a joint
-    if (std::find(config.excluded_groups.begin(), config.excluded_groups.end(), m->geom_group[gi]) !=
-        config.excluded_groups.end())
+    if (std::find(config.excluded_groups.begin(), config.excluded_groups.end(),
+                  m->geom_group[gi]) != config.excluded_groups.end())
       continue;
-    if (!config.include_visual_only && m->geom_contype[gi] == 0 && m->geom_conaffinity[gi] == 0) continue;
+    if (!config.include_visual_only && m->geom_contype[gi] == 0 && m->geom_conaffinity[gi] == 0)
+      continue;
 
     const char* raw_name = mj_id2name(m, mjOBJ_GEOM, gi);
     SurfaceInfo info;
@@ -314,12 +327,14 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : im
     info.name = raw_name ? raw_name : "";
     info.kind = kind_from_name(info.name, m->geom_type[gi]);
     info.reflectivity = reflectivity_of(info.kind);
-    const std::string label = "geom " + std::to_string(gi) + (info.name.empty() ? "" : " '" + info.name + "'");
+    const std::string label =
+        "geom " + std::to_string(gi) + (info.name.empty() ? "" : " '" + info.name + "'");
 
     Eigen::Matrix3d R;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R(r, c) = d->geom_xmat[9 * gi + 3 * r + c];
-    const Eigen::Vector3d pos(d->geom_xpos[3 * gi], d->geom_xpos[3 * gi + 1], d->geom_xpos[3 * gi + 2]);
+    const Eigen::Vector3d pos(d->geom_xpos[3 * gi], d->geom_xpos[3 * gi + 1],
+                              d->geom_xpos[3 * gi + 2]);
     const double* size = m->geom_size + 3 * gi;
 
     Geometry g;
@@ -333,14 +348,16 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : im
       case mjGEOM_PLANE: {
         const double hx = size[0] > 0 ? size[0] : config.plane_half_size;
         const double hy = size[1] > 0 ? size[1] : config.plane_half_size;
-        for (auto [x, y] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}}) push_vertex({x, y, 0});
+        for (auto [x, y] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}})
+          push_vertex({x, y, 0});
         g.indices = {0, 1, 2, 0, 2, 3};
         impl_->add_triangles(std::move(g), std::move(info));
         break;
       }
       case mjGEOM_BOX: {
         for (int k = 0; k < 8; ++k)
-          push_vertex({k & 1 ? size[0] : -size[0], k & 2 ? size[1] : -size[1], k & 4 ? size[2] : -size[2]});
+          push_vertex(
+              {k & 1 ? size[0] : -size[0], k & 2 ? size[1] : -size[1], k & 4 ? size[2] : -size[2]});
         // Two triangles per face (outward winding does not matter for ray casting).
         g.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
                      2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
@@ -356,7 +373,8 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config) : im
           push_vertex({mv[0], mv[1], mv[2]});
         }
         for (int f = 0; f < nf; ++f)
-          for (int k = 0; k < 3; ++k) g.indices.push_back(unsigned(m->mesh_face[3 * (fadr + f) + k]));
+          for (int k = 0; k < 3; ++k)
+            g.indices.push_back(unsigned(m->mesh_face[3 * (fadr + f) + k]));
         impl_->add_triangles(std::move(g), std::move(info));
         break;
       }
@@ -428,8 +446,14 @@ double EmbreeScene::distance_to_surface(const Eigen::Vector3d& p) const {
   return state.best;
 }
 
-const std::vector<SurfaceInfo>& EmbreeScene::surfaces() const { return impl_->surfaces; }
-std::size_t EmbreeScene::triangle_count() const { return impl_->triangles; }
-void* EmbreeScene::rtc_scene() const { return impl_->scene; }
+const std::vector<SurfaceInfo>& EmbreeScene::surfaces() const {
+  return impl_->surfaces;
+}
+std::size_t EmbreeScene::triangle_count() const {
+  return impl_->triangles;
+}
+void* EmbreeScene::rtc_scene() const {
+  return impl_->scene;
+}
 
 }  // namespace limo::sim::sensors

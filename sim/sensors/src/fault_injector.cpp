@@ -18,8 +18,8 @@ void check_windows(const std::vector<TimeWindow>& windows, const std::string& fi
     const auto& w = windows[i];
     const std::string name = field + "[" + std::to_string(i) + "]";
     require(std::isfinite(w.t0) && std::isfinite(w.t1), name + " has a non-finite time");
-    require(w.t1 >= w.t0, name + " ends (t1 = " + std::to_string(w.t1) + " s) before it starts (t0 = " +
-                              std::to_string(w.t0) + " s)");
+    require(w.t1 >= w.t0, name + " ends (t1 = " + std::to_string(w.t1) +
+                              " s) before it starts (t0 = " + std::to_string(w.t0) + " s)");
   }
 }
 

@@ -12,9 +12,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("ImuConfig: " + what);
 }
 
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 
-double quantise(double v, double step) { return step > 0 ? step * std::round(v / step) : v; }
+double quantise(double v, double step) {
+  return step > 0 ? step * std::round(v / step) : v;
+}
 
 Eigen::Vector3d clip_and_quantise(const Eigen::Vector3d& v, double range, double step) {
   Eigen::Vector3d out;
@@ -25,7 +29,8 @@ Eigen::Vector3d clip_and_quantise(const Eigen::Vector3d& v, double range, double
 }  // namespace
 
 void ImuConfig::validate() const {
-  require(std::isfinite(rate) && rate > 0, "rate must be > 0 Hz (got " + std::to_string(rate) + ")");
+  require(std::isfinite(rate) && rate > 0,
+          "rate must be > 0 Hz (got " + std::to_string(rate) + ")");
   const ImuNoise& n = noise;
   require(n.accelerometer_noise_density >= 0, "noise.accelerometer_noise_density must be >= 0");
   require(n.accelerometer_random_walk >= 0, "noise.accelerometer_random_walk must be >= 0");
@@ -42,7 +47,8 @@ void ImuConfig::validate() const {
 
 ImuDecimator::ImuDecimator(double rate) : rate_(rate) {
   if (!(std::isfinite(rate) && rate > 0))
-    throw std::invalid_argument("ImuDecimator: rate must be > 0 Hz (got " + std::to_string(rate) + ")");
+    throw std::invalid_argument("ImuDecimator: rate must be > 0 Hz (got " + std::to_string(rate) +
+                                ")");
 }
 
 std::optional<limo::ImuSample> ImuDecimator::flush() {
@@ -80,8 +86,11 @@ std::optional<limo::ImuSample> ImuDecimator::push(const limo::ImuSample& in) {
 }
 
 ImuModel::ImuModel(const ImuConfig& config)
-    : config_(config), decimator_((config.validate(), config.rate)), rng_(config.seed, config.stream) {
-  for (int i = 0; i < 3; ++i) bias_acc_[i] = config_.noise.accelerometer_turn_on_bias * rng_.normal();
+    : config_(config),
+      decimator_((config.validate(), config.rate)),
+      rng_(config.seed, config.stream) {
+  for (int i = 0; i < 3; ++i)
+    bias_acc_[i] = config_.noise.accelerometer_turn_on_bias * rng_.normal();
   for (int i = 0; i < 3; ++i) bias_gyr_[i] = config_.noise.gyroscope_turn_on_bias * rng_.normal();
 }
 

@@ -10,7 +10,8 @@ namespace limo::sim::sensors {
 
 namespace {
 
-std::ofstream open_or_throw(const std::filesystem::path& path, std::ios::openmode mode = std::ios::out) {
+std::ofstream open_or_throw(const std::filesystem::path& path,
+                            std::ios::openmode mode = std::ios::out) {
   std::ofstream f(path, mode);
   if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
   f << std::setprecision(9) << std::fixed;
@@ -32,7 +33,8 @@ std::string scan_name(std::size_t index) {
 
 }  // namespace
 
-SweepAssembler::SweepAssembler(double sweep_period, double phase) : period_(sweep_period), phase_(phase) {
+SweepAssembler::SweepAssembler(double sweep_period, double phase)
+    : period_(sweep_period), phase_(phase) {
   if (!(std::isfinite(sweep_period) && sweep_period > 0))
     throw std::invalid_argument("SweepAssembler: sweep_period must be > 0 s");
   if (!std::isfinite(phase)) throw std::invalid_argument("SweepAssembler: phase not finite");
@@ -45,10 +47,11 @@ std::int64_t SweepAssembler::sweep_of(double t) const {
 std::vector<Sweep> SweepAssembler::push(std::span<const limo::Point> points) {
   std::vector<Sweep> done;
   for (const limo::Point& p : points) {
-    if (!std::isfinite(p.t)) throw std::invalid_argument("SweepAssembler: point with non-finite time");
+    if (!std::isfinite(p.t))
+      throw std::invalid_argument("SweepAssembler: point with non-finite time");
     if (p.t < last_t_)
-      throw std::invalid_argument("SweepAssembler: time goes backwards (" + std::to_string(p.t) + " < " +
-                                  std::to_string(last_t_) + ")");
+      throw std::invalid_argument("SweepAssembler: time goes backwards (" + std::to_string(p.t) +
+                                  " < " + std::to_string(last_t_) + ")");
     last_t_ = p.t;
     const std::int64_t k = sweep_of(p.t);
     if (open_ && open_->index != k) {
@@ -76,7 +79,8 @@ KittiWriter::KittiWriter(const std::filesystem::path& out_dir) : dir_(out_dir) {
   std::error_code ec;
   for (const char* sub : {"velodyne", "velodyne_t"}) {
     std::filesystem::create_directories(dir_ / sub, ec);
-    if (ec) throw std::runtime_error("cannot create '" + (dir_ / sub).string() + "': " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot create '" + (dir_ / sub).string() + "': " + ec.message());
   }
   imu_ = open_or_throw(dir_ / "imu.csv");
   imu_ << "t,ax,ay,az,gx,gy,gz\n";
@@ -114,13 +118,15 @@ void KittiWriter::write_sweep(const Sweep& sweep, const Eigen::Isometry3d& T_wor
   for (auto [sub, data] : {std::pair{"velodyne", &xyzi}, std::pair{"velodyne_t", &xyzt}}) {
     const auto path = dir_ / sub / name;
     std::ofstream f = open_or_throw(path, std::ios::out | std::ios::binary);
-    f.write(reinterpret_cast<const char*>(data->data()), std::streamsize(data->size() * sizeof(float)));
+    f.write(reinterpret_cast<const char*>(data->data()),
+            std::streamsize(data->size() * sizeof(float)));
     if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
   }
   if (!T_world_lidar0_) T_world_lidar0_ = T_world_lidar_start;
   write_3x4(poses_, T_world_lidar0_->inverse() * T_world_lidar_start);
   times_ << sweep.t_start << "\n";
-  if (!poses_ || !times_) throw std::runtime_error("cannot write poses.txt/times.txt in '" + dir_.string() + "'");
+  if (!poses_ || !times_)
+    throw std::runtime_error("cannot write poses.txt/times.txt in '" + dir_.string() + "'");
   ++scans_;
 }
 
@@ -133,8 +139,8 @@ void KittiWriter::write_imu(const limo::ImuSample& s) {
 void KittiWriter::write_ground_truth(double t, const Eigen::Isometry3d& T_world_imu) {
   const Eigen::Quaterniond q(T_world_imu.linear());
   const Eigen::Vector3d p = T_world_imu.translation();
-  gt_ << t << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z()
-      << ' ' << q.w() << '\n';
+  gt_ << t << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' '
+      << q.z() << ' ' << q.w() << '\n';
   if (!gt_) throw std::runtime_error("cannot write '" + (dir_ / "gt.tum").string() + "'");
 }
 

@@ -15,7 +15,8 @@ void require(bool ok, const std::string& model, const std::string& what) {
 }
 
 // Beams evenly spaced from `lowest_deg` to `highest_deg`, fired simultaneously.
-LidarModel uniform_model(const std::string& name, int beams, double lowest_deg, double highest_deg) {
+LidarModel uniform_model(const std::string& name, int beams, double lowest_deg,
+                         double highest_deg) {
   LidarModel m;
   m.name = name;
   for (int r = 0; r < beams; ++r)
@@ -99,12 +100,13 @@ void LidarModel::validate() const {
     require(std::isfinite(vertical_angle[b]) && std::abs(vertical_angle[b]) < std::numbers::pi / 2,
             name, "vertical_angle[" + std::to_string(b) + "] not finite or not in (-pi/2, pi/2)");
     if (b > 0)
-      require(vertical_angle[b] >= vertical_angle[b - 1], name,
-              "vertical_angle must be ascending (ring 0 = lowest beam), index " + std::to_string(b));
+      require(
+          vertical_angle[b] >= vertical_angle[b - 1], name,
+          "vertical_angle must be ascending (ring 0 = lowest beam), index " + std::to_string(b));
   }
   require(azimuth_offset.empty() || azimuth_offset.size() == beams(), name,
-          "azimuth_offset has " + std::to_string(azimuth_offset.size()) + " entries, expected 0 or " +
-              std::to_string(beams()));
+          "azimuth_offset has " + std::to_string(azimuth_offset.size()) +
+              " entries, expected 0 or " + std::to_string(beams()));
   require(firing_offset.empty() || firing_offset.size() == beams(), name,
           "firing_offset has " + std::to_string(firing_offset.size()) + " entries, expected 0 or " +
               std::to_string(beams()));
@@ -116,19 +118,24 @@ void LidarModel::validate() const {
                 firing_offset[b] < column_period(),
             name, "firing_offset[" + std::to_string(b) + "] must lie in [0, column_period)");
   for (std::size_t b = 0; b < azimuth_offset.size(); ++b)
-    require(std::isfinite(azimuth_offset[b]), name, "azimuth_offset[" + std::to_string(b) + "] not finite");
+    require(std::isfinite(azimuth_offset[b]), name,
+            "azimuth_offset[" + std::to_string(b) + "] not finite");
   require(std::isfinite(min_range) && min_range >= 0, name, "min_range must be >= 0");
   require(std::isfinite(max_range) && max_range > min_range, name,
           "min_range (" + std::to_string(min_range) + ") must be < max_range (" +
               std::to_string(max_range) + ")");
-  require(std::isfinite(range_noise_sigma) && range_noise_sigma >= 0, name, "range_noise_sigma must be >= 0");
-  require(dropout_probability >= 0 && dropout_probability <= 1, name, "dropout_probability must be in [0, 1]");
+  require(std::isfinite(range_noise_sigma) && range_noise_sigma >= 0, name,
+          "range_noise_sigma must be >= 0");
+  require(dropout_probability >= 0 && dropout_probability <= 1, name,
+          "dropout_probability must be in [0, 1]");
   require(std::isfinite(dropout_range_start) && dropout_range_start >= 0, name,
           "dropout_range_start must be >= 0");
   require(std::isfinite(phase), name, "phase not finite");
 }
 
-std::vector<std::string> lidar_model_names() { return {"VLP-16", "HDL-32E", "HDL-64E", "OS1-64", "OS1-128"}; }
+std::vector<std::string> lidar_model_names() {
+  return {"VLP-16", "HDL-32E", "HDL-64E", "OS1-64", "OS1-128"};
+}
 
 LidarModel lidar_model(std::string_view name) {
   LidarModel m;

@@ -36,8 +36,8 @@ void set_ftz_daz() {
 
 }  // namespace
 
-Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a, const Eigen::Isometry3d& T_b,
-                                   double t_b, double t) {
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
+                                   const Eigen::Isometry3d& T_b, double t_b, double t) {
   const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
   const Eigen::Quaterniond q_a(T_a.linear()), q_b(T_b.linear());
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -46,51 +46,80 @@ Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a, con
   return T;
 }
 
+Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
+  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
+  T.translation() = (1.0 - s) * p_a + s * p_b;
+  return T;
+}
+
 SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
     : scene_(scene), model_(std::move(model)), config_(config) {
   model_.validate();
   if (!(config_.intensity_range_ref > 0))
     throw std::invalid_argument("SpinningLidarConfig.intensity_range_ref must be > 0");
-  for (std::size_t b = 0; b < model_.beams(); ++b)
-    firing_order_.push_back({std::uint16_t(b), model_.vertical_angle[b], model_.beam_azimuth_offset(b),
-                             model_.beam_firing_offset(b)});
+  // A beam's azimuth is spin * (head angle + rotation during its firing offset) + its azimuth
+  // offset: its direction is the head rotation Rz(spin * head) applied to `direction0`.
+  const double spin = model_.clockwise ? -1.0 : 1.0;
+  for (std::size_t b = 0; b < model_.beams(); ++b) {
+    const double delta =
+        spin * 2.0 * std::numbers::pi * model_.rotation_rate * model_.beam_firing_offset(b) +
+        model_.beam_azimuth_offset(b);
+    const double el = model_.vertical_angle[b];
+    firing_order_.push_back({std::uint16_t(b), model_.beam_firing_offset(b),
+                             Eigen::Vector3d(std::cos(el) * std::cos(delta),
+                                             std::cos(el) * std::sin(delta), std::sin(el))});
+  }
+  for (int c = 0; c < model_.columns; ++c) {
+    const double head = spin * 2.0 * std::numbers::pi * double(c) / model_.columns;
+    head_cos_sin_.emplace_back(std::cos(head), std::sin(head));
+  }
   std::stable_sort(firing_order_.begin(), firing_order_.end(),
                    [](const Beam& a, const Beam& b) { return a.firing_offset < b.firing_offset; });
 }
 
 std::int64_t SpinningLidar::column_index(double t) const {
   // A tiny tolerance so that a ray fired exactly at a column start maps to that column.
-  return std::int64_t(std::floor((t - model_.phase) * model_.rotation_rate * model_.columns + 1e-6));
+  return std::int64_t(
+      std::floor((t - model_.phase) * model_.rotation_rate * model_.columns + 1e-6));
 }
 
 double SpinningLidar::column_time(std::int64_t g) const {
   return model_.phase + double(g) / (model_.rotation_rate * model_.columns);
 }
 
-std::int64_t SpinningLidar::sweep_index(double t) const { return floor_div(column_index(t), model_.columns); }
+std::int64_t SpinningLidar::sweep_index(double t) const {
+  return floor_div(column_index(t), model_.columns);
+}
 
 double SpinningLidar::sweep_start_time(std::int64_t sweep) const {
   return column_time(sweep * std::int64_t(model_.columns));
 }
 
 void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
-                         const Eigen::Isometry3d& T_world_lidar_b, double t_b, std::vector<limo::Point>& out,
-                         std::vector<PointTag>* tags) const {
+                         const Eigen::Isometry3d& T_world_lidar_b, double t_b,
+                         std::vector<limo::Point>& out, std::vector<PointTag>* tags) const {
   if (!std::isfinite(t_a) || !std::isfinite(t_b))
     throw std::invalid_argument("SpinningLidar::scan: non-finite time");
   if (t_b < t_a)
-    throw std::invalid_argument("SpinningLidar::scan: time goes backwards (t_b = " + std::to_string(t_b) +
-                                " < t_a = " + std::to_string(t_a) + ")");
+    throw std::invalid_argument("SpinningLidar::scan: time goes backwards (t_b = " +
+                                std::to_string(t_b) + " < t_a = " + std::to_string(t_a) + ")");
   if (t_b == t_a) return;
   set_ftz_daz();
+  const Motion motion{t_a,
+                      t_b,
+                      Eigen::Quaterniond(T_world_lidar_a.linear()),
+                      Eigen::Quaterniond(T_world_lidar_b.linear()),
+                      T_world_lidar_a.translation(),
+                      T_world_lidar_b.translation()};
   // Columns that may hold a ray fired in (t_a, t_b]: from the one containing t_a to the one
   // containing t_b (firing offsets are in [0, column_period)).
   const std::int64_t g_first = column_index(t_a) - 1, g_last = column_index(t_b);
   const std::int64_t n = g_last - g_first + 1;
   constexpr std::int64_t kParallelColumns = 256;
   if (n < kParallelColumns) {
-    for (std::int64_t g = g_first; g <= g_last; ++g)
-      cast_column(g, T_world_lidar_a, t_a, T_world_lidar_b, t_b, out, tags);
+    for (std::int64_t g = g_first; g <= g_last; ++g) cast_column(g, motion, out, tags);
     return;
   }
   // Long intervals: columns in parallel into their own buffers, joined in order (deterministic).
@@ -98,8 +127,7 @@ void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
   std::vector<std::vector<PointTag>> column_tags(tags ? std::size_t(n) : 0);
   tbb::parallel_for(std::int64_t(0), n, [&](std::int64_t i) {
     set_ftz_daz();
-    cast_column(g_first + i, T_world_lidar_a, t_a, T_world_lidar_b, t_b, points[i],
-                tags ? &column_tags[i] : nullptr);
+    cast_column(g_first + i, motion, points[i], tags ? &column_tags[i] : nullptr);
   });
   for (std::int64_t i = 0; i < n; ++i) {
     out.insert(out.end(), points[i].begin(), points[i].end());
@@ -107,38 +135,44 @@ void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
   }
 }
 
-void SpinningLidar::cast_column(std::int64_t g, const Eigen::Isometry3d& T_world_lidar_a, double t_a,
-                                const Eigen::Isometry3d& T_world_lidar_b, double t_b,
-                                std::vector<limo::Point>& out, std::vector<PointTag>* tags) const {
+void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vector<limo::Point>& out,
+                                std::vector<PointTag>* tags) const {
+  const double t_a = motion.t_a, t_b = motion.t_b;
   const std::size_t B = model_.beams();
   const double t_column = column_time(g);
   const std::int64_t sweep = floor_div(g, model_.columns);
   const std::int64_t column = g - sweep * model_.columns;
   const double t_sweep = sweep_start_time(sweep);
-  const double spin = model_.clockwise ? -1.0 : 1.0;
-  const double head_angle = 2.0 * std::numbers::pi * double(column) / model_.columns;
+  const double ch = head_cos_sin_[std::size_t(column)].x(),
+               sh = head_cos_sin_[std::size_t(column)].y();
 
   // Noise and dropout draws for every beam of the column, in ring order, from the column's own
   // stream: identical however the (t_a, t_b] intervals cut the column.
-  Rng rng(config_.seed, std::uint64_t(g));
+  // (Draws are skipped when noise and dropout are off: nothing depends on them then.)
+  const bool draw = model_.range_noise_sigma > 0 || model_.dropout_probability > 0 ||
+                    model_.dropout_range_start > 0;
   thread_local std::vector<double> noise, coin;
-  noise.resize(B);
-  coin.resize(B);
-  for (std::size_t b = 0; b < B; ++b) {
-    noise[b] = rng.normal();
-    coin[b] = rng.uniform();
+  noise.assign(B, 0.0);
+  coin.assign(B, 1.0);
+  if (draw) {
+    Rng rng(config_.seed, std::uint64_t(g));
+    for (std::size_t b = 0; b < B; ++b) {
+      noise[b] = rng.normal();
+      coin[b] = rng.uniform();
+    }
   }
 
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   alignas(64) RTCRayHit16 packet;
   alignas(64) int valid[kPacket];
-  struct Lane {
-    const Beam* beam;
-    double t;
-    Eigen::Vector3d dir_lidar;
+  const Beam* lane_beam[kPacket];
+  double lane_t[kPacket];
+  // Beam direction in L at this column's head angle.
+  auto direction_in_lidar = [ch, sh](const Beam& beam) {
+    const Eigen::Vector3d& d0 = beam.direction0;
+    return Eigen::Vector3d(ch * d0.x() - sh * d0.y(), sh * d0.x() + ch * d0.y(), d0.z());
   };
-  Lane lanes[kPacket];
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   double T_time = std::numeric_limits<double>::quiet_NaN();
   auto* rtc_scene = static_cast<RTCScene>(scene_.rtc_scene());
@@ -154,17 +188,13 @@ void SpinningLidar::cast_column(std::int64_t g, const Eigen::Isometry3d& T_world
       const double t = t_column + beam.firing_offset;
       if (!(t > t_a && t <= t_b)) continue;
       if (t != T_time) {  // beams fired together share one interpolated pose
-        T = interpolate_pose(T_world_lidar_a, t_a, T_world_lidar_b, t_b, t);
+        T = motion.at(t);
         T_time = t;
       }
-      const double azimuth =
-          spin * (head_angle + 2.0 * std::numbers::pi * model_.rotation_rate * beam.firing_offset) +
-          beam.azimuth_offset;
-      const double ce = std::cos(beam.elevation);
-      const Eigen::Vector3d d_l(ce * std::cos(azimuth), ce * std::sin(azimuth), std::sin(beam.elevation));
-      const Eigen::Vector3d d_w = T.linear() * d_l;
+      const Eigen::Vector3d d_w = T.linear() * direction_in_lidar(beam);
       const Eigen::Vector3d o_w = T.translation();
-      lanes[used] = {&beam, t, d_l};
+      lane_beam[used] = &beam;
+      lane_t[used] = t;
       packet.ray.org_x[used] = float(o_w.x());
       packet.ray.org_y[used] = float(o_w.y());
       packet.ray.org_z[used] = float(o_w.z());
@@ -191,7 +221,7 @@ void SpinningLidar::cast_column(std::int64_t g, const Eigen::Isometry3d& T_world
       if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
       const double range = packet.ray.tfar[i];
       if (range < model_.min_range || range > model_.max_range) continue;
-      const Beam& beam = *lanes[i].beam;
+      const Beam& beam = *lane_beam[i];
       // Random dropout plus a range-dependent dropout growing to 1 at max_range.
       double p_drop = model_.dropout_probability;
       if (model_.dropout_range_start > 0 && range > model_.dropout_range_start)
@@ -200,25 +230,30 @@ void SpinningLidar::cast_column(std::int64_t g, const Eigen::Isometry3d& T_world
       if (p_drop > 0 && coin[beam.ring] < p_drop) continue;
       const double measured = range + model_.range_noise_sigma * noise[beam.ring];
       if (measured <= 0) continue;
-      // Intensity: Lambertian reflectivity * cos(incidence), falling as 1/r^2 past the reference range.
+      // Intensity: Lambertian reflectivity * cos(incidence), falling as 1/r^2 past the reference
+      // range.
       const Eigen::Vector3d n(packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]);
       const Eigen::Vector3d d_w(packet.ray.dir_x[i], packet.ray.dir_y[i], packet.ray.dir_z[i]);
       const double cos_incidence = std::abs(n.dot(d_w)) / std::max(n.norm() * d_w.norm(), 1e-12);
-      const double falloff = std::min(1.0, std::pow(config_.intensity_range_ref / range, 2));
+      const double r_ratio = config_.intensity_range_ref / range;
+      const double falloff = std::min(1.0, r_ratio * r_ratio);
       const SurfaceInfo& surface = surfaces[packet.hit.geomID[i]];
-      const double intensity = std::clamp(255.0 * surface.reflectivity * cos_incidence * falloff, 0.0, 255.0);
+      const double intensity =
+          std::clamp(255.0 * surface.reflectivity * cos_incidence * falloff, 0.0, 255.0);
 
       limo::Point p;
-      const Eigen::Vector3d xyz = measured * lanes[i].dir_lidar;
-      p.x = float(xyz.x());
-      p.y = float(xyz.y());
-      p.z = float(xyz.z());
+      // Scalar on purpose: an Eigen temporary here costs a store-forwarding stall (perf).
+      const Eigen::Vector3d& d0 = beam.direction0;
+      p.x = float(measured * (ch * d0.x() - sh * d0.y()));
+      p.y = float(measured * (sh * d0.x() + ch * d0.y()));
+      p.z = float(measured * d0.z());
       p.intensity = float(intensity);
-      p.t = lanes[i].t;
+      p.t = lane_t[i];
       p.ring = beam.ring;
       out.push_back(p);
       if (tags)
-        tags->push_back({sweep, std::uint32_t(column), float(lanes[i].t - t_sweep), packet.hit.geomID[i]});
+        tags->push_back(
+            {sweep, std::uint32_t(column), float(lane_t[i] - t_sweep), packet.hit.geomID[i]});
     }
   }
   rays_cast_.fetch_add(rays, std::memory_order_relaxed);

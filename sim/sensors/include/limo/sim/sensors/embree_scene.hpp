@@ -16,28 +16,36 @@ namespace limo::sim::sensors {
 
 /// What a surface is, for the intensity model (cones are recognised by their geom names,
 /// e.g. `cone_blue_12`, `cone_yellow_3`, `cone_orange_1`, `cone_big_orange_3`).
-enum class SurfaceKind : std::uint8_t { kGround, kConeBlue, kConeYellow, kConeOrange, kConeBigOrange, kOther };
+enum class SurfaceKind : std::uint8_t {
+  kGround,
+  kConeBlue,
+  kConeYellow,
+  kConeOrange,
+  kConeBigOrange,
+  kOther
+};
 
 /// One geometry of the Embree scene, tied back to the MuJoCo geom it came from.
 struct SurfaceInfo {
-  int mj_geom = -1;          ///< MuJoCo geom id
-  std::string name;          ///< MuJoCo geom name ("" if unnamed)
+  int mj_geom = -1;  ///< MuJoCo geom id
+  std::string name;  ///< MuJoCo geom name ("" if unnamed)
   SurfaceKind kind = SurfaceKind::kOther;
-  float reflectivity = 0.5f; ///< -, diffuse reflectivity used for intensity (0..1)
+  float reflectivity = 0.5f;  ///< -, diffuse reflectivity used for intensity (0..1)
 };
 
 struct EmbreeSceneConfig {
-  double plane_half_size = 500.0;   ///< m, half-size of the quad that stands in for an infinite plane
-  bool include_visual_only = false; ///< true: also add geoms with contype = conaffinity = 0
+  double plane_half_size =
+      500.0;  ///< m, half-size of the quad that stands in for an infinite plane
+  bool include_visual_only = false;        ///< true: also add geoms with contype = conaffinity = 0
   std::vector<int> excluded_groups = {2};  ///< MuJoCo geom groups left out (2 = the car)
 };
 
 /// A ray hit.
 struct RayHit {
   bool hit = false;
-  double range = 0.0;                          ///< m, along the unit direction
+  double range = 0.0;                                ///< m, along the unit direction
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< unit geometric normal, world frame
-  unsigned geom = 0;                           ///< index into EmbreeScene::surfaces()
+  unsigned geom = 0;                                 ///< index into EmbreeScene::surfaces()
 };
 
 /// Builds an Embree scene from the geoms of the MuJoCo world body (body 0): planes (finite quad),

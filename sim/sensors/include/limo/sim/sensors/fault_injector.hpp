@@ -26,17 +26,17 @@ struct AzimuthSector {
 };
 
 struct FaultConfig {
-  std::vector<TimeWindow> lidar_loss;    ///< s, windows with no LiDAR points at all
-  std::vector<TimeWindow> imu_loss;      ///< s, windows with no IMU samples
-  int lidar_keep_every = 1;              ///< -, keep every n-th point of the stream (1..256)
-  double imu_rate = 0.0;                 ///< Hz, reduce the IMU rate to this by averaging
-                                         ///<    consecutive samples (0 = unchanged; >= 12.5)
-  double lidar_time_offset = 0.0;        ///< s, added to every LiDAR stamp (LiDAR clock late if > 0)
+  std::vector<TimeWindow> lidar_loss;  ///< s, windows with no LiDAR points at all
+  std::vector<TimeWindow> imu_loss;    ///< s, windows with no IMU samples
+  int lidar_keep_every = 1;            ///< -, keep every n-th point of the stream (1..256)
+  double imu_rate = 0.0;               ///< Hz, reduce the IMU rate to this by averaging
+                                       ///<    consecutive samples (0 = unchanged; >= 12.5)
+  double lidar_time_offset = 0.0;      ///< s, added to every LiDAR stamp (LiDAR clock late if > 0)
   std::vector<AzimuthSector> lost_sectors;  ///< rad, sectors that return nothing
-  bool drop_point_time = false;          ///< true: every point carries its sweep's start time
-  double sweep_period = 0.1;             ///< s, the LiDAR's revolution (for drop_point_time)
-  double sweep_phase = 0.0;              ///< s, start of sweep 0 (for drop_point_time)
-  void validate() const;                 ///< throws std::invalid_argument naming the field
+  bool drop_point_time = false;             ///< true: every point carries its sweep's start time
+  double sweep_period = 0.1;                ///< s, the LiDAR's revolution (for drop_point_time)
+  double sweep_phase = 0.0;                 ///< s, start of sweep 0 (for drop_point_time)
+  void validate() const;                    ///< throws std::invalid_argument naming the field
 };
 
 /// Applies FaultConfig to the two streams. LiDAR order: loss windows (on true time), lost

@@ -24,16 +24,16 @@ struct ImuNoise {
 };
 
 struct ImuConfig {
-  double rate = 400.0;                      ///< Hz, output rate (<= the physics rate it is fed at)
-  ImuNoise noise;                           ///< noise densities and biases
-  double accelerometer_range = 16.0 * 9.80665;   ///< m/s^2, saturation per axis (+-)
+  double rate = 400.0;  ///< Hz, output rate (<= the physics rate it is fed at)
+  ImuNoise noise;       ///< noise densities and biases
+  double accelerometer_range = 16.0 * 9.80665;  ///< m/s^2, saturation per axis (+-)
   double gyroscope_range = 2000.0 * 3.14159265358979323846 / 180.0;  ///< rad/s, saturation (+-)
-  double accelerometer_resolution = 0.0;    ///< m/s^2, quantisation step (0 = none)
-  double gyroscope_resolution = 0.0;        ///< rad/s, quantisation step (0 = none)
-  double timestamp_jitter = 0.0;            ///< s, 1-sigma Gaussian jitter of the stamps (kept increasing)
-  std::uint64_t seed = 1;                   ///< noise seed
-  std::uint64_t stream = 0;                 ///< independent stream id (one per IMU instance)
-  void validate() const;                    ///< throws std::invalid_argument naming the field
+  double accelerometer_resolution = 0.0;  ///< m/s^2, quantisation step (0 = none)
+  double gyroscope_resolution = 0.0;      ///< rad/s, quantisation step (0 = none)
+  double timestamp_jitter = 0.0;  ///< s, 1-sigma Gaussian jitter of the stamps (kept increasing)
+  std::uint64_t seed = 1;         ///< noise seed
+  std::uint64_t stream = 0;       ///< independent stream id (one per IMU instance)
+  void validate() const;          ///< throws std::invalid_argument naming the field
 };
 
 /// Averages consecutive samples over fixed output intervals (box filter), the decimation an IMU's

@@ -17,10 +17,10 @@ namespace limo::sim::sensors {
 
 /// One full revolution.
 struct Sweep {
-  std::int64_t index = 0;            ///< revolution index
-  double t_start = 0.0;              ///< s, sweep start (phase + index * period)
-  double t_end = 0.0;                ///< s, sweep end
-  std::vector<limo::Point> points;   ///< time-ordered
+  std::int64_t index = 0;           ///< revolution index
+  double t_start = 0.0;             ///< s, sweep start (phase + index * period)
+  double t_end = 0.0;               ///< s, sweep end
+  std::vector<limo::Point> points;  ///< time-ordered
 };
 
 /// Cuts a time-ordered point stream into revolutions [phase + k T, phase + (k+1) T).

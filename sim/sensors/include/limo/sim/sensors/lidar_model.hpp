@@ -16,20 +16,22 @@ namespace limo::sim::sensors {
 /// beams that fire late in a sequence look slightly further round, as on the real sensor.
 /// Beams are indexed by elevation, lowest first (index = `limo::Point::ring`).
 struct LidarModel {
-  std::string name = "custom";          ///< free text, used in error messages and export files
-  std::vector<double> vertical_angle;   ///< rad, per beam, ascending (ring 0 = lowest beam)
-  std::vector<double> azimuth_offset;   ///< rad, per beam, added to the head angle (may be empty = 0)
-  std::vector<double> firing_offset;    ///< s, per beam, firing time inside the sequence (may be empty = 0)
-  double rotation_rate = 10.0;          ///< Hz, head revolutions per second (> 0)
-  int columns = 1800;                   ///< firing sequences per revolution (> 0)
-  double min_range = 0.5;               ///< m, returns closer than this are discarded
-  double max_range = 100.0;             ///< m, returns farther than this are discarded
-  double range_noise_sigma = 0.0;       ///< m, 1-sigma Gaussian range noise (0 = exact)
-  double dropout_probability = 0.0;     ///< -, probability that any hit returns nothing
-  double dropout_range_start = 0.0;     ///< m, beyond this range the dropout probability grows
-                                        ///<    linearly to 1 at max_range (0 = off)
-  bool clockwise = false;               ///< rotation seen from above (+z); false = counter-clockwise
-  double phase = 0.0;                   ///< s, time at which sweep 0 (azimuth 0) starts
+  std::string name = "custom";         ///< free text, used in error messages and export files
+  std::vector<double> vertical_angle;  ///< rad, per beam, ascending (ring 0 = lowest beam)
+  std::vector<double>
+      azimuth_offset;  ///< rad, per beam, added to the head angle (may be empty = 0)
+  std::vector<double>
+      firing_offset;            ///< s, per beam, firing time inside the sequence (may be empty = 0)
+  double rotation_rate = 10.0;  ///< Hz, head revolutions per second (> 0)
+  int columns = 1800;           ///< firing sequences per revolution (> 0)
+  double min_range = 0.5;       ///< m, returns closer than this are discarded
+  double max_range = 100.0;     ///< m, returns farther than this are discarded
+  double range_noise_sigma = 0.0;    ///< m, 1-sigma Gaussian range noise (0 = exact)
+  double dropout_probability = 0.0;  ///< -, probability that any hit returns nothing
+  double dropout_range_start = 0.0;  ///< m, beyond this range the dropout probability grows
+                                     ///<    linearly to 1 at max_range (0 = off)
+  bool clockwise = false;            ///< rotation seen from above (+z); false = counter-clockwise
+  double phase = 0.0;                ///< s, time at which sweep 0 (azimuth 0) starts
 
   std::size_t beams() const { return vertical_angle.size(); }
   /// s, time between two firing sequences.

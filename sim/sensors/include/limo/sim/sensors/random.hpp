@@ -15,7 +15,7 @@ inline std::uint64_t splitmix64(std::uint64_t x) {
 }
 
 /// xoshiro256** generator seeded from (seed, stream) through SplitMix64, with uniform and
-/// Gaussian (Box-Muller) draws implemented here so results do not depend on <random>'s
+/// Gaussian (Marsaglia polar) draws implemented here so results do not depend on <random>'s
 /// implementation-defined distributions.
 class Rng {
  public:
@@ -36,19 +36,22 @@ class Rng {
   }
   /// Uniform in [0, 1).
   double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-  /// Standard normal.
+  /// Standard normal (Marsaglia polar method: no trigonometry, one log per two draws).
   double normal() {
     if (has_spare_) {
       has_spare_ = false;
       return spare_;
     }
-    double u1 = uniform();
-    while (u1 <= 0.0) u1 = uniform();
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * M_PI * u2);
+    double u, v, s;
+    do {
+      u = 2.0 * uniform() - 1.0;
+      v = 2.0 * uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * f;
     has_spare_ = true;
-    return r * std::cos(2.0 * M_PI * u2);
+    return u * f;
   }
 
  private:

@@ -16,14 +16,14 @@ namespace limo::sim::sensors {
 /// Per-point side information, parallel to the points `SpinningLidar::scan` appends
 /// (what a driver publishes besides x, y, z: sweep number, column, time from sweep start).
 struct PointTag {
-  std::int64_t sweep = 0;        ///< revolution index (sweep k starts at phase + k / rate)
-  std::uint32_t column = 0;      ///< firing sequence inside the sweep, 0..columns-1
-  float time_in_sweep = 0.f;     ///< s, firing time minus the sweep's start time
-  std::uint32_t surface = 0;     ///< index into EmbreeScene::surfaces() of what was hit
+  std::int64_t sweep = 0;     ///< revolution index (sweep k starts at phase + k / rate)
+  std::uint32_t column = 0;   ///< firing sequence inside the sweep, 0..columns-1
+  float time_in_sweep = 0.f;  ///< s, firing time minus the sweep's start time
+  std::uint32_t surface = 0;  ///< index into EmbreeScene::surfaces() of what was hit
 };
 
 struct SpinningLidarConfig {
-  std::uint64_t seed = 1;        ///< noise / dropout seed (per column streams derive from it)
+  std::uint64_t seed = 1;             ///< noise / dropout seed (per column streams derive from it)
   double intensity_range_ref = 10.0;  ///< m, range at which a surface of reflectivity 1 seen
                                       ///<    head-on reads 255 (intensity falls as 1/r^2 beyond)
 };
@@ -59,21 +59,30 @@ class SpinningLidar {
  private:
   struct Beam {
     std::uint16_t ring;
-    double elevation, azimuth_offset, firing_offset;
+    double firing_offset;        ///< s
+    Eigen::Vector3d direction0;  ///< unit direction in L when the head angle is 0
   };
-  void cast_column(std::int64_t column, const Eigen::Isometry3d& T_world_lidar_a, double t_a,
-                   const Eigen::Isometry3d& T_world_lidar_b, double t_b, std::vector<limo::Point>& out,
+  /// The motion over one scan call: poses at both ends, for per-ray interpolation.
+  struct Motion {
+    double t_a, t_b;
+    Eigen::Quaterniond q_a, q_b;
+    Eigen::Vector3d p_a, p_b;
+    Eigen::Isometry3d at(double t) const;
+  };
+  void cast_column(std::int64_t column, const Motion& motion, std::vector<limo::Point>& out,
                    std::vector<PointTag>* tags) const;
 
   const EmbreeScene& scene_;
   LidarModel model_;
   SpinningLidarConfig config_;
-  std::vector<Beam> firing_order_;  ///< beams sorted by firing offset (then ring)
+  std::vector<Beam> firing_order_;             ///< beams sorted by firing offset (then ring)
+  std::vector<Eigen::Vector2d> head_cos_sin_;  ///< per column: cos, sin of the signed head angle
   mutable std::atomic<std::uint64_t> rays_cast_{0};
 };
 
-/// Pose at time t between (T_a, t_a) and (T_b, t_b): slerp of the rotation, lerp of the translation.
-Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a, const Eigen::Isometry3d& T_b,
-                                   double t_b, double t);
+/// Pose at time t between (T_a, t_a) and (T_b, t_b): slerp of the rotation, lerp of the
+/// translation.
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
+                                   const Eigen::Isometry3d& T_b, double t_b, double t);
 
 }  // namespace limo::sim::sensors
