@@ -40,6 +40,20 @@ double range_in_sphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doubl
   return -b + std::sqrt(b * b - c);
 }
 
+// Range from o (inside) along unit d to a capsule (axis z, radius r, cylinder half-length h):
+// the ray leaves through the lateral surface if it is there within |z| <= h, else through the
+// hemispherical cap on that side.
+double range_in_capsule(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, double h) {
+  const double a = d.x() * d.x() + d.y() * d.y();
+  if (a > 0) {
+    const double b = o.x() * d.x() + o.y() * d.y(), c = o.x() * o.x() + o.y() * o.y() - r * r;
+    const double t = (-b + std::sqrt(b * b - a * c)) / a;
+    if (std::abs(o.z() + t * d.z()) <= h) return t;
+  }
+  const double zc = d.z() > 0 ? h : -h;
+  return range_in_sphere(o - Eigen::Vector3d(0, 0, zc), d, r);
+}
+
 std::vector<Eigen::Vector3d> random_directions(int n, unsigned seed) {
   std::mt19937 gen(seed);
   std::normal_distribution<double> g;
@@ -103,6 +117,12 @@ INSTANTIATE_TEST_SUITE_P(
                               [](auto& o, auto& d) {
                                 return range_in_cylinder(o - Eigen::Vector3d(0, 0, 1), d, 5, 2);
                               }},
+                    ShapeCase{"capsule",
+                              R"(<geom type="capsule" size="3 2" pos="0 0 1"/>)",
+                              {0.3, 0.2, 1.5},
+                              [](auto& o, auto& d) {
+                                return range_in_capsule(o - Eigen::Vector3d(0, 0, 1), d, 3, 2);
+                              }},
                     ShapeCase{"sphere",
                               R"(<geom type="sphere" size="6" pos="1 0 0"/>)",
                               {0.5, 0.5, 0.5},
@@ -153,6 +173,7 @@ TEST(EmbreeScene, DistanceToSurfaceOfAnalyticShapes) {
   auto model = load_mjcf(R"(<mujoco><worldbody>
       <geom type="cylinder" size="0.5 1" pos="0 0 0"/>
       <geom type="sphere" size="1" pos="10 0 0"/>
+      <geom type="capsule" size="0.5 1" pos="-10 0 0"/>
     </worldbody></mujoco>)");
   EmbreeScene scene(model.get());
   EXPECT_NEAR(scene.distance_to_surface({2, 0, 0}), 1.5, 1e-9);                     // radial
@@ -160,6 +181,8 @@ TEST(EmbreeScene, DistanceToSurfaceOfAnalyticShapes) {
   EXPECT_NEAR(scene.distance_to_surface({1.5, 0, 2}), std::hypot(1.0, 1.0), 1e-9);  // rim
   EXPECT_NEAR(scene.distance_to_surface({0.1, 0, 0.2}), 0.4, 1e-9);                 // inside
   EXPECT_NEAR(scene.distance_to_surface({10, 0, 3}), 2.0, 1e-9);                    // sphere
+  EXPECT_NEAR(scene.distance_to_surface({-10, 2, 0.5}), 1.5, 1e-9);                 // capsule side
+  EXPECT_NEAR(scene.distance_to_surface({-10, 0, 3}), 1.5, 1e-9);                   // capsule cap
 }
 
 TEST(EmbreeScene, SelectsStaticSceneGeomsAndNamesSurfaces) {
