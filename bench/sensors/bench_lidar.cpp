@@ -75,10 +75,13 @@ Eigen::Isometry3d car_pose(double t) {
 }
 
 // One sensor-second per iteration block: scan calls of `step` seconds (1 ms = the physics step).
-void run_sensor(benchmark::State& state, const char* name, double step) {
+void run_sensor(benchmark::State& state, const char* name, double step,
+                int parallel_min_columns = 256) {
   const EmbreeScene& scene = track_scene();
   LidarModel m = lidar_model(name);
-  SpinningLidar lidar(scene, m);
+  SpinningLidarConfig config;
+  config.parallel_min_columns = parallel_min_columns;
+  SpinningLidar lidar(scene, m, config);
   std::vector<limo::Point> pts;
   pts.reserve(1 << 20);
   double t = 0;
@@ -114,11 +117,26 @@ BENCHMARK_CAPTURE(BM_Sweep_1msSteps, HDL32E, "HDL-32E")->Unit(benchmark::kMillis
 BENCHMARK_CAPTURE(BM_Sweep_1msSteps, HDL64E, "HDL-64E")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sweep_1msSteps, OS1_128, "OS1-128")->Unit(benchmark::kMillisecond);
 
-// A whole sweep in one call: columns run in parallel with TBB (all cores).
-void BM_Sweep_OneCall_TBB(benchmark::State& state, const char* name) {
-  run_sensor(state, name, 1.0);
+// Is TBB worth it? 1 ms calls with columns forced parallel, and whole sweeps in one call
+// (serial vs parallel). These use all cores: compare their real time, not CPU time.
+void BM_Sweep_1msSteps_TBB(benchmark::State& state, const char* name) {
+  run_sensor(state, name, 1e-3, 1);
 }
-BENCHMARK_CAPTURE(BM_Sweep_OneCall_TBB, HDL64E, "HDL-64E")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Sweep_1msSteps_TBB, HDL64E, "HDL-64E")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+void BM_Sweep_OneCall(benchmark::State& state, const char* name) {
+  run_sensor(state, name, 1.0, 0);
+}
+BENCHMARK_CAPTURE(BM_Sweep_OneCall, HDL64E, "HDL-64E")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+void BM_Sweep_OneCall_TBB(benchmark::State& state, const char* name) {
+  run_sensor(state, name, 1.0, 1);
+}
+BENCHMARK_CAPTURE(BM_Sweep_OneCall_TBB, HDL64E, "HDL-64E")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Single rays through EmbreeScene::intersect (rtcIntersect1), for comparison with the packets.
 void BM_SingleRays(benchmark::State& state) {

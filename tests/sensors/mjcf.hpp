@@ -25,7 +25,8 @@ inline void throw_mujoco_warning(const char* msg) {
 /// Compiles `xml` through MuJoCo's virtual file system; throws with MuJoCo's message on error.
 inline ModelPtr load_mjcf(const std::string& xml) {
   mju_user_error = throw_mujoco_error;
-  mju_user_warning = throw_mujoco_warning;
+  mju_user_warning = record_mujoco_warning;
+  last_mujoco_warning().clear();
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "scene.xml";
@@ -37,6 +38,10 @@ inline ModelPtr load_mjcf(const std::string& xml) {
   mjModel* m = mj_loadXML(name, vfs.get(), error, sizeof error);
   mj_deleteVFS(vfs.get());
   if (!m) throw std::runtime_error(std::string("MJCF load failed: ") + error);
+  if (!last_mujoco_warning().empty()) {
+    mj_deleteModel(m);
+    throw std::runtime_error("MuJoCo warning while loading: " + last_mujoco_warning());
+  }
   return ModelPtr(m);
 }
 

@@ -305,6 +305,8 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config)
   impl_->device = rtcNewDevice("threads=1");
   if (!impl_->device) throw std::runtime_error("EmbreeScene: rtcNewDevice failed");
   impl_->scene = rtcNewScene(impl_->device);
+  // Static scene: spend build time on a better BVH (spatial splits cut the huge ground quad).
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
   // Default (non-robust) traversal: the closed-room tests show no ray leaking through edges,
   // and RTC_SCENE_FLAG_ROBUST costs throughput.
 

@@ -57,6 +57,8 @@ Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
 SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
     : scene_(scene), model_(std::move(model)), config_(config) {
   model_.validate();
+  if (config_.parallel_min_columns < 0)
+    throw std::invalid_argument("SpinningLidarConfig.parallel_min_columns must be >= 0");
   if (!(config_.intensity_range_ref > 0))
     throw std::invalid_argument("SpinningLidarConfig.intensity_range_ref must be > 0");
   // A beam's azimuth is spin * (head angle + rotation during its firing offset) + its azimuth
@@ -117,8 +119,7 @@ void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
   // containing t_b (firing offsets are in [0, column_period)).
   const std::int64_t g_first = column_index(t_a) - 1, g_last = column_index(t_b);
   const std::int64_t n = g_last - g_first + 1;
-  constexpr std::int64_t kParallelColumns = 256;
-  if (n < kParallelColumns) {
+  if (config_.parallel_min_columns <= 0 || n < config_.parallel_min_columns) {
     for (std::int64_t g = g_first; g <= g_last; ++g) cast_column(g, motion, out, tags);
     return;
   }

@@ -26,14 +26,17 @@ struct SpinningLidarConfig {
   std::uint64_t seed = 1;             ///< noise / dropout seed (per column streams derive from it)
   double intensity_range_ref = 10.0;  ///< m, range at which a surface of reflectivity 1 seen
                                       ///<    head-on reads 255 (intensity falls as 1/r^2 beyond)
+  int parallel_min_columns = 256;     ///< columns in one scan call from which TBB casts columns in
+                                      ///<    parallel (0 = never); 1 ms calls hold ~20 columns
 };
 
 /// Generates the rays of `model` whose firing times fall in (t_a, t_b], casts each from the
 /// LiDAR pose interpolated on SE(3) (slerp + lerp) between the poses at t_a and t_b, and appends
 /// one limo::Point per return, in firing-time order. Deterministic for a given seed: the noise
 /// of a ray depends only on (seed, global column index, beam), never on how the calls are cut
-/// or on threads (long intervals, >= 256 columns, run columns in parallel with TBB and join
-/// them in order). The point is range * (beam direction) in the LiDAR frame at its firing time.
+/// or on threads (calls spanning >= parallel_min_columns columns run them in parallel with TBB
+/// and join them in order). The point is range * (beam direction) in the LiDAR frame at its firing
+/// time.
 class SpinningLidar {
  public:
   SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config = {});
