@@ -18,9 +18,12 @@ using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 inline void throw_mujoco_error(const char* msg) {
   throw std::runtime_error(std::string("MuJoCo error: ") + msg);
 }
-inline void throw_mujoco_warning(const char* msg) {
-  throw std::runtime_error(std::string("MuJoCo warning: ") + msg);
+// Warnings are recorded (not thrown through MuJoCo's C frames) and turned into a failure below.
+inline std::string& last_mujoco_warning() {
+  static std::string w;
+  return w;
 }
+inline void record_mujoco_warning(const char* msg) { last_mujoco_warning() = msg; }
 
 /// Compiles `xml` through MuJoCo's virtual file system; throws with MuJoCo's message on error.
 inline ModelPtr load_mjcf(const std::string& xml) {
