@@ -322,3 +322,58 @@ TEST(SpinningLidar, InterpolatePoseIsExactForConstantTwist) {
 
 }  // namespace
 }  // namespace limo::sim::sensors
+
+namespace limo::sim::sensors {
+namespace {
+
+// Cone stripes: a 325 mm box-shaped "cone" 2 m ahead, scanned by a dense fan of beams.
+TEST(SpinningLidar, ConeStripesChangeTheIntensity) {
+  auto model = load_mjcf(R"(<mujoco><asset>
+      <mesh name="block" vertex="-0.1 -0.1 0  0.1 -0.1 0  -0.1 0.1 0  0.1 0.1 0
+                                 -0.1 -0.1 0.325  0.1 -0.1 0.325  -0.1 0.1 0.325  0.1 0.1 0.325"/>
+    </asset><worldbody>
+      <geom name="cone_blue_1" type="mesh" mesh="block" pos="2.1 0 0"/>
+      <geom name="cone_yellow_1" type="mesh" mesh="block" pos="-2.1 0 0"/>
+    </worldbody></mujoco>)");
+  EmbreeScene scene(model.get());
+  ASSERT_NEAR(scene.surfaces()[0].z_min, 0.0, 1e-6);
+  ASSERT_NEAR(scene.surfaces()[0].z_max, 0.325, 1e-6);
+  LidarModel m;
+  m.name = "fan";
+  for (int b = 0; b < 49; ++b) m.vertical_angle.push_back((-6.0 + 0.25 * b) * kDeg);
+  m.columns = 3600;
+  SpinningLidar lidar(scene, m);
+  std::vector<limo::Point> pts;
+  std::vector<PointTag> tags;
+  const Eigen::Isometry3d T = pose({0, 0, 0.16}, 0);
+  lidar.scan(T, 0.0, T, 0.1, pts, &tags);
+  // Per cone: intensity / (|cos incidence| at the face x = +-2) in and out of the middle band.
+  int in_band[2] = {0, 0}, out_band[2] = {0, 0};
+  double ratio_in[2] = {0, 0}, ratio_out[2] = {0, 0};
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d p = pts[i].xyz();
+    if (std::abs(std::abs(p.x()) - 2.0) > 1e-3) continue;  // front faces only
+    const int cone = int(tags[i].surface);
+    const double h = (p.z() + 0.16) / 0.325;
+    const double cos_inc = std::abs(p.x()) / p.norm();
+    const double refl = pts[i].intensity / (255.0 * cos_inc);
+    if (h > 0.42 && h < 0.63) {
+      ratio_in[cone] += refl;
+      ++in_band[cone];
+    } else if (h < 0.38 || h > 0.67) {
+      ratio_out[cone] += refl;
+      ++out_band[cone];
+    }
+  }
+  ASSERT_GT(in_band[0], 10);
+  ASSERT_GT(out_band[0], 10);
+  ASSERT_GT(in_band[1], 10);
+  ASSERT_GT(out_band[1], 10);
+  EXPECT_NEAR(ratio_in[0] / in_band[0], 1.0, 1e-3);    // blue cone: white retro-reflective band
+  EXPECT_NEAR(ratio_out[0] / out_band[0], 0.3, 1e-3);  // blue body
+  EXPECT_NEAR(ratio_in[1] / in_band[1], 0.05, 1e-3);   // yellow cone: black band
+  EXPECT_NEAR(ratio_out[1] / out_band[1], 0.7, 1e-3);  // yellow body
+}
+
+}  // namespace
+}  // namespace limo::sim::sensors

@@ -66,6 +66,25 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
 
 }  // namespace
 
+float SurfaceInfo::reflectivity_at(double z) const {
+  constexpr float kWhiteStripe = 1.0f, kBlackStripe = 0.05f;
+  if (kind == SurfaceKind::kGround || kind == SurfaceKind::kOther || !(z_max > z_min))
+    return reflectivity;
+  const double h = (z - z_min) / (z_max - z_min);
+  const bool middle_band = h >= 0.40 && h <= 0.65;
+  switch (kind) {
+    case SurfaceKind::kConeBlue:
+    case SurfaceKind::kConeOrange:
+      return middle_band ? kWhiteStripe : reflectivity;
+    case SurfaceKind::kConeYellow:
+      return middle_band ? kBlackStripe : reflectivity;
+    case SurfaceKind::kConeBigOrange:
+      return (h >= 0.30 && h <= 0.45) || (h >= 0.60 && h <= 0.75) ? kWhiteStripe : reflectivity;
+    default:
+      return reflectivity;
+  }
+}
+
 /// One Embree geometry: triangles (world coordinates) or an analytic primitive in its frame.
 struct Geometry {
   Shape shape = Shape::kTriangles;
@@ -172,6 +191,12 @@ struct EmbreeScene::Impl {
 
   void add_triangles(Geometry&& g, SurfaceInfo&& info) {
     const unsigned id = unsigned(geometries.size());
+    info.z_min = std::numeric_limits<float>::infinity();
+    info.z_max = -std::numeric_limits<float>::infinity();
+    for (std::size_t k = 2; k < g.vertices.size(); k += 4) {
+      info.z_min = std::min(info.z_min, g.vertices[k]);
+      info.z_max = std::max(info.z_max, g.vertices[k]);
+    }
     geometries.push_back(std::move(g));
     surfaces.push_back(std::move(info));
     Geometry& geo = geometries.back();
@@ -281,6 +306,14 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
 
 void EmbreeScene::Impl::add_analytic(Geometry&& g, SurfaceInfo&& info) {
   const unsigned id = unsigned(geometries.size());
+  // Vertical extent of the (possibly tilted) primitive.
+  const double half_z =
+      g.shape == Shape::kSphere
+          ? g.radius
+          : std::abs(g.R(2, 2)) * (g.half_height + (g.shape == Shape::kCapsule ? g.radius : 0)) +
+                std::hypot(g.R(2, 0), g.R(2, 1)) * g.radius;
+  info.z_min = float(g.center.z() - half_z);
+  info.z_max = float(g.center.z() + half_z);
   geometries.push_back(std::move(g));
   surfaces.push_back(std::move(info));
   Geometry* geo = &geometries.back();

@@ -240,7 +240,9 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       const double falloff = std::min(1.0, r_ratio * r_ratio);
       const SurfaceInfo& surface = surfaces[packet.hit.geomID[i]];
       const double intensity =
-          std::clamp(255.0 * surface.reflectivity * cos_incidence * falloff, 0.0, 255.0);
+          std::clamp(255.0 * surface.reflectivity_at(packet.ray.org_z[i] + range * d_w.z()) *
+                         cos_incidence * falloff,
+                     0.0, 255.0);
 
       limo::Point p;
       // Scalar on purpose: an Eigen temporary here costs a store-forwarding stall (perf).

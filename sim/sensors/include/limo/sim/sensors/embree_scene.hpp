@@ -31,6 +31,13 @@ struct SurfaceInfo {
   std::string name;  ///< MuJoCo geom name ("" if unnamed)
   SurfaceKind kind = SurfaceKind::kOther;
   float reflectivity = 0.5f;  ///< -, diffuse reflectivity used for intensity (0..1)
+  float z_min = 0.f;          ///< m, lowest world z of the geometry (cone base)
+  float z_max = 0.f;          ///< m, highest world z of the geometry (cone tip)
+
+  /// Reflectivity at world height z: cones carry horizontal stripes (as height fractions of the
+  /// cone): blue and small orange a retro-reflective white band at 40-65 %, yellow a black band
+  /// there, big orange two white bands at 30-45 % and 60-75 %. Other surfaces: `reflectivity`.
+  float reflectivity_at(double z) const;
 };
 
 struct EmbreeSceneConfig {
