@@ -156,6 +156,27 @@ TEST(ImuDecimator, LinearSignalIsExactAtTheStampAndRatesMatch) {
   }
 }
 
+TEST(ImuDecimator, IntervalsStayWholeOverLongRunsWithAccumulatedTime) {
+  // 2000 s at 1 kHz with t accumulated by repeated addition (as a naive loop would): every
+  // 100 Hz output still averages exactly 10 consecutive inputs (input value = its index).
+  // (Accumulated t drifts below the boundaries, so an interval may close only when the next
+  // input arrives: one extra input flushes the last one.)
+  ImuDecimator d(100.0);
+  double t = 0.0;
+  std::int64_t outputs = 0;
+  for (std::int64_t k = 0; k < 2000001; ++k) {
+    t += 1e-3;
+    limo::ImuSample s;
+    s.t = t;
+    s.acc.x() = double(k);
+    if (auto o = d.push(s)) {
+      ASSERT_NEAR(std::fmod(o->acc.x() - 4.5, 10.0), 0.0, 1e-6) << "output " << outputs;
+      ++outputs;
+    }
+  }
+  EXPECT_EQ(outputs, 200000);
+}
+
 TEST(ImuDecimator, PreservesTheMean) {
   ImuModel imu(quiet(50));
   double in_sum = 0, out_sum = 0;

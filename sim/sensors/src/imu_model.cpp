@@ -66,10 +66,12 @@ std::optional<limo::ImuSample> ImuDecimator::flush() {
 }
 
 std::optional<limo::ImuSample> ImuDecimator::push(const limo::ImuSample& in) {
-  // Interval k covers ((k-1)/rate, k/rate]; a relative tolerance keeps stamps that lie on a
-  // boundary (t = k/rate up to rounding) inside interval k.
+  // Interval k covers ((k-1)/rate, k/rate]; a tolerance of 1e-6 interval keeps stamps that lie
+  // on a boundary (t = k/rate up to rounding, also after hours of simulated time) inside
+  // interval k. Physics-rate inputs are never that close to a boundary otherwise.
+  constexpr double kTolerance = 1e-6;
   const double x = in.t * rate_;
-  const std::int64_t k = std::int64_t(std::ceil(x - 1e-9));
+  const std::int64_t k = std::int64_t(std::ceil(x - kTolerance));
   std::optional<limo::ImuSample> done;
   if (open_ && k != interval_) done = flush();
   if (!open_) {
@@ -80,7 +82,7 @@ std::optional<limo::ImuSample> ImuDecimator::push(const limo::ImuSample& in) {
   t_sum_ += in.t;
   acc_sum_ += in.acc;
   gyr_sum_ += in.gyr;
-  const bool on_end = std::abs(x - double(k)) < 1e-9;
+  const bool on_end = std::abs(x - double(k)) < kTolerance;
   if (on_end && !done) done = flush();
   return done;
 }
