@@ -34,24 +34,27 @@ void set_ftz_daz() {
 #endif
 }
 
-}  // namespace
-
-Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
-                                   const Eigen::Isometry3d& T_b, double t_b, double t) {
-  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
-  const Eigen::Quaterniond q_a(T_a.linear()), q_b(T_b.linear());
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
-  T.translation() = (1.0 - s) * T_a.translation() + s * T_b.translation();
-  return T;
-}
-
-Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
+// Slerp of the rotation and lerp of the translation at fraction s of (t_a, t_b] (clamped).
+Eigen::Isometry3d slerp_lerp(const Eigen::Quaterniond& q_a, const Eigen::Vector3d& p_a,
+                             const Eigen::Quaterniond& q_b, const Eigen::Vector3d& p_b, double t_a,
+                             double t_b, double t) {
   const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
   T.translation() = (1.0 - s) * p_a + s * p_b;
   return T;
+}
+
+}  // namespace
+
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
+                                   const Eigen::Isometry3d& T_b, double t_b, double t) {
+  return slerp_lerp(Eigen::Quaterniond(T_a.linear()), T_a.translation(),
+                    Eigen::Quaterniond(T_b.linear()), T_b.translation(), t_a, t_b, t);
+}
+
+Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
+  return slerp_lerp(q_a, p_a, q_b, p_b, t_a, t_b, t);
 }
 
 SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
