@@ -42,7 +42,9 @@ class SpinningLidar {
   SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config = {});
 
   /// Append the returns of the rays fired in (t_a, t_b]; `tags` (optional) gets one PointTag
-  /// per appended point. Throws std::invalid_argument if t_b < t_a or a time is not finite.
+  /// per appended point. Pass the same double as t_b of one call and t_a of the next: then every
+  /// ray is cast exactly once. `scene` must outlive the lidar.
+  /// Throws std::invalid_argument if t_b < t_a or a time is not finite.
   void scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
             const Eigen::Isometry3d& T_world_lidar_b, double t_b, std::vector<limo::Point>& out,
             std::vector<PointTag>* tags = nullptr) const;
