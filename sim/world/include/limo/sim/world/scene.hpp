@@ -1,0 +1,87 @@
+// MJCF generation for a world: ground, friction patches, static cone meshes,
+// optional surroundings, and the car.
+//
+// Geometry contract (the sensors' Embree scene is built from the compiled mjModel):
+//  - All static scene geometry is geoms of the world body (body 0), of type plane, box,
+//    cylinder or mesh. Scene geoms are in geom group 0 (ground, surroundings) or group 1
+//    (cones, decals). The car's geoms are all in geom group 2 (bodies != 0).
+//  - Cones are mesh geoms named `cone_<type>_<index>` (type: blue, yellow, orange,
+//    big_orange; index: position in Track::cones), meshes `cone_small` and `cone_big`:
+//    a truncated cone on a square base plate, base centred at the cone position on z = 0.
+//    Cones do not collide (contype = conaffinity = 0): they are visual / LiDAR targets.
+//  - Friction patches are data (FrictionPatch); optional visual decals are thin boxes in
+//    group 1 named `patch_<index>`, with contype = conaffinity = 0.
+//  - Surroundings: boxes named `barrier_*`, `tyrewall_*` (cylinders), `building_*`, group 0.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limo/sim/world/car_params.hpp"
+#include "limo/sim/world/track.hpp"
+
+namespace limo::sim::world {
+
+/// A region of the ground with its own friction coefficient (a simple polygon, any winding).
+struct FrictionPatch {
+  std::vector<Eigen::Vector2d> polygon;  ///< m, world xy vertices (>= 3)
+  double mu = 0.1;                       ///< -, friction coefficient inside
+
+  /// Axis-aligned rectangle helper.
+  static FrictionPatch rectangle(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
+                                 double mu);
+  bool contains(const Eigen::Vector2d& p) const;
+};
+
+/// Friction of the ground: the last patch containing a point wins, else the default.
+struct GroundFriction {
+  double mu_default = 1.3;                ///< -, dry asphalt with FS slicks
+  std::vector<FrictionPatch> patches;     ///< low (or high) grip zones
+
+  double muAt(const Eigen::Vector2d& p) const;
+};
+
+struct SurroundingsOptions {
+  bool enabled = false;            ///< master switch for everything below
+  bool barriers = true;            ///< concrete barrier segments around the track's bounding box
+  bool tyre_walls = true;          ///< stacks of tyres (cylinders) at the corners of the box
+  bool buildings = true;           ///< a few boxes / buildings further out
+  double margin = 12.0;            ///< m, barrier distance outside the cones' bounding box
+  unsigned seed = 7;               ///< RNG seed for building placement
+};
+
+struct SceneOptions {
+  GroundFriction ground;           ///< friction patches (data; the physics uses it)
+  bool patch_decals = true;        ///< draw friction patches as thin visual boxes
+  SurroundingsOptions surroundings;  ///< optional static objects
+  double timestep = 0.001;         ///< s, physics step
+  double ground_half_size = 400.0;  ///< m, half extent of the ground plane
+};
+
+/// Names of the car's elements in the generated MJCF (stable, for lookups).
+struct CarNames {
+  static constexpr const char* kChassis = "chassis";
+  static constexpr const char* kImuSite = "imu";
+  static constexpr const char* kLidarSite = "lidar";
+  static constexpr const char* kAccelerometer = "imu_acc";
+  static constexpr const char* kGyro = "imu_gyro";
+  /// Wheel index order everywhere: 0 front-left, 1 front-right, 2 rear-left, 3 rear-right.
+  static constexpr const char* kWheel[4] = {"wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"};
+};
+
+/// Geom group numbers (see the contract above).
+inline constexpr int kGroupGround = 0;
+inline constexpr int kGroupCones = 1;
+inline constexpr int kGroupCar = 2;
+
+/// Vertices (x, y, z) and triangles of the cone mesh (small or big), base on z = 0.
+void coneMesh(bool big, std::vector<Eigen::Vector3f>& vertices,
+              std::vector<Eigen::Vector3i>& faces);
+
+/// Complete MJCF text for track + car + options. The car's free joint starts at the
+/// track's start pose (front wing at Track::start).
+std::string buildWorldMjcf(const Track& track, const CarParams& car, const SceneOptions& options);
+
+}  // namespace limo::sim::world

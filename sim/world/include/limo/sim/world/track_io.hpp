@@ -1,0 +1,34 @@
+// Track file importers: FSSIM YAML and EUFS CSV.
+// Bad files (missing keys/columns, unknown tags, too few cones, NaN) throw
+// TrackFileError naming the file and line.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "limo/sim/world/track.hpp"
+
+namespace limo::sim::world {
+
+class TrackFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// AMZ FSSIM format: `cones_left` (blue), `cones_right` (yellow), `cones_orange`,
+/// `cones_orange_big`, `starting_pose_front_wing` [x, y, yaw]; `tk_device` is ignored.
+/// Cone lists are taken as ordered. Closed unless the first and last left cones are
+/// further apart than `open_gap` (e.g. an acceleration straight).
+Track loadFssimYaml(const std::string& path, const TrackGeometryParams& params = {},
+                    double open_gap = 15.0);
+
+/// EUFS format: header `tag,x,y,direction[,...]`; tags blue, yellow, orange,
+/// big_orange, car_start (x, y, direction = yaw), midpoint (ignored). Cones are
+/// ordered by nearest-neighbour chaining from the car start.
+Track loadEufsCsv(const std::string& path, const TrackGeometryParams& params = {},
+                  double open_gap = 15.0);
+
+/// Dispatch by extension: .yaml/.yml → FSSIM, .csv → EUFS.
+Track loadTrack(const std::string& path, const TrackGeometryParams& params = {});
+
+}  // namespace limo::sim::world
