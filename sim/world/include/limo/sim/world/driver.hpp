@@ -20,14 +20,14 @@ struct DriverParams {
   double max_long_dec = 9.0;     ///< m/s^2, speed profile braking limit
   double speed_kp = 0.6;         ///< 1/(m/s), throttle/brake per speed error
   double speed_ki = 0.2;         ///< 1/m, integral gain
-  double brake_at_end = true;    ///< open tracks: stop after the end of the centreline
+  bool brake_at_end = true;        ///< open tracks: stop after the end of the centreline
 };
 
 /// One scripted action, active from its trigger for `duration` (or forever).
 struct Maneuver {
   enum class Trigger { kTime, kDistance };  ///< time since start (s) or distance driven (m)
   enum class Kind {
-    kTargetSpeed,  ///< change the speed cap to `value` (m/s)
+    kTargetSpeed,  ///< cap the target speed at `value` (m/s), on top of the curvature profile
     kSteer,        ///< override steer with `value` (rad)
     kThrottle,     ///< override throttle with `value` (0..1), brake released
     kBrake,        ///< override brake with `value` (0..1), throttle released
@@ -66,12 +66,13 @@ class Driver {
   void buildSpeedProfile();
   double steerPurePursuit(const CarState2d& car, double s) const;
   double longitudinal(double target, double speed, double dt);
-  void applyManeuvers(double t, CarCommand& cmd, double& target_speed) const;
+  bool applyManeuvers(double t, CarCommand& cmd, double& target_speed);
 
   const Track& track_;
   CarParams car_;
   DriverParams params_;
   std::vector<Maneuver> maneuvers_;
+  std::vector<double> maneuver_start_;  ///< s, activation time per maneuver (NaN = not yet)
   std::vector<double> profile_;  ///< m/s at each centreline point
   DriverDiagnostics diag_;
   double integral_ = 0.0;

@@ -96,6 +96,9 @@ class Track {
   /// Builds from `cones` alone: blue = left, yellow = right, ordered by nearest-neighbour
   /// chaining from the start pose along its heading. For EUFS files whose cones are unordered.
   void buildFromCones(const TrackGeometryParams& params = {});
+  /// Uses a given centreline; the boundaries are its offsets by +-half_width (left = +).
+  /// For generated layouts (skidpad, where cones do not form two simple polylines).
+  void buildFromCentreline(Polyline centreline, double half_width);
 
   const Polyline& centreline() const { return centreline_; }
   const Polyline& leftBoundary() const { return left_; }
@@ -114,6 +117,8 @@ class Track {
   double signedDistanceToBoundary(const Eigen::Vector2d& p) const;
 
  private:
+  void computeCurvature();
+
   Polyline left_, right_, centreline_;
   std::vector<double> curvature_;
 };

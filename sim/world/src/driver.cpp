@@ -1,0 +1,146 @@
+#include "limo/sim/world/driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace limo::sim::world {
+
+namespace {
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+}  // namespace
+
+Driver::Driver(const Track& track, const CarParams& car, DriverParams params,
+               std::vector<Maneuver> maneuvers)
+    : track_(track), car_(car), params_(params), maneuvers_(std::move(maneuvers)) {
+  maneuver_start_.assign(maneuvers_.size(), std::nan(""));
+  buildSpeedProfile();
+}
+
+CarCommand Driver::update(const World& world) {
+  const CarState2d car = world.carState();
+  const double dt = last_t_ < 0 ? 0.0 : car.t - last_t_;
+  last_t_ = car.t;
+
+  // Where are we along the centreline (progress-aware projection)?
+  const Polyline& line = track_.centreline();
+  const PolylineProjection proj = initialised_
+                                      ? line.projectNear(car.xy, diag_.s, 5.0, 25.0)
+                                      : line.projectNear(car.xy, 0.0, 5.0, 25.0);
+  double ds = proj.s - diag_.s;
+  if (track_.closed) ds -= line.length() * std::round(ds / line.length());
+  if (initialised_) s_progress_ += ds;
+  else s_progress_ = proj.s;
+  initialised_ = true;
+  diag_.s = proj.s;
+  diag_.lateral_error = proj.lateral;
+  diag_.distance += car.speed * dt;
+  diag_.laps = track_.closed ? s_progress_ / line.length() : 0.0;
+
+  // Speed target from the profile, a little ahead of the car.
+  double target = profileSpeed(proj.s + 0.3 * car.speed);
+  if (!track_.closed && params_.brake_at_end && s_progress_ > line.length() - 10.0) target = 0.0;
+
+  CarCommand cmd;
+  cmd.steer = steerPurePursuit(car, proj.s);
+  diag_.maneuver_active = applyManeuvers(car.t, cmd, target);
+  diag_.target_speed = target;
+
+  // Longitudinal PI unless a maneuver overrode throttle/brake.
+  const bool overridden = cmd.throttle > 0.0 || cmd.brake > 0.0 || std::isnan(cmd.throttle);
+  if (std::isnan(cmd.throttle)) {
+    cmd.throttle = 0.0;  // coast
+  } else if (!overridden) {
+    const double u = longitudinal(target, car.speed, dt);
+    cmd.throttle = std::clamp(u, 0.0, 1.0);
+    cmd.brake = std::clamp(-u, 0.0, 1.0);
+  }
+  return cmd;
+}
+
+double Driver::profileSpeed(double s) const {
+  const auto& pts = track_.centreline().points();
+  const double len = track_.centreline().length();
+  const double step = len / double(track_.centreline().numSegments());
+  if (track_.closed) {
+    s = std::fmod(s, len);
+    if (s < 0) s += len;
+  } else {
+    s = std::clamp(s, 0.0, len);
+  }
+  const std::size_t i = std::min<std::size_t>(std::size_t(s / step), pts.size() - 1);
+  const std::size_t j = track_.closed ? (i + 1) % pts.size() : std::min(i + 1, pts.size() - 1);
+  const double w = std::clamp(s / step - double(i), 0.0, 1.0);
+  return (1 - w) * profile_[i] + w * profile_[j];
+}
+
+void Driver::buildSpeedProfile() {
+  // v = sqrt(a_lat / |kappa|), capped; then a backward pass for braking distance.
+  const auto& kappa = track_.curvature();
+  const std::size_t n = kappa.size();
+  const double step = track_.centreline().length() / double(track_.centreline().numSegments());
+  profile_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double k = std::abs(kappa[i]);
+    profile_[i] = k > 1e-6 ? std::min(params_.max_speed, std::sqrt(params_.max_lateral_acc / k))
+                           : params_.max_speed;
+  }
+  const int passes = track_.closed ? 2 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t k = n; k-- > 0;) {
+      const std::size_t next = k + 1 < n ? k + 1 : (track_.closed ? 0 : k);
+      const double reachable =
+          std::sqrt(profile_[next] * profile_[next] + 2 * params_.max_long_dec * step);
+      profile_[k] = std::min(profile_[k], reachable);
+    }
+  }
+}
+
+double Driver::steerPurePursuit(const CarState2d& car, double s) const {
+  // Pure pursuit (Coulter 1992): delta = atan(2 L sin(alpha) / l_d), rear axle reference.
+  const double ld = params_.lookahead_min + params_.lookahead_gain * car.speed;
+  const Eigen::Vector2d target = track_.centreline().pointAt(s + ld);
+  const Eigen::Vector2d d = target - car.xy;
+  const double alpha = wrapAngle(std::atan2(d.y(), d.x()) - car.yaw);
+  const double dist = std::max(d.norm(), 1e-3);
+  return std::clamp(std::atan(2.0 * car_.wheelbase * std::sin(alpha) / dist), -car_.max_steer,
+                    car_.max_steer);
+}
+
+double Driver::longitudinal(double target, double speed, double dt) {
+  const double err = target - speed;
+  integral_ = std::clamp(integral_ + err * dt, -2.0, 2.0);
+  if (target <= 0.0 && speed < 0.5) integral_ = 0.0;
+  return params_.speed_kp * err + params_.speed_ki * integral_;
+}
+
+bool Driver::applyManeuvers(double t, CarCommand& cmd, double& target_speed) {
+  bool any = false;
+  for (std::size_t i = 0; i < maneuvers_.size(); ++i) {
+    const Maneuver& m = maneuvers_[i];
+    const double trig = m.trigger == Maneuver::Trigger::kTime ? t : diag_.distance;
+    if (std::isnan(maneuver_start_[i]) && trig >= m.at) maneuver_start_[i] = t;
+    if (std::isnan(maneuver_start_[i]) || t >= maneuver_start_[i] + m.duration) continue;
+    any = true;
+    switch (m.kind) {
+      case Maneuver::Kind::kTargetSpeed: target_speed = std::min(target_speed, m.value); break;
+      case Maneuver::Kind::kSteer: cmd.steer = m.value; break;
+      case Maneuver::Kind::kThrottle:
+        cmd.throttle = std::clamp(m.value, 0.0, 1.0);
+        cmd.brake = 0.0;
+        break;
+      case Maneuver::Kind::kBrake:
+        cmd.brake = std::clamp(m.value, 0.0, 1.0);
+        cmd.throttle = 0.0;
+        break;
+      case Maneuver::Kind::kYawImpulse: cmd.external_torque_body.z() += m.value; break;
+      case Maneuver::Kind::kCoast:
+        cmd.throttle = std::nan("");  // marker: no PI, no throttle
+        cmd.brake = 0.0;
+        cmd.steer = 0.0;
+        break;
+    }
+  }
+  return any;
+}
+
+}  // namespace limo::sim::world

@@ -1,0 +1,313 @@
+#include "limo/sim/world/track.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace limo::sim::world {
+
+namespace {
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+void requireFinite(const std::vector<Eigen::Vector2d>& pts, const char* what) {
+  for (const auto& p : pts) {
+    if (!p.allFinite()) throw std::invalid_argument(std::string(what) + ": non-finite point");
+  }
+}
+
+/// Menger curvature of three points (1/m, > 0 turning left).
+double mengerCurvature(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                       const Eigen::Vector2d& c) {
+  const double denom = (b - a).norm() * (c - b).norm() * (c - a).norm();
+  if (denom < 1e-12) return 0.0;
+  return 2.0 * cross2(b - a, c - b) / denom;
+}
+
+std::vector<Eigen::Vector2d> smooth(std::vector<Eigen::Vector2d> pts, bool closed, int passes) {
+  const std::size_t n = pts.size();
+  if (n < 3) return pts;
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<Eigen::Vector2d> out = pts;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool end = !closed && (i == 0 || i + 1 == n);
+      if (end) continue;
+      const auto& prev = pts[(i + n - 1) % n];
+      const auto& next = pts[(i + 1) % n];
+      out[i] = 0.25 * prev + 0.5 * pts[i] + 0.25 * next;
+    }
+    pts = std::move(out);
+  }
+  return pts;
+}
+
+Polyline offsetPolyline(const Polyline& line, double offset) {
+  std::vector<Eigen::Vector2d> out;
+  const auto& pts = line.points();
+  const std::size_t n = pts.size();
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector2d t;
+    if (line.closed()) {
+      t = pts[(i + 1) % n] - pts[(i + n - 1) % n];
+    } else {
+      t = pts[std::min(i + 1, n - 1)] - pts[i == 0 ? 0 : i - 1];
+    }
+    t.normalize();
+    out.emplace_back(pts[i] + offset * Eigen::Vector2d(-t.y(), t.x()));
+  }
+  return Polyline(std::move(out), line.closed());
+}
+
+Polyline reversed(const Polyline& line) {
+  std::vector<Eigen::Vector2d> pts(line.points().rbegin(), line.points().rend());
+  return Polyline(std::move(pts), line.closed());
+}
+
+/// Rotates a closed polyline so that it starts at the point closest to `p`.
+Polyline startClosestTo(const Polyline& line, const Eigen::Vector2d& p) {
+  if (!line.closed()) return line;
+  const auto& pts = line.points();
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double d = (pts[i] - p).squaredNorm();
+    if (d < best_d) best_d = d, best = i;
+  }
+  std::vector<Eigen::Vector2d> out(pts.begin() + long(best), pts.end());
+  out.insert(out.end(), pts.begin(), pts.begin() + long(best));
+  return Polyline(std::move(out), true);
+}
+
+/// Greedy nearest-neighbour ordering starting at the point closest to `from`.
+std::vector<Eigen::Vector2d> chainNearest(std::vector<Eigen::Vector2d> pts,
+                                          const Eigen::Vector2d& from) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(pts.size());
+  Eigen::Vector2d cur = from;
+  while (!pts.empty()) {
+    auto it = std::min_element(pts.begin(), pts.end(), [&](const auto& a, const auto& b) {
+      return (a - cur).squaredNorm() < (b - cur).squaredNorm();
+    });
+    cur = *it;
+    out.push_back(cur);
+    pts.erase(it);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* toString(ConeType type) {
+  switch (type) {
+    case ConeType::kBlue: return "blue";
+    case ConeType::kYellow: return "yellow";
+    case ConeType::kOrange: return "orange";
+    case ConeType::kBigOrange: return "big_orange";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------- Polyline
+
+Polyline::Polyline(std::vector<Eigen::Vector2d> points, bool closed)
+    : points_(std::move(points)), closed_(closed) {
+  requireFinite(points_, "Polyline");
+  if (points_.size() < 2) throw std::invalid_argument("Polyline: needs at least 2 points");
+  cumulative_.assign(1, 0.0);
+  for (std::size_t i = 1; i < points_.size(); ++i) {
+    cumulative_.push_back(cumulative_.back() + (points_[i] - points_[i - 1]).norm());
+  }
+  if (closed_) cumulative_.push_back(cumulative_.back() + (points_.front() - points_.back()).norm());
+}
+
+std::size_t Polyline::numSegments() const {
+  return closed_ ? points_.size() : points_.size() - 1;
+}
+
+Eigen::Vector2d Polyline::pointAt(double s) const {
+  const double len = length();
+  if (closed_) {
+    s = std::fmod(s, len);
+    if (s < 0) s += len;
+  } else {
+    s = std::clamp(s, 0.0, len);
+  }
+  auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), s);
+  std::size_t seg = std::min<std::size_t>(std::distance(cumulative_.begin(), it), numSegments());
+  seg = seg == 0 ? 0 : seg - 1;
+  const auto& a = points_[seg];
+  const auto& b = points_[(seg + 1) % points_.size()];
+  const double l = cumulative_[seg + 1] - cumulative_[seg];
+  const double f = l > 0 ? (s - cumulative_[seg]) / l : 0.0;
+  return a + std::clamp(f, 0.0, 1.0) * (b - a);
+}
+
+Eigen::Vector2d Polyline::tangentAt(double s) const {
+  const double h = 0.05;
+  Eigen::Vector2d d = pointAt(s + h) - pointAt(s - h);
+  if (d.norm() < 1e-12) d = points_[1] - points_[0];
+  return d.normalized();
+}
+
+PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
+  return projectNear(p, 0.0, std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::infinity());
+}
+
+PolylineProjection Polyline::projectNear(const Eigen::Vector2d& p, double s_hint, double behind,
+                                         double ahead) const {
+  const double len = length();
+  const bool all = !std::isfinite(behind) || !std::isfinite(ahead) ||
+                   (closed_ && behind + ahead >= len);
+  PolylineProjection best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t seg = 0; seg < numSegments(); ++seg) {
+    const double s0 = cumulative_[seg], s1 = cumulative_[seg + 1];
+    if (!all) {
+      // Segment overlaps the window [s_hint - behind, s_hint + ahead] (wrapped if closed)?
+      double lo = s_hint - behind, hi = s_hint + ahead;
+      bool overlap = s1 >= lo && s0 <= hi;
+      if (closed_ && !overlap) {
+        overlap = (s1 >= lo + len && s0 <= hi + len) || (s1 >= lo - len && s0 <= hi - len);
+      }
+      if (!overlap) continue;
+    }
+    const auto& a = points_[seg];
+    const auto& b = points_[(seg + 1) % points_.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double f = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d q = a + f * ab;
+    const double d2 = (p - q).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best.segment = seg;
+      best.point = q;
+      best.s = s0 + f * (s1 - s0);
+      best.tangent = l2 > 0 ? Eigen::Vector2d(ab / std::sqrt(l2)) : Eigen::Vector2d::UnitX();
+    }
+  }
+  best.distance = std::sqrt(best_d2);
+  const double side = cross2(best.tangent, p - best.point);
+  best.lateral = side >= 0 ? best.distance : -best.distance;
+  return best;
+}
+
+Polyline Polyline::resampled(double spacing) const {
+  const double len = length();
+  const int n = std::max(2, int(std::round(len / spacing)));
+  std::vector<Eigen::Vector2d> out;
+  const int count = closed_ ? n : n + 1;
+  out.reserve(count);
+  for (int i = 0; i < count; ++i) out.push_back(pointAt(len * double(i) / double(n)));
+  return Polyline(std::move(out), closed_);
+}
+
+// ---------------------------------------------------------------- Track
+
+void Track::build(std::vector<Eigen::Vector2d> left, std::vector<Eigen::Vector2d> right,
+                  const TrackGeometryParams& params) {
+  if (left.size() < 2 || right.size() < 2) {
+    throw std::invalid_argument("Track '" + name + "': needs at least 2 cones on each side (got " +
+                                std::to_string(left.size()) + " left, " +
+                                std::to_string(right.size()) + " right)");
+  }
+  requireFinite(left, "Track left cones");
+  requireFinite(right, "Track right cones");
+  Polyline l(std::move(left), closed), r(std::move(right), closed);
+
+  // Midpoints between each dense left sample and its closest right point.
+  const Polyline l_dense = l.resampled(0.25);
+  std::vector<Eigen::Vector2d> mids;
+  mids.reserve(l_dense.points().size());
+  for (const auto& p : l_dense.points()) mids.push_back(0.5 * (p + r.project(p).point));
+  Polyline centre(smooth(std::move(mids), closed, params.smoothing_passes), closed);
+  centre = centre.resampled(params.centreline_spacing);
+  centre = Polyline(smooth(centre.points(), closed, params.smoothing_passes), closed);
+
+  // Travel direction from the start pose; s = 0 at the start for loops.
+  centre = startClosestTo(centre, start.xy);
+  const Eigen::Vector2d heading(std::cos(start.yaw), std::sin(start.yaw));
+  if (centre.tangentAt(centre.project(start.xy).s).dot(heading) < 0) {
+    centre = startClosestTo(reversed(centre), start.xy);
+  }
+  // Orient both boundaries along the centreline and name them by geometric side.
+  auto orient = [&](const Polyline& b) {
+    const auto proj = b.project(centre.points()[centre.points().size() / 2]);
+    return b.tangentAt(proj.s).dot(centre.tangentAt(centre.length() / 2)) < 0 ? reversed(b) : b;
+  };
+  l = orient(l);
+  r = orient(r);
+  if (centre.project(l.points()[l.points().size() / 2]).lateral < 0) std::swap(l, r);
+
+  left_ = std::move(l);
+  right_ = std::move(r);
+  centreline_ = std::move(centre);
+  computeCurvature();
+}
+
+void Track::buildFromCones(const TrackGeometryParams& params) {
+  std::vector<Eigen::Vector2d> blue, yellow;
+  for (const auto& c : cones) {
+    if (c.type == ConeType::kBlue) blue.push_back(c.xy);
+    if (c.type == ConeType::kYellow) yellow.push_back(c.xy);
+  }
+  build(chainNearest(std::move(blue), start.xy), chainNearest(std::move(yellow), start.xy),
+        params);
+}
+
+void Track::buildFromCentreline(Polyline centreline, double half_width) {
+  closed = centreline.closed();
+  left_ = offsetPolyline(centreline, half_width);
+  right_ = offsetPolyline(centreline, -half_width);
+  centreline_ = std::move(centreline);
+  computeCurvature();
+}
+
+void Track::computeCurvature() {
+  const auto& pts = centreline_.points();
+  const std::size_t n = pts.size();
+  curvature_.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!closed && (i == 0 || i + 1 == n)) continue;
+    curvature_[i] = mengerCurvature(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+  }
+  if (!closed && n >= 3) {
+    curvature_.front() = curvature_[1];
+    curvature_.back() = curvature_[n - 2];
+  }
+}
+
+double Track::curvatureAt(double s) const {
+  const auto& pts = centreline_.points();
+  const std::size_t n = pts.size();
+  const double len = centreline_.length();
+  const double step = len / double(centreline_.numSegments());
+  if (closed) {
+    s = std::fmod(s, len);
+    if (s < 0) s += len;
+  } else {
+    s = std::clamp(s, 0.0, len);
+  }
+  const double f = s / step;
+  const std::size_t i = std::min<std::size_t>(std::size_t(f), n - 1);
+  const std::size_t j = closed ? (i + 1) % n : std::min(i + 1, n - 1);
+  const double w = std::clamp(f - double(i), 0.0, 1.0);
+  return (1 - w) * curvature_[i] + w * curvature_[j];
+}
+
+double Track::signedDistanceToBoundary(const Eigen::Vector2d& p) const {
+  const auto pl = left_.project(p);
+  const auto pr = right_.project(p);
+  const bool inside_left = pl.lateral <= 0;   // right of the left boundary
+  const bool inside_right = pr.lateral >= 0;  // left of the right boundary
+  if (inside_left && inside_right) return std::min(pl.distance, pr.distance);
+  if (!inside_left && !inside_right) return -std::min(pl.distance, pr.distance);
+  return inside_left ? -pr.distance : -pl.distance;
+}
+
+}  // namespace limo::sim::world

@@ -1,0 +1,296 @@
+#include "limo/sim/world/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace limo::sim::world {
+
+namespace {
+
+int requireId(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw MujocoError("world model has no element named '" + name + "'");
+  return id;
+}
+
+Eigen::Matrix3d rotation(const mjtNum* xmat) {
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = xmat[3 * r + c];
+  return R;
+}
+
+Eigen::Vector3d vec3(const mjtNum* v) { return {v[0], v[1], v[2]}; }
+
+Eigen::Isometry3d sitePoseInBody(const mjModel* m, int site) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const mjtNum* q = m->site_quat + 4 * site;
+  T.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+  T.translation() = vec3(m->site_pos + 3 * site);
+  return T;
+}
+
+constexpr const char* kTag[4] = {"fl", "fr", "rl", "rr"};
+
+}  // namespace
+
+World::World(Track track, const WorldOptions& options)
+    : track_(std::move(track)), options_(options) {
+  installMujocoHandlers();
+  mjcf_ = buildWorldMjcf(track_, options_.car, options_.scene);
+  model_ = loadModelFromString(mjcf_);
+  data_ = makeData(model_.get());
+  const mjModel* m = model_.get();
+
+  chassis_body_ = requireId(m, mjOBJ_BODY, CarNames::kChassis);
+  imu_site_ = requireId(m, mjOBJ_SITE, CarNames::kImuSite);
+  lidar_site_ = requireId(m, mjOBJ_SITE, CarNames::kLidarSite);
+  acc_adr_ = m->sensor_adr[requireId(m, mjOBJ_SENSOR, CarNames::kAccelerometer)];
+  gyro_adr_ = m->sensor_adr[requireId(m, mjOBJ_SENSOR, CarNames::kGyro)];
+  ground_geom_ = requireId(m, mjOBJ_GEOM, "ground");
+  for (int i = 0; i < 4; ++i) {
+    const std::string tag = kTag[i];
+    wheel_body_[i] = requireId(m, mjOBJ_BODY, CarNames::kWheel[i]);
+    wheel_geom_[i] = requireId(m, mjOBJ_GEOM, CarNames::kWheel[i]);
+    wheel_dof_[i] = m->jnt_dofadr[requireId(m, mjOBJ_JOINT, "spin_" + tag)];
+    upright_body_[i] = requireId(m, mjOBJ_BODY, (i < 2 ? "upright_" : "susp_") + tag);
+    susp_qpos_[i] = m->jnt_qposadr[requireId(m, mjOBJ_JOINT, "susp_" + tag)];
+  }
+  for (int i = 0; i < 2; ++i) {
+    steer_act_[i] = requireId(m, mjOBJ_ACTUATOR, std::string("steer_") + kTag[i]);
+    steer_qpos_[i] = m->jnt_qposadr[requireId(m, mjOBJ_JOINT, std::string("steer_") + kTag[i])];
+  }
+  for (std::size_t i = 0; i < track_.cones.size(); ++i) {
+    const auto& c = track_.cones[i];
+    const std::string name = std::string("cone_") + toString(c.type) + "_" + std::to_string(i);
+    cone_geoms_.push_back({requireId(m, mjOBJ_GEOM, name), c.type});
+  }
+  // Start with the static loads so that the first step already has tire forces.
+  const CarParams& car = options_.car;
+  fz_prev_ = {car.staticLoadFront(), car.staticLoadFront(), car.staticLoadRear(),
+              car.staticLoadRear()};
+  mj_forward(m, data_.get());
+  recordGroundTruth(data_->time);
+}
+
+double World::time() const { return data_->time; }
+double World::timestep() const { return model_->opt.timestep; }
+
+void World::step() {
+  const double t = data_->time;
+  mj_step1(model_.get(), data_.get());  // kinematics, contacts, velocities at t
+  applyForces();                        // steering, drive/brake, tires, aero, scripted torque
+  mj_step2(model_.get(), data_.get());  // constraint solve, sensors at t, integrate to t + dt
+  recordContacts();
+  recordGroundTruth(t);
+  checkHealth();
+}
+
+void World::stepUntil(double t) {
+  const double dt = timestep();
+  while (data_->time + 0.5 * dt < t) step();
+}
+
+void World::applyForces() {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const CarParams& car = options_.car;
+  mju_zero(d->qfrc_applied, m->nv);
+
+  // Steering: Ackermann angles for the bicycle steer angle.
+  const double delta = std::clamp(command_.steer, -car.max_steer, car.max_steer);
+  double steer_l = delta, steer_r = delta;
+  if (std::abs(delta) > 1e-6) {
+    const double radius = car.wheelbase / std::tan(delta);  // > 0 turning left
+    steer_l = std::atan(car.wheelbase / (radius - car.track_front / 2));
+    steer_r = std::atan(car.wheelbase / (radius + car.track_front / 2));
+  }
+  d->ctrl[steer_act_[0]] = steer_l;
+  d->ctrl[steer_act_[1]] = steer_r;
+
+  // Drive and brake torques on the wheel hinges (reaction on the chassis via the joint).
+  const double throttle = std::clamp(command_.throttle, 0.0, 1.0);
+  const double brake = std::clamp(command_.brake, 0.0, 1.0);
+  const int n_driven = car.rear_wheel_drive_only ? 2 : 4;
+  const double dt = m->opt.timestep;
+  for (int i = 0; i < 4; ++i) {
+    const double omega = d->qvel[wheel_dof_[i]];
+    const bool driven = !car.rear_wheel_drive_only || i >= 2;
+    double torque = 0.0;
+    if (driven && throttle > 0) {
+      const double power_limited = car.max_power / (n_driven * std::max(std::abs(omega), 1.0));
+      torque += throttle * std::min(car.max_wheel_torque, power_limited);
+    }
+    if (brake > 0) {
+      const double share = i < 2 ? car.brake_bias_front : 1.0 - car.brake_bias_front;
+      const double max_brake = brake * car.max_brake_torque * 2.0 * share;
+      // At most the torque that would halve the spin in one step: no sign chatter at lock.
+      const double stop = 0.5 * car.wheel_spin_inertia * std::abs(omega) / dt;
+      torque -= std::copysign(std::min(max_brake, stop), omega);
+    }
+    d->qfrc_applied[wheel_dof_[i]] += torque;
+  }
+
+  for (int i = 0; i < 4; ++i) applyTireForce(i);
+
+  // Aerodynamic drag (at the CoG) and downforce (split on the axles), chassis body.
+  const Eigen::Matrix3d R = rotation(d->xmat + 9 * chassis_body_);
+  const Eigen::Vector3d origin = vec3(d->xpos + 3 * chassis_body_);
+  mjtNum vel6[6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, chassis_body_, vel6, 0);
+  Eigen::Vector3d v(vel6[3], vel6[4], 0.0);
+  const double q_dyn = 0.5 * car.air_density * v.squaredNorm();
+  Eigen::Vector3d torque0 = Eigen::Vector3d::Zero();
+  if (v.norm() > 1e-3) {
+    Eigen::Vector3d drag = -car.drag_area * q_dyn * v.normalized();
+    Eigen::Vector3d cog = origin + R * Eigen::Vector3d(car.cog_to_rear, 0, car.cog_height);
+    mj_applyFT(m, d, drag.data(), torque0.data(), cog.data(), chassis_body_, d->qfrc_applied);
+    const double down = car.downforce_area * q_dyn;
+    const double front_share = car.cog_to_rear / car.wheelbase;
+    for (int axle = 0; axle < 2; ++axle) {
+      Eigen::Vector3d f = -(axle == 0 ? front_share : 1.0 - front_share) * down *
+                          R.col(2);
+      Eigen::Vector3d p = origin + R * Eigen::Vector3d(axle == 0 ? car.wheelbase : 0.0, 0, 0.3);
+      mj_applyFT(m, d, f.data(), torque0.data(), p.data(), chassis_body_, d->qfrc_applied);
+    }
+  }
+  // Scripted external torque (e.g. a yaw impulse), given in the chassis frame.
+  if (command_.external_torque_body.squaredNorm() > 0) {
+    Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    Eigen::Vector3d tw = R * command_.external_torque_body;
+    Eigen::Vector3d cog = origin + R * Eigen::Vector3d(car.cog_to_rear, 0, car.cog_height);
+    mj_applyFT(m, d, zero.data(), tw.data(), cog.data(), chassis_body_, d->qfrc_applied);
+  }
+}
+
+void World::applyTireForce(int i) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const CarParams& car = options_.car;
+  WheelState& w = wheels_[i];
+  w.omega = d->qvel[wheel_dof_[i]];
+  w.suspension = d->qpos[susp_qpos_[i]];
+  w.steer = i < 2 ? d->qpos[steer_qpos_[i]] : 0.0;
+
+  // Contact with the ground in this step's collision result?
+  int contact = -1;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if ((con.geom1 == wheel_geom_[i] && con.geom2 == ground_geom_) ||
+        (con.geom2 == wheel_geom_[i] && con.geom1 == ground_geom_)) {
+      contact = c;
+      break;
+    }
+  }
+  w.in_contact = contact >= 0;
+  if (!w.in_contact) {
+    w.fz = 0.0;
+    w.force = {};
+    return;
+  }
+  // Wheel heading in the ground plane from the upright (carrier) frame.
+  const Eigen::Matrix3d R_up = rotation(d->xmat + 9 * upright_body_[i]);
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d fwd = R_up.col(1).cross(n);
+  if (fwd.norm() < 1e-6) return;  // wheel lying flat
+  fwd.normalize();
+  const Eigen::Vector3d lat = n.cross(fwd);
+  mjtNum vel6[6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, wheel_body_[i], vel6, 0);
+  const Eigen::Vector3d v_hub(vel6[3], vel6[4], vel6[5]);
+  const Eigen::Vector3d centre = vec3(d->xpos + 3 * wheel_body_[i]);
+  Eigen::Vector3d patch(centre.x(), centre.y(), d->contact[contact].pos[2]);
+  w.patch_xy = patch.head<2>();
+
+  w.fz = std::max(0.0, fz_prev_[i]);
+  w.mu = options_.scene.ground.muAt(w.patch_xy);
+  TireKinematics k;
+  k.vx = v_hub.dot(fwd);
+  k.vy = v_hub.dot(lat);
+  k.omega_r = w.omega * car.wheel_radius;
+  w.force = computeTireForce(k, w.fz, w.mu, car.tire);
+  const double rolling = -car.rolling_resistance * w.fz * std::tanh(k.vx / 0.5);
+  Eigen::Vector3d f = (w.force.fx + rolling) * fwd + w.force.fy * lat;
+  Eigen::Vector3d torque0 = Eigen::Vector3d::Zero();
+  mj_applyFT(m, d, f.data(), torque0.data(), patch.data(), wheel_body_[i], d->qfrc_applied);
+}
+
+void World::recordContacts() {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  std::array<double, 4> fz{};
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    for (int i = 0; i < 4; ++i) {
+      if (con.geom1 == wheel_geom_[i] || con.geom2 == wheel_geom_[i]) {
+        mjtNum f6[6];
+        mj_contactForce(m, d, c, f6);
+        fz[i] += f6[0];
+      }
+    }
+  }
+  fz_prev_ = fz;
+}
+
+void World::recordGroundTruth(double t) {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  GroundTruthSample& g = gt_;
+  g.t = t;
+  const Eigen::Matrix3d R_imu = rotation(d->site_xmat + 9 * imu_site_);
+  g.T_world_imu.linear() = R_imu;
+  g.T_world_imu.translation() = vec3(d->site_xpos + 3 * imu_site_);
+  g.T_world_lidar.linear() = rotation(d->site_xmat + 9 * lidar_site_);
+  g.T_world_lidar.translation() = vec3(d->site_xpos + 3 * lidar_site_);
+  mjtNum vel6[6];
+  mj_objectVelocity(m, d, mjOBJ_SITE, imu_site_, vel6, 0);
+  g.v_world_imu = vec3(vel6 + 3);
+  g.w_imu = R_imu.transpose() * vec3(vel6);
+  g.specific_force_imu = vec3(d->sensordata + acc_adr_);
+  g.gyro_imu = vec3(d->sensordata + gyro_adr_);
+  g.a_world_imu = R_imu * g.specific_force_imu + vec3(m->opt.gravity);
+  mjtNum cvel[6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, chassis_body_, cvel, 0);
+  g.speed = std::hypot(cvel[3], cvel[4]);
+  g.yaw_rate = cvel[2];
+  const Eigen::Matrix3d R = rotation(d->xmat + 9 * chassis_body_);
+  g.yaw = std::atan2(R(1, 0), R(0, 0));
+  g.pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  g.roll = std::atan2(R(2, 1), R(2, 2));
+}
+
+CarState2d World::carState() const {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  CarState2d s;
+  s.t = d->time;
+  s.xy = Eigen::Vector2d(d->xpos[3 * chassis_body_], d->xpos[3 * chassis_body_ + 1]);
+  const Eigen::Matrix3d R = rotation(d->xmat + 9 * chassis_body_);
+  s.yaw = std::atan2(R(1, 0), R(0, 0));
+  mjtNum vel6[6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, chassis_body_, vel6, 0);
+  s.v_xy = Eigen::Vector2d(vel6[3], vel6[4]);
+  s.speed = s.v_xy.norm();
+  s.yaw_rate = vel6[2];
+  return s;
+}
+
+Eigen::Isometry3d World::T_imu_lidar() const {
+  return sitePoseInBody(model_.get(), imu_site_).inverse() *
+         sitePoseInBody(model_.get(), lidar_site_);
+}
+
+void World::checkHealth() const {
+  const mjData* d = data_.get();
+  for (int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS}) {
+    if (d->warning[w].number > 0) {
+      std::ostringstream os;
+      os << "World: simulation became unstable at t = " << d->time << " s (MuJoCo warning "
+         << w << ", info " << d->warning[w].lastinfo << ")";
+      throw MujocoError(os.str());
+    }
+  }
+}
+
+}  // namespace limo::sim::world
