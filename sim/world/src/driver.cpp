@@ -6,7 +6,9 @@
 namespace limo::sim::world {
 
 namespace {
-double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double wrapAngle(double a) {
+  return std::atan2(std::sin(a), std::cos(a));
+}
 }  // namespace
 
 Driver::Driver(const Track& track, const CarParams& car, DriverParams params,
@@ -23,13 +25,16 @@ CarCommand Driver::update(const World& world) {
 
   // Where are we along the centreline (progress-aware projection)?
   const Polyline& line = track_.centreline();
-  const PolylineProjection proj = initialised_
-                                      ? line.projectNear(car.xy, diag_.s, 5.0, 25.0)
-                                      : line.projectNear(car.xy, 0.0, 5.0, 25.0);
+  const PolylineProjection proj = initialised_ ? line.projectNear(car.xy, diag_.s, 5.0, 25.0)
+                                               : line.projectNear(car.xy, 0.0, 5.0, 25.0);
   double ds = proj.s - diag_.s;
   if (track_.closed) ds -= line.length() * std::round(ds / line.length());
-  if (initialised_) s_progress_ += ds;
-  else s_progress_ = proj.s;
+  if (initialised_) {
+    s_progress_ += ds;
+  } else {  // standing start just behind s = 0 of a loop counts as negative progress
+    s_progress_ = proj.s;
+    if (track_.closed && proj.s > 0.5 * line.length()) s_progress_ -= line.length();
+  }
   initialised_ = true;
   diag_.s = proj.s;
   diag_.lateral_error = proj.lateral;
@@ -37,8 +42,12 @@ CarCommand Driver::update(const World& world) {
   diag_.laps = track_.closed ? s_progress_ / line.length() : 0.0;
 
   // Speed target from the profile, a little ahead of the car.
-  double target = profileSpeed(proj.s + 0.3 * car.speed);
-  if (!track_.closed && params_.brake_at_end && s_progress_ > line.length() - 10.0) target = 0.0;
+  double target = profileSpeed(proj.s);
+  const double preview = params_.speed_preview * car.speed;
+  for (double ds_ahead = 0.5; ds_ahead <= preview; ds_ahead += 0.5) {
+    target = std::min(target, profileSpeed(proj.s + ds_ahead));
+  }
+  if (!track_.closed && params_.brake_at_end && s_progress_ > line.length() - 1.0) target = 0.0;
 
   CarCommand cmd;
   cmd.steer = steerPurePursuit(car, proj.s);
@@ -50,9 +59,7 @@ CarCommand Driver::update(const World& world) {
   if (std::isnan(cmd.throttle)) {
     cmd.throttle = 0.0;  // coast
   } else if (!overridden) {
-    const double u = longitudinal(target, car.speed, dt);
-    cmd.throttle = std::clamp(u, 0.0, 1.0);
-    cmd.brake = std::clamp(-u, 0.0, 1.0);
+    longitudinal(car, target, dt, cmd);
   }
   return cmd;
 }
@@ -84,6 +91,7 @@ void Driver::buildSpeedProfile() {
     profile_[i] = k > 1e-6 ? std::min(params_.max_speed, std::sqrt(params_.max_lateral_acc / k))
                            : params_.max_speed;
   }
+  if (!track_.closed && params_.brake_at_end) profile_.back() = 0.0;  // stop at the end
   const int passes = track_.closed ? 2 : 1;
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t k = n; k-- > 0;) {
@@ -106,11 +114,26 @@ double Driver::steerPurePursuit(const CarState2d& car, double s) const {
                     car_.max_steer);
 }
 
-double Driver::longitudinal(double target, double speed, double dt) {
-  const double err = target - speed;
+void Driver::longitudinal(const CarState2d& car, double target, double dt, CarCommand& cmd) {
+  // PI on speed gives an acceleration demand, limited by what the friction circle leaves
+  // after the current lateral acceleration (a_lat = v * yaw rate).
+  const double err = target - car.speed;
   integral_ = std::clamp(integral_ + err * dt, -2.0, 2.0);
-  if (target <= 0.0 && speed < 0.5) integral_ = 0.0;
-  return params_.speed_kp * err + params_.speed_ki * integral_;
+  if (target <= 0.0 && car.speed < 0.5) integral_ = 0.0;
+  double a = params_.speed_kp * err + params_.speed_ki * integral_;
+  const double a_lat = car.speed * car.yaw_rate;
+  const double lat_max = params_.friction_margin * params_.max_lateral_acc;
+  const double share = std::sqrt(std::max(0.0, 1.0 - (a_lat * a_lat) / (lat_max * lat_max)));
+  a = std::clamp(a, -params_.friction_margin * params_.max_long_dec * std::max(share, 0.3),
+                 params_.friction_margin * params_.max_long_acc * share);
+  // Acceleration to pedal: force needed over the maximum drive / brake force.
+  const double mass = car_.totalMass();
+  const int driven = car_.rear_wheel_drive_only ? 2 : 4;
+  const double f_drive = driven * car_.max_wheel_torque / car_.wheel_radius;
+  const double f_brake = 4.0 * car_.max_brake_torque / car_.wheel_radius;
+  cmd.throttle = a > 0 ? std::clamp(mass * a / f_drive, 0.0, 1.0) : 0.0;
+  cmd.brake = a < 0 ? std::clamp(-mass * a / f_brake, 0.0, 1.0) : 0.0;
+  if (target <= 0.0 && car.speed < 0.5) cmd.brake = 1.0;  // hold at standstill
 }
 
 bool Driver::applyManeuvers(double t, CarCommand& cmd, double& target_speed) {
@@ -122,8 +145,12 @@ bool Driver::applyManeuvers(double t, CarCommand& cmd, double& target_speed) {
     if (std::isnan(maneuver_start_[i]) || t >= maneuver_start_[i] + m.duration) continue;
     any = true;
     switch (m.kind) {
-      case Maneuver::Kind::kTargetSpeed: target_speed = std::min(target_speed, m.value); break;
-      case Maneuver::Kind::kSteer: cmd.steer = m.value; break;
+      case Maneuver::Kind::kTargetSpeed:
+        target_speed = std::min(target_speed, m.value);
+        break;
+      case Maneuver::Kind::kSteer:
+        cmd.steer = m.value;
+        break;
       case Maneuver::Kind::kThrottle:
         cmd.throttle = std::clamp(m.value, 0.0, 1.0);
         cmd.brake = 0.0;
@@ -132,7 +159,9 @@ bool Driver::applyManeuvers(double t, CarCommand& cmd, double& target_speed) {
         cmd.brake = std::clamp(m.value, 0.0, 1.0);
         cmd.throttle = 0.0;
         break;
-      case Maneuver::Kind::kYawImpulse: cmd.external_torque_body.z() += m.value; break;
+      case Maneuver::Kind::kYawImpulse:
+        cmd.external_torque_body.z() += m.value;
+        break;
       case Maneuver::Kind::kCoast:
         cmd.throttle = std::nan("");  // marker: no PI, no throttle
         cmd.brake = 0.0;

@@ -16,7 +16,9 @@ std::vector<std::string>& warningList() {
   return w;
 }
 
-void onError(const char* msg) { throw MujocoError(std::string("MuJoCo error: ") + msg); }
+void onError(const char* msg) {
+  throw MujocoError(std::string("MuJoCo error: ") + msg);
+}
 
 void onWarning(const char* msg) {
   std::lock_guard<std::mutex> lock(warningMutex());

@@ -31,7 +31,9 @@ std::string vec(std::initializer_list<double> v) {
   return os.str();
 }
 
-std::string quatAttr(const Eigen::Quaterniond& q) { return vec({q.w(), q.x(), q.y(), q.z()}); }
+std::string quatAttr(const Eigen::Quaterniond& q) {
+  return vec({q.w(), q.x(), q.y(), q.z()});
+}
 
 Eigen::Quaterniond rpyQuat(const Eigen::Vector3d& rpy) {
   return Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
@@ -41,10 +43,14 @@ Eigen::Quaterniond rpyQuat(const Eigen::Vector3d& rpy) {
 
 const char* coneRgba(ConeType t) {
   switch (t) {
-    case ConeType::kBlue: return "0.1 0.25 0.9 1";
-    case ConeType::kYellow: return "0.95 0.85 0.1 1";
-    case ConeType::kOrange: return "1 0.45 0.05 1";
-    case ConeType::kBigOrange: return "1 0.35 0.0 1";
+    case ConeType::kBlue:
+      return "0.1 0.25 0.9 1";
+    case ConeType::kYellow:
+      return "0.95 0.85 0.1 1";
+    case ConeType::kOrange:
+      return "1 0.45 0.05 1";
+    case ConeType::kBigOrange:
+      return "1 0.35 0.0 1";
   }
   return "1 1 1 1";
 }
@@ -71,8 +77,8 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
   os << "    <body name=\"" << CarNames::kChassis << "\" pos=\"" << vec({p0.x(), p0.y(), 0.01})
      << "\" quat=\"" << quatAttr(q) << "\">\n"
      << "      <freejoint name=\"chassis_free\"/>\n"
-     << "      <inertial pos=\"" << vec({c.cog_to_rear, 0, cog_z}) << "\" mass=\""
-     << c.chassis_mass << "\" diaginertia=\""
+     << "      <inertial pos=\"" << vec({c.cog_to_rear, 0, cog_z}) << "\" mass=\"" << c.chassis_mass
+     << "\" diaginertia=\""
      << vec({c.chassis_inertia.x(), c.chassis_inertia.y(), c.chassis_inertia.z()}) << "\"/>\n";
   // Chassis shell (collides with ground and barriers only, e.g. when rolled over).
   const double len = c.front_wing_x + 0.25;
@@ -92,8 +98,8 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
      << vec({c.imu_mount.xyz.x(), c.imu_mount.xyz.y(), c.imu_mount.xyz.z()}) << "\" quat=\""
      << quatAttr(rpyQuat(c.imu_mount.rpy)) << "\" size=\"0.02\"/>\n";
   os << "      <site name=\"" << CarNames::kLidarSite << "\" pos=\""
-     << vec({c.lidar_mount.xyz.x(), c.lidar_mount.xyz.y(), c.lidar_mount.xyz.z()})
-     << "\" quat=\"" << quatAttr(rpyQuat(c.lidar_mount.rpy)) << "\" size=\"0.03\"/>\n";
+     << vec({c.lidar_mount.xyz.x(), c.lidar_mount.xyz.y(), c.lidar_mount.xyz.z()}) << "\" quat=\""
+     << quatAttr(rpyQuat(c.lidar_mount.rpy)) << "\" size=\"0.03\"/>\n";
   // Corners: suspension slide (spring preloaded so that q = 0 at static load).
   const double half_tf = c.track_front / 2, half_tr = c.track_rear / 2;
   const double xs[4] = {c.wheelbase, c.wheelbase, 0.0, 0.0};
@@ -101,14 +107,13 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
   const char* tag[4] = {"fl", "fr", "rl", "rr"};
   for (int i = 0; i < 4; ++i) {
     const bool front = i < 2;
-    const double sprung_load = (front ? c.staticLoadFront() : c.staticLoadRear()) -
-                               c.wheel_mass * g;
+    const double sprung_load =
+        (front ? c.staticLoadFront() : c.staticLoadRear()) - c.wheel_mass * g;
     const double springref = -sprung_load / c.spring_stiffness;
     os << "      <body name=\"susp_" << tag[i] << "\" pos=\"" << vec({xs[i], ys[i], r}) << "\">\n"
        << "        <joint name=\"susp_" << tag[i] << "\" type=\"slide\" axis=\"0 0 1\" "
-       << "stiffness=\"" << c.spring_stiffness << "\" damping=\"" << c.damping
-       << "\" springref=\"" << springref << "\" range=\""
-       << vec({-c.suspension_travel, c.suspension_travel}) << "\"/>\n"
+       << "stiffness=\"" << c.spring_stiffness << "\" damping=\"" << c.damping << "\" springref=\""
+       << springref << "\" range=\"" << vec({-c.suspension_travel, c.suspension_travel}) << "\"/>\n"
        << "        <inertial pos=\"0 0 0\" mass=\"" << 0.3 * c.wheel_mass
        << "\" diaginertia=\"0.05 0.05 0.05\"/>\n";
     std::string indent = "        ";
@@ -123,13 +128,15 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
     os << indent << "<body name=\"" << CarNames::kWheel[i] << "\">\n"
        << indent << "  <joint name=\"spin_" << tag[i] << "\" type=\"hinge\" axis=\"0 1 0\"/>\n"
        << indent << "  <inertial pos=\"0 0 0\" mass=\"" << (front ? 0.6 : 0.7) * c.wheel_mass
-       << "\" diaginertia=\"" << vec({0.25, c.wheel_spin_inertia, 0.25}) << "\"/>\n"
-       << indent << "  <geom name=\"" << CarNames::kWheel[i]
-       << "\" type=\"sphere\" size=\"" << r
+       << "\" diaginertia=\""
+       << vec({0.6 * c.wheel_spin_inertia, c.wheel_spin_inertia, 0.6 * c.wheel_spin_inertia})
+       << "\"/>\n"
+       << indent << "  <geom name=\"" << CarNames::kWheel[i] << "\" type=\"sphere\" size=\"" << r
        << "\" group=\"2\" contype=\"2\" conaffinity=\"1\" condim=\"1\" rgba=\"0 0 0 0\" "
           "mass=\"0\"/>\n"
        << indent << "  <geom name=\"tyre_" << tag[i] << "\" type=\"cylinder\" size=\""
-       << vec({r, c.wheel_width / 2}) << "\" zaxis=\"0 1 0\" group=\"2\" contype=\"0\" "
+       << vec({r, c.wheel_width / 2})
+       << "\" zaxis=\"0 1 0\" group=\"2\" contype=\"0\" "
           "conaffinity=\"0\" rgba=\"0.12 0.12 0.12 1\" mass=\"0\"/>\n"
        << indent << "</body>\n";
     if (front) os << "        </body>\n";
@@ -193,17 +200,17 @@ void writeSurroundings(std::ostringstream& os, const Track& track, const Surroun
       if (side == 2) p = {lo.x() + t * (hi.x() - lo.x()), hi.y() + out};
       if (side == 3) p = {lo.x() - out, lo.y() + t * (hi.y() - lo.y())};
       os << "    <geom name=\"building_" << b << "\" type=\"box\" group=\"0\" contype=\"1\" "
-         << "conaffinity=\"1\" condim=\"1\" size=\"" << vec({sx / 2, sy / 2, sz / 2})
-         << "\" pos=\"" << vec({p.x(), p.y(), sz / 2}) << "\" euler=\""
-         << vec({0, 0, u(rng) * kPi}) << "\" rgba=\"0.55 0.5 0.45 1\"/>\n";
+         << "conaffinity=\"1\" condim=\"1\" size=\"" << vec({sx / 2, sy / 2, sz / 2}) << "\" pos=\""
+         << vec({p.x(), p.y(), sz / 2}) << "\" euler=\"" << vec({0, 0, u(rng) * kPi})
+         << "\" rgba=\"0.55 0.5 0.45 1\"/>\n";
     }
   }
 }
 
 }  // namespace
 
-FrictionPatch FrictionPatch::rectangle(const Eigen::Vector2d& min_xy,
-                                       const Eigen::Vector2d& max_xy, double mu) {
+FrictionPatch FrictionPatch::rectangle(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
+                                       double mu) {
   FrictionPatch p;
   p.polygon = {min_xy, {max_xy.x(), min_xy.y()}, max_xy, {min_xy.x(), max_xy.y()}};
   p.mu = mu;

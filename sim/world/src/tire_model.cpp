@@ -9,7 +9,9 @@ namespace {
 
 /// B of the Magic Formula y = D sin(C atan(B x)) so that the peak lies at x = 1:
 /// the peak is where C atan(B x) = pi/2, i.e. B = tan(pi / (2C)).
-double stiffnessFactor(double c) { return std::tan(M_PI / (2.0 * c)); }
+double stiffnessFactor(double c) {
+  return std::tan(M_PI / (2.0 * c));
+}
 
 }  // namespace
 
@@ -21,8 +23,7 @@ double slipAngle(const TireKinematics& k, const TireParams& p) {
   return std::atan2(k.vy, std::max(std::abs(k.vx), p.min_speed));
 }
 
-TireForce tireForceFromSlip(double kappa, double alpha, double fz, double mu,
-                            const TireParams& p) {
+TireForce tireForceFromSlip(double kappa, double alpha, double fz, double mu, const TireParams& p) {
   TireForce out;
   out.kappa = kappa;
   out.alpha = alpha;

@@ -103,10 +103,14 @@ std::vector<Eigen::Vector2d> chainNearest(std::vector<Eigen::Vector2d> pts,
 
 const char* toString(ConeType type) {
   switch (type) {
-    case ConeType::kBlue: return "blue";
-    case ConeType::kYellow: return "yellow";
-    case ConeType::kOrange: return "orange";
-    case ConeType::kBigOrange: return "big_orange";
+    case ConeType::kBlue:
+      return "blue";
+    case ConeType::kYellow:
+      return "yellow";
+    case ConeType::kOrange:
+      return "orange";
+    case ConeType::kBigOrange:
+      return "big_orange";
   }
   return "unknown";
 }
@@ -121,7 +125,8 @@ Polyline::Polyline(std::vector<Eigen::Vector2d> points, bool closed)
   for (std::size_t i = 1; i < points_.size(); ++i) {
     cumulative_.push_back(cumulative_.back() + (points_[i] - points_[i - 1]).norm());
   }
-  if (closed_) cumulative_.push_back(cumulative_.back() + (points_.front() - points_.back()).norm());
+  if (closed_)
+    cumulative_.push_back(cumulative_.back() + (points_.front() - points_.back()).norm());
 }
 
 std::size_t Polyline::numSegments() const {
@@ -161,8 +166,8 @@ PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
 PolylineProjection Polyline::projectNear(const Eigen::Vector2d& p, double s_hint, double behind,
                                          double ahead) const {
   const double len = length();
-  const bool all = !std::isfinite(behind) || !std::isfinite(ahead) ||
-                   (closed_ && behind + ahead >= len);
+  const bool all =
+      !std::isfinite(behind) || !std::isfinite(ahead) || (closed_ && behind + ahead >= len);
   PolylineProjection best;
   double best_d2 = std::numeric_limits<double>::infinity();
   for (std::size_t seg = 0; seg < numSegments(); ++seg) {
@@ -256,8 +261,7 @@ void Track::buildFromCones(const TrackGeometryParams& params) {
     if (c.type == ConeType::kBlue) blue.push_back(c.xy);
     if (c.type == ConeType::kYellow) yellow.push_back(c.xy);
   }
-  build(chainNearest(std::move(blue), start.xy), chainNearest(std::move(yellow), start.xy),
-        params);
+  build(chainNearest(std::move(blue), start.xy), chainNearest(std::move(yellow), start.xy), params);
 }
 
 void Track::buildFromCentreline(Polyline centreline, double half_width) {
@@ -269,16 +273,37 @@ void Track::buildFromCentreline(Polyline centreline, double half_width) {
 }
 
 void Track::computeCurvature() {
+  // Menger curvature over a ~2 m stencil (cone-scale noise averages out), then smoothed.
   const auto& pts = centreline_.points();
-  const std::size_t n = pts.size();
+  const long n = long(pts.size());
+  const double step = centreline_.length() / double(centreline_.numSegments());
+  const long k = std::max(1L, std::min(long(std::lround(2.0 / step)), (n - 1) / 2));
   curvature_.assign(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!closed && (i == 0 || i + 1 == n)) continue;
-    curvature_[i] = mengerCurvature(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+  for (long i = 0; i < n; ++i) {
+    long a = i - k, c = i + k;
+    if (closed) {
+      a = (a % n + n) % n;
+      c = c % n;
+    } else {
+      a = std::max(0L, a);
+      c = std::min(n - 1, c);
+      if (a == i || c == i) {
+        a = std::max(0L, std::min(a, n - 1 - 2 * k));
+        c = std::min(n - 1, a + 2 * k);
+        curvature_[i] = mengerCurvature(pts[a], pts[(a + c) / 2], pts[c]);
+        continue;
+      }
+    }
+    curvature_[i] = mengerCurvature(pts[a], pts[i], pts[c]);
   }
-  if (!closed && n >= 3) {
-    curvature_.front() = curvature_[1];
-    curvature_.back() = curvature_[n - 2];
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> out = curvature_;
+    for (long i = 0; i < n; ++i) {
+      if (!closed && (i == 0 || i == n - 1)) continue;
+      out[i] =
+          0.25 * curvature_[(i + n - 1) % n] + 0.5 * curvature_[i] + 0.25 * curvature_[(i + 1) % n];
+    }
+    curvature_ = std::move(out);
   }
 }
 

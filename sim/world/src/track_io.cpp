@@ -19,7 +19,9 @@ namespace {
   throw TrackFileError(os.str());
 }
 
-std::string stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+std::string stem(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
 
 bool isClosed(const std::vector<Eigen::Vector2d>& side, double open_gap) {
   return side.size() >= 3 && (side.front() - side.back()).norm() <= open_gap;
@@ -82,8 +84,7 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
-double parseNumber(const std::string& cell, const std::string& path, int line,
-                   const char* column) {
+double parseNumber(const std::string& cell, const std::string& path, int line, const char* column) {
   std::size_t used = 0;
   double v = 0.0;
   try {
@@ -100,8 +101,7 @@ double parseNumber(const std::string& cell, const std::string& path, int line,
 
 }  // namespace
 
-Track loadFssimYaml(const std::string& path, const TrackGeometryParams& params,
-                    double open_gap) {
+Track loadFssimYaml(const std::string& path, const TrackGeometryParams& params, double open_gap) {
   if (!std::filesystem::exists(path)) fail(path, 0, "file not found");
   YAML::Node root;
   try {
@@ -110,9 +110,9 @@ Track loadFssimYaml(const std::string& path, const TrackGeometryParams& params,
     fail(path, e.mark.line + 1, std::string("YAML error: ") + e.msg);
   }
   if (!root.IsMap()) fail(path, 0, "not a YAML map of cone lists");
-  static const char* kKnown[] = {"cones_left",       "cones_right",
-                                 "cones_orange",     "cones_orange_big",
-                                 "starting_pose_front_wing", "tk_device"};
+  static const char* kKnown[] = {
+      "cones_left", "cones_right", "cones_orange", "cones_orange_big", "starting_pose_front_wing",
+      "tk_device"};
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
     if (std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown)) {
@@ -173,8 +173,8 @@ Track loadEufsCsv(const std::string& path, const TrackGeometryParams& params, do
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto cells = splitCsv(line);
     if (cells.size() < 4) {
-      fail(path, line_no, "expected at least 4 columns (tag,x,y,direction), got " +
-                              std::to_string(cells.size()));
+      fail(path, line_no,
+           "expected at least 4 columns (tag,x,y,direction), got " + std::to_string(cells.size()));
     }
     const std::string& tag = cells[0];
     const Eigen::Vector2d xy(parseNumber(cells[1], path, line_no, "x"),

@@ -94,7 +94,7 @@ Track makeAcceleration(const AccelerationParams& p) {
   }
   t.start = {{-p.start_offset, 0.0}, 0.0};
   std::vector<Eigen::Vector2d> c;
-  for (double x = -20.0; x <= total + 1e-9; x += 0.5) c.emplace_back(x, 0.0);
+  for (double x = -20.0; x <= total + 20.0 + 1e-9; x += 0.5) c.emplace_back(x, 0.0);
   t.buildFromCentreline(Polyline(std::move(c), false), hw);
   return t;
 }

@@ -21,7 +21,9 @@ Eigen::Matrix3d rotation(const mjtNum* xmat) {
   return R;
 }
 
-Eigen::Vector3d vec3(const mjtNum* v) { return {v[0], v[1], v[2]}; }
+Eigen::Vector3d vec3(const mjtNum* v) {
+  return {v[0], v[1], v[2]};
+}
 
 Eigen::Isometry3d sitePoseInBody(const mjModel* m, int site) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -74,8 +76,12 @@ World::World(Track track, const WorldOptions& options)
   recordGroundTruth(data_->time);
 }
 
-double World::time() const { return data_->time; }
-double World::timestep() const { return model_->opt.timestep; }
+double World::time() const {
+  return data_->time;
+}
+double World::timestep() const {
+  return model_->opt.timestep;
+}
 
 void World::step() {
   const double t = data_->time;
@@ -109,6 +115,8 @@ void World::applyForces() {
   d->ctrl[steer_act_[0]] = steer_l;
   d->ctrl[steer_act_[1]] = steer_r;
 
+  for (int i = 0; i < 4; ++i) applyTireForce(i);
+
   // Drive and brake torques on the wheel hinges (reaction on the chassis via the joint).
   const double throttle = std::clamp(command_.throttle, 0.0, 1.0);
   const double brake = std::clamp(command_.brake, 0.0, 1.0);
@@ -117,22 +125,25 @@ void World::applyForces() {
   for (int i = 0; i < 4; ++i) {
     const double omega = d->qvel[wheel_dof_[i]];
     const bool driven = !car.rear_wheel_drive_only || i >= 2;
+    // Traction control / ABS: scale torque down linearly between 1x and 2x the peak slip.
+    const double kappa = wheels_[i].force.kappa;
+    const double kp = (i < 2 ? car.tire_front : car.tire_rear).kappa_peak;
+    const double tc = car.traction_control ? std::clamp(2.0 - kappa / kp, 0.0, 1.0) : 1.0;
+    const double abs = car.abs ? std::clamp(2.0 + kappa / kp, 0.0, 1.0) : 1.0;
     double torque = 0.0;
     if (driven && throttle > 0) {
       const double power_limited = car.max_power / (n_driven * std::max(std::abs(omega), 1.0));
-      torque += throttle * std::min(car.max_wheel_torque, power_limited);
+      torque += tc * throttle * std::min(car.max_wheel_torque, power_limited);
     }
     if (brake > 0) {
       const double share = i < 2 ? car.brake_bias_front : 1.0 - car.brake_bias_front;
-      const double max_brake = brake * car.max_brake_torque * 2.0 * share;
+      const double max_brake = abs * brake * car.max_brake_torque * 2.0 * share;
       // At most the torque that would halve the spin in one step: no sign chatter at lock.
       const double stop = 0.5 * car.wheel_spin_inertia * std::abs(omega) / dt;
       torque -= std::copysign(std::min(max_brake, stop), omega);
     }
     d->qfrc_applied[wheel_dof_[i]] += torque;
   }
-
-  for (int i = 0; i < 4; ++i) applyTireForce(i);
 
   // Aerodynamic drag (at the CoG) and downforce (split on the axles), chassis body.
   const Eigen::Matrix3d R = rotation(d->xmat + 9 * chassis_body_);
@@ -149,8 +160,7 @@ void World::applyForces() {
     const double down = car.downforce_area * q_dyn;
     const double front_share = car.cog_to_rear / car.wheelbase;
     for (int axle = 0; axle < 2; ++axle) {
-      Eigen::Vector3d f = -(axle == 0 ? front_share : 1.0 - front_share) * down *
-                          R.col(2);
+      Eigen::Vector3d f = -(axle == 0 ? front_share : 1.0 - front_share) * down * R.col(2);
       Eigen::Vector3d p = origin + R * Eigen::Vector3d(axle == 0 ? car.wheelbase : 0.0, 0, 0.3);
       mj_applyFT(m, d, f.data(), torque0.data(), p.data(), chassis_body_, d->qfrc_applied);
     }
@@ -209,7 +219,7 @@ void World::applyTireForce(int i) {
   k.vx = v_hub.dot(fwd);
   k.vy = v_hub.dot(lat);
   k.omega_r = w.omega * car.wheel_radius;
-  w.force = computeTireForce(k, w.fz, w.mu, car.tire);
+  w.force = computeTireForce(k, w.fz, w.mu, i < 2 ? car.tire_front : car.tire_rear);
   const double rolling = -car.rolling_resistance * w.fz * std::tanh(k.vx / 0.5);
   Eigen::Vector3d f = (w.force.fx + rolling) * fwd + w.force.fy * lat;
   Eigen::Vector3d torque0 = Eigen::Vector3d::Zero();
@@ -286,8 +296,8 @@ void World::checkHealth() const {
   for (int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS}) {
     if (d->warning[w].number > 0) {
       std::ostringstream os;
-      os << "World: simulation became unstable at t = " << d->time << " s (MuJoCo warning "
-         << w << ", info " << d->warning[w].lastinfo << ")";
+      os << "World: simulation became unstable at t = " << d->time << " s (MuJoCo warning " << w
+         << ", info " << d->warning[w].lastinfo << ")";
       throw MujocoError(os.str());
     }
   }

@@ -15,12 +15,15 @@ struct DriverParams {
   double lookahead_min = 3.0;    ///< m, pure-pursuit lookahead at standstill
   double lookahead_gain = 0.30;  ///< s, lookahead grows by gain * speed
   double max_speed = 25.0;       ///< m/s, cap of the speed profile
-  double max_lateral_acc = 9.0;  ///< m/s^2, speed profile: v = sqrt(a_lat / |curvature|)
+  double max_lateral_acc = 8.0;  ///< m/s^2, speed profile: v = sqrt(a_lat / |curvature|)
   double max_long_acc = 8.0;     ///< m/s^2, speed profile acceleration limit
   double max_long_dec = 9.0;     ///< m/s^2, speed profile braking limit
-  double speed_kp = 0.6;         ///< 1/(m/s), throttle/brake per speed error
-  double speed_ki = 0.2;         ///< 1/m, integral gain
-  bool brake_at_end = true;        ///< open tracks: stop after the end of the centreline
+  double speed_kp = 4.0;         ///< 1/s, commanded acceleration per speed error
+  double speed_ki = 0.5;         ///< 1/s^2, integral gain
+  double speed_preview = 0.6;    ///< s, target = min of the profile over the next preview * v
+  double friction_margin = 1.0;  ///< -, scales the assumed friction circle (max_long_acc and
+                                 ///< max_lateral_acc) used to limit acceleration in corners
+  bool brake_at_end = true;      ///< open tracks: stop after the end of the centreline
 };
 
 /// One scripted action, active from its trigger for `duration` (or forever).
@@ -35,10 +38,10 @@ struct Maneuver {
     kCoast,        ///< throttle and brake 0, steering straight ahead
   };
   Trigger trigger = Trigger::kTime;
-  double at = 0.0;            ///< s or m, when it starts
+  double at = 0.0;                                            ///< s or m, when it starts
   double duration = std::numeric_limits<double>::infinity();  ///< s, how long it lasts
   Kind kind = Kind::kTargetSpeed;
-  double value = 0.0;         ///< see Kind
+  double value = 0.0;  ///< see Kind
 };
 
 /// What the driver did at the last update (for logs and tests).
@@ -65,7 +68,7 @@ class Driver {
  private:
   void buildSpeedProfile();
   double steerPurePursuit(const CarState2d& car, double s) const;
-  double longitudinal(double target, double speed, double dt);
+  void longitudinal(const CarState2d& car, double target, double dt, CarCommand& cmd);
   bool applyManeuvers(double t, CarCommand& cmd, double& target_speed);
 
   const Track& track_;
@@ -73,11 +76,11 @@ class Driver {
   DriverParams params_;
   std::vector<Maneuver> maneuvers_;
   std::vector<double> maneuver_start_;  ///< s, activation time per maneuver (NaN = not yet)
-  std::vector<double> profile_;  ///< m/s at each centreline point
+  std::vector<double> profile_;         ///< m/s at each centreline point
   DriverDiagnostics diag_;
   double integral_ = 0.0;
   double last_t_ = -1.0;
-  double s_progress_ = 0.0;      ///< unwrapped arc length (laps * length + s)
+  double s_progress_ = 0.0;  ///< unwrapped arc length (laps * length + s)
   bool initialised_ = false;
 };
 

@@ -37,27 +37,27 @@ struct FrictionPatch {
 
 /// Friction of the ground: the last patch containing a point wins, else the default.
 struct GroundFriction {
-  double mu_default = 1.3;                ///< -, dry asphalt with FS slicks
-  std::vector<FrictionPatch> patches;     ///< low (or high) grip zones
+  double mu_default = 1.3;             ///< -, dry asphalt with FS slicks
+  std::vector<FrictionPatch> patches;  ///< low (or high) grip zones
 
   double muAt(const Eigen::Vector2d& p) const;
 };
 
 struct SurroundingsOptions {
-  bool enabled = false;            ///< master switch for everything below
-  bool barriers = true;            ///< concrete barrier segments around the track's bounding box
-  bool tyre_walls = true;          ///< stacks of tyres (cylinders) at the corners of the box
-  bool buildings = true;           ///< a few boxes / buildings further out
-  double margin = 12.0;            ///< m, barrier distance outside the cones' bounding box
-  unsigned seed = 7;               ///< RNG seed for building placement
+  bool enabled = false;    ///< master switch for everything below
+  bool barriers = true;    ///< concrete barrier segments around the track's bounding box
+  bool tyre_walls = true;  ///< stacks of tyres (cylinders) at the corners of the box
+  bool buildings = true;   ///< a few boxes / buildings further out
+  double margin = 12.0;    ///< m, barrier distance outside the cones' bounding box
+  unsigned seed = 7;       ///< RNG seed for building placement
 };
 
 struct SceneOptions {
-  GroundFriction ground;           ///< friction patches (data; the physics uses it)
-  bool patch_decals = true;        ///< draw friction patches as thin visual boxes
+  GroundFriction ground;             ///< friction patches (data; the physics uses it)
+  bool patch_decals = true;          ///< draw friction patches as thin visual boxes
   SurroundingsOptions surroundings;  ///< optional static objects
-  double timestep = 0.001;         ///< s, physics step
-  double ground_half_size = 400.0;  ///< m, half extent of the ground plane
+  double timestep = 0.001;           ///< s, physics step
+  double ground_half_size = 400.0;   ///< m, half extent of the ground plane
 };
 
 /// Names of the car's elements in the generated MJCF (stable, for lookups).

@@ -13,20 +13,20 @@
 namespace limo::sim::world {
 
 struct TireParams {
-  double kappa_peak = 0.10;       ///< -, longitudinal slip ratio at peak force
-  double alpha_peak = 0.14;       ///< rad, slip angle at peak lateral force (~8 deg)
-  double shape_c = 1.6;           ///< -, Magic Formula shape factor C (1 < C < 2)
-  double mu_x_scale = 1.0;        ///< -, longitudinal friction relative to the surface mu
-  double mu_y_scale = 1.0;        ///< -, lateral friction relative to the surface mu
-  double min_speed = 3.0;         ///< m/s, slip denominators regularised below this speed
+  double kappa_peak = 0.10;  ///< -, longitudinal slip ratio at peak force
+  double alpha_peak = 0.14;  ///< rad, slip angle at peak lateral force (~8 deg)
+  double shape_c = 1.6;      ///< -, Magic Formula shape factor C (1 < C < 2)
+  double mu_x_scale = 1.0;   ///< -, longitudinal friction relative to the surface mu
+  double mu_y_scale = 1.0;   ///< -, lateral friction relative to the surface mu
+  double min_speed = 3.0;    ///< m/s, slip denominators regularised below this speed
 };
 
 /// Kinematic state of one tire at its contact patch, in the wheel's ground frame
 /// (x forward along the wheel heading, y to the left, both in the ground plane).
 struct TireKinematics {
-  double vx = 0.0;            ///< m/s, contact-patch (hub) velocity along the wheel heading
-  double vy = 0.0;            ///< m/s, lateral velocity, > 0 to the left
-  double omega_r = 0.0;       ///< m/s, wheel spin rate times rolling radius
+  double vx = 0.0;       ///< m/s, contact-patch (hub) velocity along the wheel heading
+  double vy = 0.0;       ///< m/s, lateral velocity, > 0 to the left
+  double omega_r = 0.0;  ///< m/s, wheel spin rate times rolling radius
 };
 
 struct TireForce {

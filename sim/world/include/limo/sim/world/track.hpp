@@ -32,10 +32,10 @@ struct Pose2d {
 
 /// Result of projecting a point onto a polyline.
 struct PolylineProjection {
-  double s = 0.0;          ///< m, arc length of the closest point along the polyline
-  double lateral = 0.0;    ///< m, signed offset: > 0 left of the travel direction
-  double distance = 0.0;   ///< m, |lateral| (Euclidean distance to the closest point)
-  Eigen::Vector2d point = Eigen::Vector2d::Zero();    ///< m, closest point
+  double s = 0.0;         ///< m, arc length of the closest point along the polyline
+  double lateral = 0.0;   ///< m, signed offset: > 0 left of the travel direction
+  double distance = 0.0;  ///< m, |lateral| (Euclidean distance to the closest point)
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();     ///< m, closest point
   Eigen::Vector2d tangent = Eigen::Vector2d::UnitX();  ///< unit travel direction there
   std::size_t segment = 0;  ///< index of the segment holding the closest point
 };
@@ -84,10 +84,10 @@ struct TrackGeometryParams {
 ///  - curvature along the centreline (1/m, > 0 turning left).
 class Track {
  public:
-  std::string name;               ///< e.g. the file stem, "skidpad", "acceleration"
-  std::vector<Cone> cones;        ///< every cone, in file order
-  Pose2d start;                   ///< start pose of the car's reference point (front wing in FSSIM)
-  bool closed = true;             ///< true: a loop (trackdrive/autocross), false: open (acceleration)
+  std::string name;         ///< e.g. the file stem, "skidpad", "acceleration"
+  std::vector<Cone> cones;  ///< every cone, in file order
+  Pose2d start;             ///< start pose of the car's reference point (front wing in FSSIM)
+  bool closed = true;       ///< true: a loop (trackdrive/autocross), false: open (acceleration)
 
   /// Builds boundaries, centreline and curvature from `left`/`right` ordered cone lists.
   /// Throws std::invalid_argument if fewer than 2 cones per side, or NaN.

@@ -24,24 +24,25 @@ Track makeSkidpad(const SkidpadParams& params = {});
 /// Acceleration (FS rules D5): 75 m straight from start line to finish line, then a
 /// braking zone; track width 3 m (rules: ≥ 3 m), cones every `cone_spacing`.
 struct AccelerationParams {
-  double length = 75.0;          ///< m, start to finish
+  double length = 75.0;           ///< m, start to finish
   double braking_length = 100.0;  ///< m, after the finish
-  double track_width = 3.0;      ///< m
-  double cone_spacing = 5.0;     ///< m
-  double start_offset = 0.5;     ///< m, car start behind the start line
+  double track_width = 3.0;       ///< m
+  double cone_spacing = 5.0;      ///< m
+  double start_offset = 0.5;      ///< m, car start behind the start line
 };
 Track makeAcceleration(const AccelerationParams& params = {});
 
 /// A random closed lap: a smooth radial perturbation of a rounded rectangle/ellipse,
 /// cones placed along the offset boundaries. Deterministic for a given seed.
 struct TrackdriveParams {
-  double mean_radius = 40.0;   ///< m
+  double mean_radius = 40.0;       ///< m
   double radius_variation = 0.25;  ///< relative amplitude of the radial harmonics
-  int harmonics = 4;           ///< number of random harmonics (2..harmonics+1)
-  double track_width = 3.5;    ///< m
-  double cone_spacing = 4.0;   ///< m (rules: ≤ 5 m)
-  double min_radius = 9.0;     ///< m, tightest centreline turn radius allowed (hairpin, rules: 4.5 m outer)
-  std::uint64_t seed = 1;      ///< RNG seed
+  int harmonics = 4;               ///< number of random harmonics (2..harmonics+1)
+  double track_width = 3.5;        ///< m
+  double cone_spacing = 4.0;       ///< m (rules: ≤ 5 m)
+  double min_radius =
+      9.0;  ///< m, tightest centreline turn radius allowed (hairpin, rules: 4.5 m outer)
+  std::uint64_t seed = 1;  ///< RNG seed
 };
 Track makeTrackdrive(const TrackdriveParams& params = {});
 

@@ -34,13 +34,13 @@ struct CarCommand {
   double throttle = 0.0;  ///< -, 0..1 share of the available drive torque
   double brake = 0.0;     ///< -, 0..1 share of max brake torque
   Eigen::Vector3d external_torque_body = Eigen::Vector3d::Zero();  ///< N m, extra torque on
-                                                                    ///< the chassis, body frame
-                                                                    ///< (scripted yaw impulses)
+                                                                   ///< the chassis, body frame
+                                                                   ///< (scripted yaw impulses)
 };
 
 /// Ground truth at one physics step. Frames: W world (z up), B = IMU site, L = LiDAR site.
 struct GroundTruthSample {
-  double t = 0.0;                                         ///< s, simulated time
+  double t = 0.0;                                                   ///< s, simulated time
   Eigen::Isometry3d T_world_imu = Eigen::Isometry3d::Identity();    ///< pose of B in W
   Eigen::Isometry3d T_world_lidar = Eigen::Isometry3d::Identity();  ///< pose of L in W
   Eigen::Vector3d v_world_imu = Eigen::Vector3d::Zero();  ///< m/s, velocity of the IMU site, W
@@ -49,7 +49,7 @@ struct GroundTruthSample {
                                                           ///< site in W (gravity not included)
   Eigen::Vector3d specific_force_imu = Eigen::Vector3d::Zero();  ///< m/s^2, B frame, MuJoCo
                                                                  ///< accelerometer (a - g)
-  Eigen::Vector3d gyro_imu = Eigen::Vector3d::Zero();     ///< rad/s, B frame, MuJoCo gyro
+  Eigen::Vector3d gyro_imu = Eigen::Vector3d::Zero();            ///< rad/s, B frame, MuJoCo gyro
   double speed = 0.0;     ///< m/s, |horizontal velocity| of the chassis
   double yaw_rate = 0.0;  ///< rad/s, world z component of the chassis angular velocity
   double roll = 0.0;      ///< rad, chassis roll (z-y-x Euler)
@@ -60,28 +60,28 @@ struct GroundTruthSample {
 /// Per-wheel diagnostics of the last step.
 struct WheelState {
   bool in_contact = false;
-  double fz = 0.0;          ///< N, normal load
-  double mu = 0.0;          ///< -, surface friction under the wheel
-  TireForce force;          ///< tire forces and slips
-  double omega = 0.0;       ///< rad/s, spin rate
-  double steer = 0.0;       ///< rad, actual road-wheel steer angle
-  double suspension = 0.0;  ///< m, suspension travel (> 0 = bump)
+  double fz = 0.0;                                     ///< N, normal load
+  double mu = 0.0;                                     ///< -, surface friction under the wheel
+  TireForce force;                                     ///< tire forces and slips
+  double omega = 0.0;                                  ///< rad/s, spin rate
+  double steer = 0.0;                                  ///< rad, actual road-wheel steer angle
+  double suspension = 0.0;                             ///< m, suspension travel (> 0 = bump)
   Eigen::Vector2d patch_xy = Eigen::Vector2d::Zero();  ///< m, contact patch position
 };
 
 /// Planar state of the car in the track frame (for the driver).
 struct CarState2d {
-  Eigen::Vector2d xy = Eigen::Vector2d::Zero();  ///< m, rear axle centre, world
-  double yaw = 0.0;                              ///< rad
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();    ///< m, rear axle centre, world
+  double yaw = 0.0;                                ///< rad
   Eigen::Vector2d v_xy = Eigen::Vector2d::Zero();  ///< m/s, world velocity of the rear axle centre
-  double speed = 0.0;                            ///< m/s
-  double yaw_rate = 0.0;                         ///< rad/s
-  double t = 0.0;                                ///< s
+  double speed = 0.0;                              ///< m/s
+  double yaw_rate = 0.0;                           ///< rad/s
+  double t = 0.0;                                  ///< s
 };
 
 struct WorldOptions {
-  CarParams car;        ///< the car
-  SceneOptions scene;   ///< ground friction, surroundings, physics timestep
+  CarParams car;       ///< the car
+  SceneOptions scene;  ///< ground friction, surroundings, physics timestep
 };
 
 class World {
