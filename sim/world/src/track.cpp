@@ -82,6 +82,42 @@ Polyline startClosestTo(const Polyline& line, const Eigen::Vector2d& p) {
   return Polyline(std::move(out), true);
 }
 
+/// Centripetal Catmull-Rom spline through the points (Barry-Goldman evaluation), sampled
+/// every ~`spacing` m: a smooth boundary through the cones, so the centreline does not
+/// inherit the polygon's facets.
+std::vector<Eigen::Vector2d> catmullRom(const std::vector<Eigen::Vector2d>& p, bool closed,
+                                        double spacing) {
+  const long n = long(p.size());
+  if (n < 3) return p;
+  auto at = [&](long i) -> Eigen::Vector2d {
+    if (closed) return p[std::size_t(((i % n) + n) % n)];
+    if (i < 0) return 2 * p[0] - p[1];
+    if (i >= n) return 2 * p[std::size_t(n - 1)] - p[std::size_t(n - 2)];
+    return p[std::size_t(i)];
+  };
+  std::vector<Eigen::Vector2d> out;
+  const long segments = closed ? n : n - 1;
+  for (long i = 0; i < segments; ++i) {
+    const Eigen::Vector2d p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+    const double t0 = 0.0;
+    const double t1 = t0 + std::max(1e-6, std::sqrt((p1 - p0).norm()));
+    const double t2 = t1 + std::max(1e-6, std::sqrt((p2 - p1).norm()));
+    const double t3 = t2 + std::max(1e-6, std::sqrt((p3 - p2).norm()));
+    const int k = std::max(1, int(std::ceil((p2 - p1).norm() / spacing)));
+    for (int j = 0; j < k; ++j) {
+      const double t = t1 + (t2 - t1) * double(j) / double(k);
+      const Eigen::Vector2d a1 = ((t1 - t) * p0 + (t - t0) * p1) / (t1 - t0);
+      const Eigen::Vector2d a2 = ((t2 - t) * p1 + (t - t1) * p2) / (t2 - t1);
+      const Eigen::Vector2d a3 = ((t3 - t) * p2 + (t - t2) * p3) / (t3 - t2);
+      const Eigen::Vector2d b1 = ((t2 - t) * a1 + (t - t0) * a2) / (t2 - t0);
+      const Eigen::Vector2d b2 = ((t3 - t) * a2 + (t - t1) * a3) / (t3 - t1);
+      out.push_back(((t2 - t) * b1 + (t - t1) * b2) / (t2 - t1));
+    }
+  }
+  if (!closed) out.push_back(p.back());
+  return out;
+}
+
 /// Greedy nearest-neighbour ordering starting at the point closest to `from`.
 std::vector<Eigen::Vector2d> chainNearest(std::vector<Eigen::Vector2d> pts,
                                           const Eigen::Vector2d& from) {
@@ -225,11 +261,13 @@ void Track::build(std::vector<Eigen::Vector2d> left, std::vector<Eigen::Vector2d
   requireFinite(right, "Track right cones");
   Polyline l(std::move(left), closed), r(std::move(right), closed);
 
-  // Midpoints between each dense left sample and its closest right point.
-  const Polyline l_dense = l.resampled(0.25);
+  // Midpoints between each dense left sample and its closest right point, both sides
+  // interpolated by splines through the cones.
+  const Polyline l_dense(catmullRom(l.points(), closed, 0.25), closed);
+  const Polyline r_dense(catmullRom(r.points(), closed, 0.25), closed);
   std::vector<Eigen::Vector2d> mids;
   mids.reserve(l_dense.points().size());
-  for (const auto& p : l_dense.points()) mids.push_back(0.5 * (p + r.project(p).point));
+  for (const auto& p : l_dense.points()) mids.push_back(0.5 * (p + r_dense.project(p).point));
   Polyline centre(smooth(std::move(mids), closed, params.smoothing_passes), closed);
   centre = centre.resampled(params.centreline_spacing);
   centre = Polyline(smooth(centre.points(), closed, params.smoothing_passes), closed);

@@ -1,0 +1,104 @@
+// Closed-loop runs with the real physics: a lap of FSG, the acceleration event, the scripted
+// spin, and straight-line braking against mu g.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "limo/sim/world/runs.hpp"
+#include "limo/sim/world/track_io.hpp"
+#include "limo/sim/world/track_layouts.hpp"
+
+namespace limo::sim::world {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+class RunsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    installMujocoHandlers();
+    takeMujocoWarnings();
+  }
+  void TearDown() override {
+    for (const auto& w : takeMujocoWarnings()) ADD_FAILURE() << "MuJoCo warning: " << w;
+  }
+};
+
+TEST_F(RunsTest, LapOfFsgStaysOnTrack) {
+  const RunSummary s = runStandard(
+      lapRun(loadTrack(std::string(LIMO_SOURCE_DIR) + "/scenes/tracks/fssim_FSG.yaml")));
+  RecordProperty("lap_time_s", std::to_string(s.lap_time));
+  RecordProperty("max_lateral_error_m", std::to_string(s.max_lateral_error));
+  std::cout << "FSG lap: " << s.toString() << "\n";
+  EXPECT_TRUE(s.lap_completed);
+  EXPECT_LT(s.lap_time, 45.0);
+  EXPECT_LT(s.max_lateral_error, 1.0);      // centreline to cones is ~1.5 m
+  EXPECT_GT(s.min_boundary_distance, 0.3);  // rear axle centre never beyond a boundary
+  EXPECT_FALSE(s.rolled_over);
+  EXPECT_LT(s.max_acc, 20.0);
+}
+
+TEST_F(RunsTest, AccelerationReaches20MetresPerSecond) {
+  const RunSummary s = runStandard(accelerationRun());
+  std::cout << "Acceleration: " << s.toString() << "\n";
+  EXPECT_GE(s.peak_speed, 20.0);
+  EXPECT_LT(s.max_lateral_error, 0.05);
+  EXPECT_GT(s.min_boundary_distance, 1.4);
+  EXPECT_LT(s.max_acc, 20.0);
+}
+
+TEST_F(RunsTest, ScriptedSpinIsFastAndPhysical) {
+  const RunSummary s = runStandard(spinRun());
+  std::cout << "Spin: " << s.toString() << "\n";
+  EXPECT_GE(s.peak_speed, 20.0);
+  EXPECT_GE(s.peak_yaw_rate_fast, 500.0 * kDeg);  // while moving >= 15 m/s
+  EXPECT_FALSE(s.rolled_over);
+  EXPECT_LT(s.max_abs_roll, 25.0 * kDeg);
+  // No contact-chatter spikes: the spin adds little to the accelerations of the straight.
+  EXPECT_LT(s.max_acc, 25.0);
+  EXPECT_LT(s.max_acc, 1.5 * s.max_acc_before_maneuver);
+}
+
+/// Straight-line braking with ABS, no aero, no rolling resistance: deceleration ~ mu g.
+class Braking : public RunsTest, public ::testing::WithParamInterface<double> {};
+
+TEST_P(Braking, DecelerationIsMuG) {
+  const double mu = GetParam();
+  WorldOptions opt;
+  opt.scene.ground.mu_default = mu;
+  opt.car.drag_area = 0.0;
+  opt.car.downforce_area = 0.0;
+  opt.car.rolling_resistance = 0.0;
+  AccelerationParams layout;
+  layout.braking_length = 300.0;
+  World world(makeAcceleration(layout), opt);
+  CarCommand cmd;
+  cmd.throttle = 1.0;
+  world.setCommand(cmd);
+  while (world.groundTruth().speed < 14.0 && world.time() < 30.0) world.step();
+  cmd.throttle = 0.0;
+  cmd.brake = 1.0;
+  world.setCommand(cmd);
+  double t0 = -1, t1 = -1;
+  while (world.time() < 60.0) {
+    world.step();
+    const double v = world.groundTruth().speed;
+    if (t0 < 0 && v <= 12.0) t0 = world.time();
+    if (v <= 4.0) {
+      t1 = world.time();
+      break;
+    }
+  }
+  ASSERT_GT(t0, 0);
+  ASSERT_GT(t1, t0);
+  const double decel = 8.0 / (t1 - t0);
+  std::cout << "mu " << mu << ": decel " << decel << " m/s^2 = " << decel / (mu * 9.81)
+            << " mu g\n";
+  EXPECT_GT(decel, 0.88 * mu * 9.81);
+  EXPECT_LE(decel, 1.0 * mu * 9.81);
+}
+
+INSTANTIATE_TEST_SUITE_P(Surfaces, Braking, ::testing::Values(0.3, 0.7, 1.3));
+
+}  // namespace
+}  // namespace limo::sim::world

@@ -1,0 +1,229 @@
+// The generated MJCF: compiles without warnings, follows the geometry contract for the
+// LiDAR scene, cone meshes have the official sizes; the World's ground truth is
+// consistent with closed-form statics and finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "limo/sim/world/mujoco_util.hpp"
+#include "limo/sim/world/scene.hpp"
+#include "limo/sim/world/track_io.hpp"
+#include "limo/sim/world/track_layouts.hpp"
+#include "limo/sim/world/world.hpp"
+
+namespace limo::sim::world {
+namespace {
+
+/// Fails the test on any MuJoCo warning (as MuJoCo's own test fixture does).
+class MujocoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    installMujocoHandlers();
+    takeMujocoWarnings();
+  }
+  void TearDown() override {
+    for (const auto& w : takeMujocoWarnings()) ADD_FAILURE() << "MuJoCo warning: " << w;
+  }
+};
+
+Track fsg() {
+  return loadTrack(std::string(LIMO_SOURCE_DIR) + "/scenes/tracks/fssim_FSG.yaml");
+}
+
+using SceneContract = MujocoTest;
+
+TEST_F(SceneContract, StaticGeometryIsWorldBodyGeomsAndCarIsGroup2) {
+  WorldOptions opt;
+  opt.scene.surroundings.enabled = true;
+  opt.scene.ground.patches.push_back(FrictionPatch::rectangle({10, -5}, {30, 5}, 0.2));
+  World world(fsg(), opt);
+  const mjModel* m = world.model();
+  int cones = 0, barriers = 0, decals = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    const std::string n = name ? name : "";
+    if (m->geom_bodyid[g] == 0) {
+      const int type = m->geom_type[g];
+      EXPECT_TRUE(type == mjGEOM_PLANE || type == mjGEOM_BOX || type == mjGEOM_CYLINDER ||
+                  type == mjGEOM_MESH)
+          << n;
+      EXPECT_TRUE(m->geom_group[g] == kGroupGround || m->geom_group[g] == kGroupCones) << n;
+      cones += n.rfind("cone_", 0) == 0;
+      barriers += n.rfind("barrier_", 0) == 0;
+      decals += n.rfind("patch_", 0) == 0;
+    } else {
+      EXPECT_EQ(m->geom_group[g], kGroupCar) << n;
+    }
+  }
+  EXPECT_EQ(cones, int(world.track().cones.size()));
+  EXPECT_GT(barriers, 10);
+  EXPECT_EQ(decals, 1);
+  // Cone type recoverable from the lookup table and the name.
+  for (std::size_t i = 0; i < world.coneGeoms().size(); ++i) {
+    const auto& cg = world.coneGeoms()[i];
+    EXPECT_EQ(cg.type, world.track().cones[i].type);
+    const std::string n = mj_id2name(m, mjOBJ_GEOM, cg.geom_id);
+    EXPECT_EQ(n, std::string("cone_") + toString(cg.type) + "_" + std::to_string(i));
+    EXPECT_EQ(m->geom_type[cg.geom_id], mjGEOM_MESH);
+  }
+}
+
+TEST_F(SceneContract, ConeMeshesHaveOfficialSizes) {
+  Track t;
+  t.name = "two_cones";
+  t.closed = false;
+  t.cones = {{{3.0, 4.0}, ConeType::kBlue}, {{-2.0, 1.0}, ConeType::kBigOrange}};
+  t.start = {{-20, 0}, 0};
+  t.build({{-10, 1.5}, {10, 1.5}}, {{-10, -1.5}, {10, -1.5}});
+  World world(t);
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  const struct { double base, height; } want[2] = {{0.228, 0.325}, {0.285, 0.505}};
+  for (int i = 0; i < 2; ++i) {
+    const int g = world.coneGeoms()[i].geom_id;
+    const int mesh = m->geom_dataid[g];
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
+    const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
+      const float* q = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
+      const Eigen::Vector3d w = p + R * Eigen::Vector3d(q[0], q[1], q[2]);
+      lo = lo.cwiseMin(w);
+      hi = hi.cwiseMax(w);
+    }
+    EXPECT_NEAR(hi.x() - lo.x(), want[i].base, 1e-4);
+    EXPECT_NEAR(hi.y() - lo.y(), want[i].base, 1e-4);
+    EXPECT_NEAR(lo.z(), 0.0, 1e-5);
+    EXPECT_NEAR(hi.z(), want[i].height, 1e-5);
+    EXPECT_NEAR((lo + hi).x() / 2, t.cones[i].xy.x(), 1e-5);
+    EXPECT_NEAR((lo + hi).y() / 2, t.cones[i].xy.y(), 1e-5);
+  }
+}
+
+using Mujoco = MujocoTest;
+
+TEST_F(Mujoco, CompileErrorsThrowWithoutLogFile) {
+  const auto log = std::filesystem::current_path() / "MUJOCO_LOG.TXT";
+  std::filesystem::remove(log);
+  EXPECT_THROW(loadModelFromString("<mujoco><worldbody><geom type=\"nonsense\"/></worldbody>"
+                                   "</mujoco>"),
+               MujocoError);
+  EXPECT_THROW(mju_error("raised on purpose"), MujocoError);
+  EXPECT_FALSE(std::filesystem::exists(log));
+}
+
+TEST_F(Mujoco, WarningsAreCollectedNotPrinted) {
+  mju_warning("collected on purpose");
+  const auto w = takeMujocoWarnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("collected on purpose"), std::string::npos);
+}
+
+static constexpr char kFallingBox[] = R"(
+<mujoco>
+  <option timestep="0.001"/>
+  <worldbody>
+    <site name="fixed" pos="0 0 1"/>
+    <body name="box" pos="0 0 2">
+      <freejoint/>
+      <geom type="box" size="0.1 0.1 0.1" mass="1"/>
+      <site name="s"/>
+    </body>
+  </worldbody>
+  <sensor><accelerometer site="s"/><accelerometer site="fixed"/></sensor>
+</mujoco>)";
+
+TEST_F(Mujoco, AccelerometerReadsSpecificForce) {
+  ModelPtr m = loadModelFromString(kFallingBox);
+  DataPtr d = makeData(m.get());
+  for (int i = 0; i < 100; ++i) mj_step(m.get(), d.get());
+  // Free fall: specific force 0. A site on the (static) world body reads +g, like an IMU
+  // at rest (measured: MuJoCo 2.2.2 does report it; FACTS.md's "reads 0" is not so here).
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(d->sensordata[k], 0.0, 1e-9);
+  EXPECT_NEAR(d->sensordata[3], 0.0, 1e-9);
+  EXPECT_NEAR(d->sensordata[4], 0.0, 1e-9);
+  EXPECT_NEAR(d->sensordata[5], 9.81, 1e-9);
+}
+
+// ------------------------------------------------------------------ World statics and GT
+
+using WorldTest = MujocoTest;
+
+TEST_F(WorldTest, RestingCarMatchesClosedFormStatics) {
+  World world(makeAcceleration());
+  world.stepUntil(3.0);
+  const GroundTruthSample& g = world.groundTruth();
+  const CarParams& car = world.options().car;
+  EXPECT_NEAR(g.speed, 0.0, 1e-3);
+  EXPECT_NEAR(g.specific_force_imu.z(), 9.81, 0.02);
+  EXPECT_NEAR(g.specific_force_imu.head<2>().norm(), 0.0, 0.02);
+  EXPECT_NEAR(g.gyro_imu.norm(), 0.0, 1e-3);
+  double total = 0.0;
+  for (const auto& w : world.wheels()) {
+    EXPECT_TRUE(w.in_contact);
+    total += w.fz;
+  }
+  EXPECT_NEAR(total, car.totalMass() * 9.81, 0.01 * car.totalMass() * 9.81);
+  EXPECT_NEAR(world.wheels()[0].fz, car.staticLoadFront(), 0.03 * car.staticLoadFront());
+  EXPECT_NEAR(world.wheels()[3].fz, car.staticLoadRear(), 0.03 * car.staticLoadRear());
+  // Spring preload puts the static ride height at the design point (q = 0).
+  for (const auto& w : world.wheels()) EXPECT_NEAR(w.suspension, 0.0, 3e-3);
+}
+
+TEST_F(WorldTest, MountsAndExtrinsicFollowCarParams) {
+  WorldOptions opt;
+  opt.car.imu_mount = {{0.7, 0.05, 0.3}, {0.0, 0.0, 0.1}};
+  opt.car.lidar_mount = {{1.6, 0.0, 0.4}, {0.0, 0.05, 0.0}};
+  World world(makeAcceleration(), opt);
+  const Eigen::Isometry3d T = world.T_imu_lidar();
+  const Eigen::Matrix3d R_imu(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()));
+  const Eigen::Matrix3d R_lidar(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE(T.linear().isApprox(R_imu.transpose() * R_lidar, 1e-9));
+  EXPECT_TRUE(T.translation().isApprox(R_imu.transpose() * Eigen::Vector3d(0.9, -0.05, 0.1), 1e-9));
+  const GroundTruthSample& g = world.groundTruth();
+  EXPECT_TRUE((g.T_world_imu.inverse() * g.T_world_lidar).isApprox(T, 1e-9));
+}
+
+TEST_F(WorldTest, GroundTruthIsConsistentWithFiniteDifferences) {
+  World world(makeAcceleration());
+  world.stepUntil(1.0);
+  CarCommand cmd;
+  cmd.throttle = 0.6;
+  cmd.steer = 0.1;
+  world.setCommand(cmd);
+  world.stepUntil(2.0);
+  const double dt = world.timestep();
+  GroundTruthSample a = world.groundTruth();
+  world.step();
+  GroundTruthSample b = world.groundTruth();
+  world.step();
+  GroundTruthSample c = world.groundTruth();
+  EXPECT_NEAR(b.t - a.t, dt, 1e-12);
+  // Central differences of pose and velocity against the reported rates.
+  const Eigen::Vector3d v_fd =
+      (c.T_world_imu.translation() - a.T_world_imu.translation()) / (2 * dt);
+  EXPECT_LT((v_fd - b.v_world_imu).norm(), 0.01 * std::max(1.0, b.v_world_imu.norm()));
+  const Eigen::Vector3d a_fd = (c.v_world_imu - a.v_world_imu) / (2 * dt);
+  EXPECT_LT((a_fd - b.a_world_imu).norm(), 0.3)
+      << a_fd.transpose() << " vs " << b.a_world_imu.transpose();
+  const Eigen::AngleAxisd dR(a.T_world_imu.linear().transpose() * c.T_world_imu.linear());
+  const Eigen::Vector3d w_fd = dR.axis() * dR.angle() / (2 * dt);
+  EXPECT_LT((w_fd - b.w_imu).norm(), 1e-3 + 0.01 * b.w_imu.norm());
+  EXPECT_LT((b.gyro_imu - b.w_imu).norm(), 1e-9);
+  EXPECT_GT(b.speed, 3.0);
+}
+
+TEST_F(WorldTest, FrictionPatchLookup) {
+  GroundFriction f;
+  f.mu_default = 1.2;
+  f.patches.push_back(FrictionPatch::rectangle({0, 0}, {10, 10}, 0.3));
+  f.patches.push_back({{{5, 5}, {20, 5}, {5, 20}}, 0.1});  // a triangle, overrides
+  EXPECT_EQ(f.muAt({-1, 3}), 1.2);
+  EXPECT_EQ(f.muAt({2, 2}), 0.3);
+  EXPECT_EQ(f.muAt({6, 6}), 0.1);
+  EXPECT_EQ(f.muAt({15, 15}), 1.2);  // outside the triangle's hypotenuse
+}
+
+}  // namespace
+}  // namespace limo::sim::world

@@ -1,0 +1,320 @@
+// Track geometry vs analytic shapes (circles, straight lines, the FS rule dimensions),
+// importers on the real FSSIM / EUFS files and on broken files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "limo/sim/world/track.hpp"
+#include "limo/sim/world/track_io.hpp"
+#include "limo/sim/world/track_layouts.hpp"
+
+namespace limo::sim::world {
+namespace {
+
+std::string trackFile(const std::string& name) {
+  return std::string(LIMO_SOURCE_DIR) + "/scenes/tracks/" + name;
+}
+
+std::vector<Eigen::Vector2d> circle(double r, int n, double phase = 0.0) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < n; ++i) {
+    const double a = phase + 2 * M_PI * i / n;
+    pts.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return pts;
+}
+
+std::map<ConeType, int> countTypes(const Track& t) {
+  std::map<ConeType, int> m;
+  for (const auto& c : t.cones) ++m[c.type];
+  return m;
+}
+
+// ------------------------------------------------------------------ Polyline
+
+TEST(Polyline, ProjectionOnACircleMatchesPolarCoordinates) {
+  const double r = 20.0;
+  const Polyline line(circle(r, 3600), true);  // counter-clockwise
+  EXPECT_NEAR(line.length(), 2 * M_PI * r, 1e-3);
+  for (double a : {0.3, 1.7, 3.0, 5.5}) {
+    for (double d : {-2.0, 0.0, 1.5}) {
+      const Eigen::Vector2d p = (r + d) * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const PolylineProjection pr = line.project(p);
+      EXPECT_NEAR(pr.lateral, -d, 1e-3) << "outside a ccw circle is to the right";
+      EXPECT_NEAR(pr.s, a * r, 0.02);
+      EXPECT_NEAR(pr.tangent.dot(Eigen::Vector2d(-std::sin(a), std::cos(a))), 1.0, 1e-4);
+    }
+  }
+  // pointAt wraps on closed lines.
+  EXPECT_NEAR((line.pointAt(line.length() + 1.0) - line.pointAt(1.0)).norm(), 0.0, 1e-9);
+}
+
+TEST(Polyline, ProjectNearPicksTheRightLapOfAnOverlappingPath) {
+  // Two laps of the same circle as one open polyline.
+  std::vector<Eigen::Vector2d> pts = circle(10.0, 400);
+  const auto second = circle(10.0, 400);
+  pts.insert(pts.end(), second.begin(), second.end());
+  const Polyline line(pts, false);
+  const Eigen::Vector2d p(0.0, 10.5);                // a quarter of the way round
+  const double lap = line.length() * 400.0 / 799.0;  // 400 of the 799 equal segments
+  const double first = line.projectNear(p, 15.0, 5.0, 10.0).s;
+  EXPECT_NEAR(first, M_PI * 5.0, 0.05);
+  EXPECT_NEAR(line.projectNear(p, lap + 15.0, 5.0, 10.0).s, first + lap, 1e-6);
+  EXPECT_NEAR(line.project(p).distance, 0.5, 1e-3);
+}
+
+TEST(Polyline, RejectsNaNAndDegenerateInput) {
+  EXPECT_THROW(Polyline({{0, 0}}, false), std::invalid_argument);
+  EXPECT_THROW(Polyline({{0, 0}, {std::nan(""), 1}}, false), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------ Track geometry
+
+class CircleTrack : public ::testing::TestWithParam<double> {};
+
+TEST_P(CircleTrack, CentrelineBoundariesAndCurvatureFromCones) {
+  const double r = GetParam(), w = 3.0;
+  Track t;
+  t.name = "circle";
+  t.closed = true;
+  t.start = {{r, 0.0}, M_PI / 2};                 // driving counter-clockwise: blue (left) inside
+  const double spacing = std::min(4.0, r / 4.0);  // cones closer in tight turns, as on tracks
+  const int n_in = int(std::ceil(2 * M_PI * (r - w / 2) / spacing));
+  const int n_out = int(std::ceil(2 * M_PI * (r + w / 2) / spacing));
+  t.build(circle(r - w / 2, n_in, 0.1), circle(r + w / 2, n_out, 0.2));
+  const auto& c = t.centreline();
+  ASSERT_TRUE(c.closed());
+  // Centreline radius: the chord-polygon boundaries sit slightly inside their circles.
+  const double sag = (r + w / 2) * (1 - std::cos(M_PI / n_out));
+  for (const auto& p : c.points()) EXPECT_NEAR(p.norm(), r, sag + 0.05);
+  EXPECT_NEAR(c.length(), 2 * M_PI * r, 0.02 * 2 * M_PI * r);
+  for (double k : t.curvature()) EXPECT_NEAR(k, 1.0 / r, 0.1 / r);  // > 0: turning left
+  // s = 0 at the start, travel direction counter-clockwise.
+  EXPECT_LT((c.points().front() - t.start.xy).norm(), 0.6);
+  EXPECT_GT(c.tangentAt(1.0).y(), 0.9);
+  EXPECT_NEAR(t.signedDistanceToBoundary({r, 0.0}), w / 2, 0.1);
+  EXPECT_NEAR(t.signedDistanceToBoundary({r + 1.0, 0.0}), w / 2 - 1.0, 0.1);
+  EXPECT_NEAR(t.signedDistanceToBoundary({-(r + w / 2 + 0.7), 0.0}), -0.7, 0.1);
+  // Boundaries are the straight lines between cones: allow their chord sag.
+  const double sag_in = (r - w / 2) * (1 - std::cos(M_PI / n_in));
+  EXPECT_NEAR(t.signedDistanceToBoundary({0.0, r - w / 2 - 0.4}), -0.4, 0.02 + sag_in);
+}
+
+INSTANTIATE_TEST_SUITE_P(Radii, CircleTrack, ::testing::Values(8.0, 15.0, 40.0));
+
+TEST(Track, CentrelineOffsetsGiveExactBoundaries) {
+  const Polyline centre(circle(25.0, 720), true);
+  const Track t = makeTrackFromCentreline(centre, 3.0, 4.0, "ring");
+  for (const auto& p : t.leftBoundary().points()) EXPECT_NEAR(p.norm(), 23.5, 1e-6);
+  for (const auto& p : t.rightBoundary().points()) EXPECT_NEAR(p.norm(), 26.5, 1e-6);
+  for (double k : t.curvature()) EXPECT_NEAR(k, 1.0 / 25.0, 1e-4);
+  EXPECT_NEAR(t.curvatureAt(12.3), 0.04, 1e-4);
+}
+
+TEST(Track, FewerThanTwoConesPerSideThrows) {
+  Track t;
+  EXPECT_THROW(t.build({{0, 0}}, {{0, 1}, {1, 1}}), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------ Generated layouts
+
+TEST(Layouts, SkidpadHasTheRuleDimensions) {
+  const Track t = makeSkidpad();
+  const Eigen::Vector2d cr(0, -9.125), cl(0, 9.125);
+  int inner = 0;
+  for (const auto& c : t.cones) {
+    const double dr = (c.xy - cr).norm(), dl = (c.xy - cl).norm();
+    if (std::abs(dr - 7.625) < 1e-9 || std::abs(dl - 7.625) < 1e-9) ++inner;  // 15.25 m diameter
+  }
+  EXPECT_GT(inner, 20);
+  // Centreline: 15 m lead-in, four laps of radius 7.625 + 1.5 m, 15 m exit.
+  EXPECT_NEAR(t.centreline().length(), 30.0 + 4 * 2 * M_PI * 9.125, 0.5);
+  EXPECT_FALSE(t.closed);
+  // On the circles, curvature is -1/9.125 (clockwise) then +1/9.125.
+  EXPECT_NEAR(t.curvatureAt(15.0 + 2 * M_PI * 9.125), -1 / 9.125, 2e-3);
+  EXPECT_NEAR(t.curvatureAt(15.0 + 6 * M_PI * 9.125), 1 / 9.125, 2e-3);
+}
+
+TEST(Layouts, AccelerationIs75MetresBetweenGates) {
+  const Track t = makeAcceleration();
+  std::vector<double> gate_x;
+  for (const auto& c : t.cones) {
+    if (c.type == ConeType::kBigOrange && c.xy.y() > 0) gate_x.push_back(c.xy.x());
+  }
+  ASSERT_EQ(gate_x.size(), 2u);
+  EXPECT_NEAR(std::abs(gate_x[1] - gate_x[0]), 75.0, 1e-9);
+  EXPECT_NEAR(t.signedDistanceToBoundary({40.0, 0.0}), 1.5, 1e-9);
+  EXPECT_NEAR(t.signedDistanceToBoundary({40.0, -2.0}), -0.5, 1e-9);
+}
+
+class Trackdrive : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(Trackdrive, ClosedWithRuleSpacingAndDeterministic) {
+  TrackdriveParams p;
+  p.seed = GetParam();
+  const Track a = makeTrackdrive(p), b = makeTrackdrive(p);
+  ASSERT_EQ(a.cones.size(), b.cones.size());
+  for (std::size_t i = 0; i < a.cones.size(); ++i) EXPECT_EQ(a.cones[i].xy, b.cones[i].xy);
+  EXPECT_TRUE(a.closed);
+  for (const Polyline* side : {&a.leftBoundary(), &a.rightBoundary()}) {
+    std::vector<Eigen::Vector2d> cones;
+    const ConeType want = side == &a.leftBoundary() ? ConeType::kBlue : ConeType::kYellow;
+    for (const auto& c : a.cones)
+      if (c.type == want) cones.push_back(c.xy);
+    for (std::size_t i = 0; i < cones.size(); ++i) {
+      EXPECT_LE((cones[(i + 1) % cones.size()] - cones[i]).norm(), 5.0);  // rules: <= 5 m
+    }
+  }
+  double kmax = 0;
+  for (double k : a.curvature()) kmax = std::max(kmax, std::abs(k));
+  EXPECT_LE(kmax, 1.0 / p.min_radius * 1.05);
+  for (const auto& q : a.centreline().points()) {
+    EXPECT_NEAR(a.signedDistanceToBoundary(q), p.track_width / 2, 0.05);
+  }
+  p.seed += 1000;
+  EXPECT_NE(makeTrackdrive(p).cones.front().xy, a.cones.front().xy);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Trackdrive, ::testing::Values(1u, 2u, 3u, 42u));
+
+// ------------------------------------------------------------------ Importers, real files
+
+void expectCentrelineInside(const Track& t, double margin) {
+  for (const auto& p : t.centreline().points()) {
+    ASSERT_GT(t.signedDistanceToBoundary(p), margin) << t.name << " at " << p.transpose();
+  }
+}
+
+TEST(Importers, FssimFsg) {
+  const Track t = loadTrack(trackFile("fssim_FSG.yaml"));
+  auto n = countTypes(t);  // reference counts from an independent YAML parser
+  EXPECT_EQ(n[ConeType::kBlue], 95);
+  EXPECT_EQ(n[ConeType::kYellow], 89);
+  EXPECT_EQ(n[ConeType::kBigOrange], 4);
+  EXPECT_EQ(n[ConeType::kOrange], 0);
+  EXPECT_TRUE(t.closed);
+  EXPECT_EQ(t.start.xy, Eigen::Vector2d(0, 0));
+  EXPECT_GT(t.centreline().length(), 250.0);
+  EXPECT_LT(t.centreline().length(), 400.0);
+  expectCentrelineInside(t, 1.0);
+  // The car starts on track, heading along the centreline.
+  EXPECT_GT(t.centreline().tangentAt(0.0).x(), 0.95);
+}
+
+TEST(Importers, FssimAccelerationIsOpen) {
+  const Track t = loadTrack(trackFile("fssim_acceleration.yaml"));
+  auto n = countTypes(t);
+  EXPECT_EQ(n[ConeType::kBlue], 14);
+  EXPECT_EQ(n[ConeType::kOrange], 42);
+  EXPECT_EQ(n[ConeType::kBigOrange], 8);
+  EXPECT_FALSE(t.closed);
+  EXPECT_NEAR(t.start.yaw, 0.087, 1e-12);
+  expectCentrelineInside(t, 0.5);
+}
+
+TEST(Importers, EufsSmallTrack) {
+  const Track t = loadTrack(trackFile("eufs_small_track.csv"));
+  auto n = countTypes(t);
+  EXPECT_EQ(n[ConeType::kBlue], 35);
+  EXPECT_EQ(n[ConeType::kYellow], 38);
+  EXPECT_EQ(n[ConeType::kBigOrange], 4);
+  EXPECT_TRUE(t.closed);
+  expectCentrelineInside(t, 0.5);
+}
+
+TEST(Importers, EufsUnorderedConesAreChained) {
+  const Track t = loadTrack(trackFile("eufs_Jellybean_02_03_2023.csv"));
+  auto n = countTypes(t);
+  EXPECT_EQ(n[ConeType::kBlue], 26);
+  EXPECT_EQ(n[ConeType::kYellow], 17);
+  EXPECT_EQ(n[ConeType::kBigOrange], 5);
+  expectCentrelineInside(t, 0.3);
+}
+
+TEST(Importers, EufsAccelerationAndSkidpadLoad) {
+  const Track acc = loadTrack(trackFile("eufs_acceleration.csv"));
+  EXPECT_FALSE(acc.closed);
+  EXPECT_EQ(acc.start.xy, Eigen::Vector2d(-53.0, 0.0));
+  const Track skid = loadTrack(trackFile("eufs_skidpad.csv"));
+  EXPECT_EQ(countTypes(skid)[ConeType::kOrange], 20);
+  EXPECT_NEAR(skid.start.yaw, 1.57079632679, 1e-12);
+}
+
+// ------------------------------------------------------------------ Importers, bad files
+
+class BadFile : public ::testing::Test {
+ protected:
+  std::string write(const std::string& name, const std::string& text) {
+    const auto dir = std::filesystem::temp_directory_path() / "limo_world_track_test";
+    std::filesystem::create_directories(dir);
+    const auto path = (dir / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  /// Loads and returns the error message (fails if nothing is thrown).
+  static std::string error(const std::string& path) {
+    try {
+      loadTrack(path);
+    } catch (const TrackFileError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no TrackFileError for " << path;
+    return {};
+  }
+};
+
+constexpr char kGoodCsvHead[] =
+    "tag,x,y,direction,x_variance,y_variance,xy_covariance\n"
+    "blue,0,1.5,0,0,0,0\nblue,5,1.5,0,0,0,0\nyellow,0,-1.5,0,0,0,0\n";
+
+TEST_F(BadFile, CsvMissingColumnNamesLine) {
+  const auto p = write("missing.csv", std::string(kGoodCsvHead) + "yellow,5\n");
+  const auto msg = error(p);
+  EXPECT_NE(msg.find(p + ":5"), std::string::npos) << msg;
+}
+
+TEST_F(BadFile, CsvUnknownTag) {
+  const auto msg = error(write("tag.csv", std::string(kGoodCsvHead) + "purple,5,-1.5,0\n"));
+  EXPECT_NE(msg.find(":5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("purple"), std::string::npos) << msg;
+}
+
+TEST_F(BadFile, CsvNaNAndGarbageNumbers) {
+  EXPECT_NE(error(write("nan.csv", std::string(kGoodCsvHead) + "yellow,nan,-1.5,0\n")).find(":5"),
+            std::string::npos);
+  EXPECT_NE(error(write("junk.csv", std::string(kGoodCsvHead) + "yellow,5m,-1.5,0\n")).find("'x'"),
+            std::string::npos);
+}
+
+TEST_F(BadFile, CsvTooFewConesAndBadHeader) {
+  EXPECT_NE(error(write("few.csv", kGoodCsvHead)).find("too few"), std::string::npos);
+  EXPECT_NE(error(write("head.csv", "x,y\n1,2\n")).find(":1"), std::string::npos);
+  EXPECT_NE(error(write("empty.csv", "")).find("empty"), std::string::npos);
+}
+
+TEST_F(BadFile, YamlMissingKeyUnknownKeyAndBadCone) {
+  const std::string right = "cones_right:\n- [0, -1.5]\n- [5, -1.5]\n";
+  EXPECT_NE(error(write("nokey.yaml", right)).find("cones_left"), std::string::npos);
+  const std::string left = "cones_left:\n- [0, 1.5]\n- [5, 1.5]\n";
+  const auto unknown = error(write("unknown.yaml", left + right + "cones_purple: []\n"));
+  EXPECT_NE(unknown.find("cones_purple"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find(":7"), std::string::npos) << unknown;
+  const auto bad = error(write("bad.yaml", "cones_left:\n- [0, 1.5]\n- [5, abc]\n" + right));
+  EXPECT_NE(bad.find(":3"), std::string::npos) << bad;
+  const auto nan = error(write("nan.yaml", "cones_left:\n- [0, 1.5]\n- [5, .nan]\n" + right));
+  EXPECT_NE(nan.find("non-finite"), std::string::npos) << nan;
+  EXPECT_NE(error(write("few.yaml", "cones_left:\n- [0, 1.5]\n" + right)).find("too few"),
+            std::string::npos);
+}
+
+TEST_F(BadFile, MissingFileAndUnknownExtension) {
+  EXPECT_NE(error("/nonexistent/track.yaml").find("not found"), std::string::npos);
+  EXPECT_NE(error("/nonexistent/track.csv").find("cannot open"), std::string::npos);
+  EXPECT_NE(error(write("track.txt", "x")).find("extension"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace limo::sim::world
