@@ -1,0 +1,68 @@
+// Physics stepping speed with the FSG track loaded (target: >= 20x real time at 1 kHz).
+// Counter `realtime_x`: simulated seconds per wall-clock second.
+#include <benchmark/benchmark.h>
+
+#include "limo/sim/world/driver.hpp"
+#include "limo/sim/world/track_io.hpp"
+#include "limo/sim/world/world.hpp"
+
+using namespace limo::sim::world;
+
+namespace {
+
+Track fsg() {
+  return loadTrack(std::string(LIMO_SOURCE_DIR) + "/scenes/tracks/fssim_FSG.yaml");
+}
+
+/// Car driven by the Driver (100 Hz) round FSG; arg 0: surroundings off/on.
+void BM_StepDrivenLap(benchmark::State& state) {
+  WorldOptions opt;
+  opt.scene.surroundings.enabled = state.range(0) != 0;
+  World world(fsg(), opt);
+  Driver driver(world.track(), opt.car);
+  world.stepUntil(0.5);  // settle on the suspension
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    if (steps % 10 == 0) world.setCommand(driver.update(world));
+    world.step();
+    ++steps;
+    benchmark::DoNotOptimize(world.groundTruth());
+  }
+  state.counters["realtime_x"] =
+      benchmark::Counter(double(steps) * world.timestep(), benchmark::Counter::kIsRate);
+  state.counters["ngeom"] = world.model()->ngeom;
+}
+BENCHMARK(BM_StepDrivenLap)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+/// Raw mj_step of the same model without our forces (MuJoCo's own cost).
+void BM_MjStepOnly(benchmark::State& state) {
+  World world(fsg());
+  DataPtr d = makeData(world.model());
+  mj_forward(world.model(), d.get());
+  for (auto _ : state) mj_step(world.model(), d.get());
+  state.counters["realtime_x"] = benchmark::Counter(double(state.iterations()) * world.timestep(),
+                                                    benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MjStepOnly)->Unit(benchmark::kMicrosecond);
+
+void BM_TireForce(benchmark::State& state) {
+  TireParams p;
+  TireKinematics k{15.0, 0.8, 16.2};
+  for (auto _ : state) {
+    k.vy += 1e-9;
+    benchmark::DoNotOptimize(computeTireForce(k, 900.0, 1.3, p));
+  }
+}
+BENCHMARK(BM_TireForce);
+
+void BM_CentrelineProjection(benchmark::State& state) {
+  const Track t = fsg();
+  Eigen::Vector2d p(20.0, -1.0);
+  for (auto _ : state) {
+    p.x() += 1e-9;
+    benchmark::DoNotOptimize(t.projectOnCentreline(p));
+  }
+}
+BENCHMARK(BM_CentrelineProjection);
+
+}  // namespace
