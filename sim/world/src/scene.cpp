@@ -74,7 +74,7 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
   const double r = c.wheel_radius;
   const double g = 9.81;
   const double cog_z = c.cog_height;
-  os << "    <body name=\"" << CarNames::kChassis << "\" pos=\"" << vec({p0.x(), p0.y(), 0.01})
+  os << "    <body name=\"" << CarNames::kChassis << "\" pos=\"" << vec({p0.x(), p0.y(), -0.002})
      << "\" quat=\"" << quatAttr(q) << "\">\n"
      << "      <freejoint name=\"chassis_free\"/>\n"
      << "      <inertial pos=\"" << vec({c.cog_to_rear, 0, cog_z}) << "\" mass=\"" << c.chassis_mass
@@ -126,7 +126,8 @@ void writeCar(std::ostringstream& os, const Track& track, const CarParams& c) {
       indent = "          ";
     }
     os << indent << "<body name=\"" << CarNames::kWheel[i] << "\">\n"
-       << indent << "  <joint name=\"spin_" << tag[i] << "\" type=\"hinge\" axis=\"0 1 0\"/>\n"
+       << indent << "  <joint name=\"spin_" << tag[i]
+       << "\" type=\"hinge\" axis=\"0 1 0\" armature=\"" << c.drivetrain_inertia << "\"/>\n"
        << indent << "  <inertial pos=\"0 0 0\" mass=\"" << (front ? 0.6 : 0.7) * c.wheel_mass
        << "\" diaginertia=\""
        << vec({0.6 * c.wheel_spin_inertia, c.wheel_spin_inertia, 0.6 * c.wheel_spin_inertia})

@@ -139,7 +139,8 @@ void World::applyForces() {
       const double share = i < 2 ? car.brake_bias_front : 1.0 - car.brake_bias_front;
       const double max_brake = abs * brake * car.max_brake_torque * 2.0 * share;
       // At most the torque that would halve the spin in one step: no sign chatter at lock.
-      const double stop = 0.5 * car.wheel_spin_inertia * std::abs(omega) / dt;
+      const double inertia = car.wheel_spin_inertia + car.drivetrain_inertia;
+      const double stop = 0.5 * inertia * std::abs(omega) / dt;
       torque -= std::copysign(std::min(max_brake, stop), omega);
     }
     d->qfrc_applied[wheel_dof_[i]] += torque;

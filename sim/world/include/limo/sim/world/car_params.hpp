@@ -30,7 +30,9 @@ struct CarParams {
   double wheel_mass = 10.0;     ///< kg, per corner (wheel + upright), unsprung
   Eigen::Vector3d chassis_inertia{45.0, 110.0,
                                   130.0};  ///< kg m^2, about the CoG (roll, pitch, yaw)
-  double wheel_spin_inertia = 0.6;         ///< kg m^2, wheel + reflected drivetrain about the axle
+  double wheel_spin_inertia = 0.2;         ///< kg m^2, wheel + tyre about the axle (gyroscopic)
+  double drivetrain_inertia = 0.4;         ///< kg m^2, motor/gearbox inertia reflected to the wheel
+                                    ///< (joint armature: adds to spin-up, not to gyroscopics)
   // Suspension (per corner: slide joint along chassis z + spring-damper)
   double spring_stiffness = 30000.0;  ///< N/m, wheel rate
   double damping = 1600.0;            ///< N s/m
