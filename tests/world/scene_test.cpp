@@ -227,3 +227,44 @@ TEST_F(WorldTest, FrictionPatchLookup) {
 
 }  // namespace
 }  // namespace limo::sim::world
+
+namespace limo::sim::world {
+namespace {
+
+TEST(WorldInput, BadParametersAndCommandsThrow) {
+  WorldOptions opt;
+  opt.car.chassis_mass = -1.0;
+  EXPECT_THROW(World(makeAcceleration(), opt), std::invalid_argument);
+  opt = {};
+  opt.car.tire_rear.shape_c = 2.5;
+  EXPECT_THROW(World(makeAcceleration(), opt), std::invalid_argument);
+  opt = {};
+  opt.scene.timestep = 0.0;
+  EXPECT_THROW(World(makeAcceleration(), opt), std::invalid_argument);
+  World world(makeAcceleration());
+  CarCommand cmd;
+  cmd.steer = std::nan("");
+  EXPECT_THROW(world.setCommand(cmd), std::invalid_argument);
+}
+
+TEST(WorldInput, SameInputsGiveIdenticalGroundTruth) {
+  auto run = [] {
+    World world(makeAcceleration());
+    CarCommand cmd;
+    cmd.throttle = 0.8;
+    cmd.steer = 0.05;
+    world.setCommand(cmd);
+    std::vector<double> out;
+    for (int i = 0; i < 1500; ++i) {
+      world.step();
+      const auto& g = world.groundTruth();
+      out.insert(out.end(), g.T_world_imu.data(), g.T_world_imu.data() + 16);
+      out.insert(out.end(), g.specific_force_imu.data(), g.specific_force_imu.data() + 3);
+    }
+    return out;
+  };
+  EXPECT_EQ(run(), run());  // bitwise equal
+}
+
+}  // namespace
+}  // namespace limo::sim::world

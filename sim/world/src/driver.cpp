@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace limo::sim::world {
 
@@ -14,6 +16,14 @@ double wrapAngle(double a) {
 Driver::Driver(const Track& track, const CarParams& car, DriverParams params,
                std::vector<Maneuver> maneuvers)
     : track_(track), car_(car), params_(params), maneuvers_(std::move(maneuvers)) {
+  for (std::size_t i = 0; i < maneuvers_.size(); ++i) {
+    const Maneuver& m = maneuvers_[i];
+    if (!std::isfinite(m.at) || m.at < 0.0 || std::isnan(m.duration) || m.duration < 0.0 ||
+        !std::isfinite(m.value)) {
+      throw std::invalid_argument("Maneuver " + std::to_string(i) +
+                                  ": 'at' and 'value' must be finite, at >= 0, duration >= 0");
+    }
+  }
   maneuver_start_.assign(maneuvers_.size(), std::nan(""));
   buildSpeedProfile();
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace limo::sim::world {
 
@@ -40,6 +41,18 @@ constexpr const char* kTag[4] = {"fl", "fr", "rl", "rr"};
 World::World(Track track, const WorldOptions& options)
     : track_(std::move(track)), options_(options) {
   installMujocoHandlers();
+  options_.car.validate();
+  if (!(options_.scene.timestep > 0.0 && options_.scene.timestep <= 0.01)) {
+    throw std::invalid_argument("SceneOptions.timestep must be in (0, 0.01] s");
+  }
+  if (!(options_.scene.ground.mu_default >= 0.0)) {
+    throw std::invalid_argument("GroundFriction.mu_default must be >= 0");
+  }
+  for (const auto& p : options_.scene.ground.patches) {
+    if (p.polygon.size() < 3 || !(p.mu >= 0.0)) {
+      throw std::invalid_argument("FrictionPatch: needs >= 3 vertices and mu >= 0");
+    }
+  }
   mjcf_ = buildWorldMjcf(track_, options_.car, options_.scene);
   model_ = loadModelFromString(mjcf_);
   data_ = makeData(model_.get());
@@ -74,6 +87,14 @@ World::World(Track track, const WorldOptions& options)
               car.staticLoadRear()};
   mj_forward(m, data_.get());
   recordGroundTruth(data_->time);
+}
+
+void World::setCommand(const CarCommand& command) {
+  if (!std::isfinite(command.steer) || !std::isfinite(command.throttle) ||
+      !std::isfinite(command.brake) || !command.external_torque_body.allFinite()) {
+    throw std::invalid_argument("World::setCommand: non-finite command");
+  }
+  command_ = command;
 }
 
 double World::time() const {

@@ -66,6 +66,8 @@ struct CarParams {
   double staticLoadFront() const;
   double staticLoadRear() const;
   double totalMass() const { return chassis_mass + 4.0 * wheel_mass; }
+  /// Throws std::invalid_argument naming the first out-of-range or non-finite field.
+  void validate() const;
 };
 
 }  // namespace limo::sim::world

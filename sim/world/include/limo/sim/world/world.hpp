@@ -86,6 +86,8 @@ struct WorldOptions {
 
 class World {
  public:
+  /// Validates the options (CarParams::validate, timestep > 0, friction >= 0) and compiles
+  /// the MJCF; throws std::invalid_argument / MujocoError with the reason.
   World(Track track, const WorldOptions& options = {});
 
   /// One physics step with the current command.
@@ -93,7 +95,8 @@ class World {
   /// Steps until time t (>= now).
   void stepUntil(double t);
 
-  void setCommand(const CarCommand& command) { command_ = command; }
+  /// Throws std::invalid_argument on non-finite values.
+  void setCommand(const CarCommand& command);
   const CarCommand& command() const { return command_; }
 
   double time() const;
