@@ -59,6 +59,20 @@ TEST_F(RunsTest, ScriptedSpinIsFastAndPhysical) {
   EXPECT_LT(s.max_acc, 1.5 * s.max_acc_before_maneuver);
 }
 
+TEST_F(RunsTest, SkidpadFigureOfEightFollowsBothCircles) {
+  const Track skidpad = makeSkidpad();
+  const double length = skidpad.centreline().length();
+  double max_err = 0.0;
+  const RunSummary s = runStandard(lapRun(skidpad), [&](const World& w, const Driver& d,
+                                                        const CarCommand&) {
+    if (w.time() > 1.0) max_err = std::max(max_err, std::abs(d.diagnostics().lateral_error));
+  });
+  std::cout << "Skidpad: " << s.toString() << ", max |lat err| after 1 s " << max_err << "\n";
+  EXPECT_GT(s.distance, length - 25.0);  // stops in the exit lane
+  EXPECT_LT(max_err, 1.0);
+  EXPECT_FALSE(s.rolled_over);
+}
+
 /// Straight-line braking with ABS, no aero, no rolling resistance: deceleration ~ mu g.
 class Braking : public RunsTest, public ::testing::WithParamInterface<double> {};
 

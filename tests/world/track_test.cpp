@@ -130,12 +130,12 @@ TEST(Layouts, SkidpadHasTheRuleDimensions) {
     if (std::abs(dr - 7.625) < 1e-9 || std::abs(dl - 7.625) < 1e-9) ++inner;  // 15.25 m diameter
   }
   EXPECT_GT(inner, 20);
-  // Centreline: 15 m lead-in, four laps of radius 7.625 + 1.5 m, 15 m exit.
-  EXPECT_NEAR(t.centreline().length(), 30.0 + 4 * 2 * M_PI * 9.125, 0.5);
+  // Centreline: 20 m lead-in, four laps of radius 7.625 + 1.5 m, 15 m exit.
+  EXPECT_NEAR(t.centreline().length(), 35.0 + 4 * 2 * M_PI * 9.125, 0.5);
   EXPECT_FALSE(t.closed);
   // On the circles, curvature is -1/9.125 (clockwise) then +1/9.125.
-  EXPECT_NEAR(t.curvatureAt(15.0 + 2 * M_PI * 9.125), -1 / 9.125, 2e-3);
-  EXPECT_NEAR(t.curvatureAt(15.0 + 6 * M_PI * 9.125), 1 / 9.125, 2e-3);
+  EXPECT_NEAR(t.curvatureAt(20.0 + 2 * M_PI * 9.125), -1 / 9.125, 2e-3);
+  EXPECT_NEAR(t.curvatureAt(20.0 + 6 * M_PI * 9.125), 1 / 9.125, 2e-3);
 }
 
 TEST(Layouts, AccelerationIs75MetresBetweenGates) {

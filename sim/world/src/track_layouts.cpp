@@ -65,7 +65,7 @@ Track makeSkidpad(const SkidpadParams& p) {
   }
   t.start = {{-p.lead_in, 0.0}, 0.0};
   // Centreline: lead-in, 2 clockwise laps right, 2 counter-clockwise laps left, exit.
-  std::vector<Eigen::Vector2d> c{{-p.lead_in, 0.0}};
+  std::vector<Eigen::Vector2d> c{{-p.lead_in - 5.0, 0.0}};  // from behind the car's rear axle
   const double step = 0.5;
   appendLine(c, {0.0, 0.0}, step);
   const double a_right = std::atan2(0.0 - c_right.y(), 0.0);  // +pi/2: the crossing point

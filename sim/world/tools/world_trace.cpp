@@ -11,6 +11,7 @@
 #include "limo/sim/world/driver.hpp"
 #include "limo/sim/world/runs.hpp"
 #include "limo/sim/world/track_io.hpp"
+#include "limo/sim/world/track_layouts.hpp"
 
 using namespace limo::sim::world;
 
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     StandardRun run = mode == "lap"     ? lapRun(loadTrack(argv[2]))
                       : mode == "accel" ? accelerationRun()
                       : mode == "spin"  ? spinRun()
+                      : mode == "skidpad" ? lapRun(makeSkidpad())
                                         : throw std::invalid_argument("unknown mode " + mode);
     const std::string out = mode == "lap" ? argv[3] : argv[2];
     std::ofstream csv(out);

@@ -11,7 +11,9 @@ namespace limo::sim::world {
 /// track width 3 m. Circle centres at (0, -d/2) and (0, +d/2); the car enters along +x
 /// through the crossing point (0, 0). The centreline follows the rules' order: lead-in,
 /// two clockwise laps of the right circle, two counter-clockwise laps of the left circle,
-/// exit along +x, as one open polyline (it overlaps itself: use Polyline::projectNear).
+/// exit along +x, as one open polyline (it overlaps itself: use Polyline::projectNear; and
+/// Track::signedDistanceToBoundary is ambiguous near the crossing, where the two circles'
+/// offset boundaries cross each other's lanes). The car starts (front wing) at x = -lead_in.
 struct SkidpadParams {
   double centre_distance = 18.25;  ///< m, between the two circle centres
   double inner_diameter = 15.25;   ///< m
