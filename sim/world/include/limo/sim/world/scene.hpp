@@ -8,7 +8,9 @@
 //  - Cones are mesh geoms named `cone_<type>_<index>` (type: blue, yellow, orange,
 //    big_orange; index: position in Track::cones), meshes `cone_small` and `cone_big`:
 //    a truncated cone on a square base plate, base centred at the cone position on z = 0.
-//    Cones do not collide (contype = conaffinity = 0): they are visual / LiDAR targets.
+//    Cones do not collide: they are visual / LiDAR targets.
+//  - Collisions are explicit <contact><pair>s only (all geoms have contype = conaffinity = 0):
+//    wheel spheres x ground (condim 1), chassis shell x ground and x every obstacle (condim 3).
 //  - Friction patches are data (FrictionPatch); optional visual decals are thin boxes in
 //    group 1 named `patch_<index>`, with contype = conaffinity = 0.
 //  - Surroundings: boxes named `barrier_*`, `tyrewall_*` (cylinders), `building_*`, group 0.
