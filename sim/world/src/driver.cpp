@@ -54,9 +54,10 @@ CarCommand Driver::update(const World& world) {
   // Speed target from the profile, a little ahead of the car.
   double target = profileSpeed(proj.s);
   const double preview = params_.speed_preview * car.speed;
-  for (double ds_ahead = 0.5; ds_ahead <= preview; ds_ahead += 0.5) {
+  for (double ds_ahead = 0.5; ds_ahead < preview; ds_ahead += 0.5) {
     target = std::min(target, profileSpeed(proj.s + ds_ahead));
   }
+  target = std::min(target, profileSpeed(proj.s + preview));  // exact end: no steps in time
   if (!track_.closed && params_.brake_at_end && s_progress_ > line.length() - 1.0) target = 0.0;
 
   CarCommand cmd;
