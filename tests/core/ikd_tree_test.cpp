@@ -1,0 +1,565 @@
+// IkdTree against independent brute-force references: a flat list of points for the
+// queries and deletes, and a voxel map for the on-tree downsampling.
+#include "limo/ikd_tree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace {
+
+using limo::AlignedBox;
+using limo::IkdTree;
+using limo::IkdTreeParams;
+using limo::Neighbor;
+using Vec = Eigen::Vector3f;
+
+// ------------------------------------------------------------------ references
+
+bool less_xyz(const Vec& a, const Vec& b) {
+  return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+}
+
+std::vector<Vec> sorted(std::vector<Vec> v) {
+  std::sort(v.begin(), v.end(), less_xyz);
+  return v;
+}
+
+float dist2(const Vec& a, const Vec& b) {
+  const float dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+bool in_box(const Vec& p, const AlignedBox& b) {
+  for (int i = 0; i < 3; ++i)
+    if (p[i] < b.min[i] || p[i] > b.max[i]) return false;
+  return true;
+}
+
+/// The reference map: a plain multiset of points, every query a full scan.
+struct BruteForce {
+  std::vector<Vec> pts;
+
+  std::size_t remove_if_pred(const auto& pred) {
+    const auto end = std::remove_if(pts.begin(), pts.end(), pred);
+    const std::size_t n = std::size_t(pts.end() - end);
+    pts.erase(end, pts.end());
+    return n;
+  }
+  std::size_t remove_point(const Vec& p) {
+    return remove_if_pred([&](const Vec& x) { return x == p; });
+  }
+  std::size_t remove_box(const AlignedBox& b) {
+    return remove_if_pred([&](const Vec& x) { return in_box(x, b); });
+  }
+  std::size_t remove_outside(const AlignedBox& b) {
+    return remove_if_pred([&](const Vec& x) { return !in_box(x, b); });
+  }
+  std::vector<Neighbor> knn(const Vec& q, int k, float max_d) const {
+    std::vector<Neighbor> all;
+    for (const Vec& p : pts) {
+      const float d = dist2(p, q);
+      if (d <= max_d * max_d) all.push_back({p, d});
+    }
+    std::sort(all.begin(), all.end(), [](const Neighbor& a, const Neighbor& b) {
+      if (a.squared_distance != b.squared_distance) return a.squared_distance < b.squared_distance;
+      return less_xyz(a.point, b.point);
+    });
+    if (all.size() > std::size_t(k)) {
+      // Keep ties at the boundary visible to the caller via one extra element.
+      all.resize(std::size_t(k) + 1);
+    }
+    return all;
+  }
+  std::vector<Vec> radius(const Vec& q, float r) const {
+    std::vector<Vec> out;
+    for (const Vec& p : pts)
+      if (dist2(p, q) <= r * r) out.push_back(p);
+    return out;
+  }
+  std::vector<Vec> box(const AlignedBox& b) const {
+    std::vector<Vec> out;
+    for (const Vec& p : pts)
+      if (in_box(p, b)) out.push_back(p);
+    return out;
+  }
+};
+
+/// Compares a tree kNN answer with the reference one (which holds k+1 entries when
+/// more exist). Distances must agree exactly; the points too, unless the k-th and
+/// (k+1)-th reference distances tie (then any of the tied points is correct).
+void expect_same_knn(const std::vector<Neighbor>& got, std::vector<Neighbor> ref, int k,
+                     const std::vector<Vec>& all_points, const Vec& q) {
+  const bool tie_at_boundary =
+      ref.size() > std::size_t(k) &&
+      ref[std::size_t(k)].squared_distance == ref[std::size_t(k) - 1].squared_distance;
+  if (ref.size() > std::size_t(k)) ref.resize(std::size_t(k));
+  ASSERT_EQ(got.size(), ref.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].squared_distance, ref[i].squared_distance)
+        << "rank " << i << " got " << got[i].point.transpose() << " ref "
+        << ref[i].point.transpose() << " got0 " << got[0].point.transpose() << " ref0 "
+        << ref[0].point.transpose() << " q " << q.transpose();
+    ASSERT_EQ(got[i].squared_distance, dist2(got[i].point, q));
+    ASSERT_TRUE(std::find(all_points.begin(), all_points.end(), got[i].point) != all_points.end());
+  }
+  if (!tie_at_boundary) {
+    std::vector<Vec> a, b;
+    for (const auto& n : got) a.push_back(n.point);
+    for (const auto& n : ref) b.push_back(n.point);
+    ASSERT_EQ(sorted(a), sorted(b));
+  }
+}
+
+// ------------------------------------------------------------------ point sets
+
+enum class Cloud { kUniform, kClustered, kPlanar };
+
+std::string cloud_name(Cloud c) {
+  switch (c) {
+    case Cloud::kUniform:
+      return "Uniform";
+    case Cloud::kClustered:
+      return "Clustered";
+    case Cloud::kPlanar:
+      return "Planar";
+  }
+  return "?";
+}
+
+/// Points in a 40 m cube (uniform), in tight Gaussian blobs, or on the plane z = 0
+/// with coordinates on a 1 cm grid (many equal coordinates and exact duplicates).
+struct CloudGen {
+  Cloud kind;
+  std::mt19937 rng;
+  std::vector<Vec> centres;
+
+  CloudGen(Cloud k, unsigned seed) : kind(k), rng(seed) {
+    std::uniform_real_distribution<float> u(-20.f, 20.f);
+    for (int i = 0; i < 8; ++i) centres.emplace_back(u(rng), u(rng), u(rng));
+  }
+  Vec operator()() {
+    std::uniform_real_distribution<float> u(-20.f, 20.f);
+    switch (kind) {
+      case Cloud::kUniform:
+        return {u(rng), u(rng), u(rng)};
+      case Cloud::kClustered: {
+        std::normal_distribution<float> n(0.f, 0.5f);
+        const Vec& c = centres[std::uniform_int_distribution<std::size_t>(0, 7)(rng)];
+        return c + Vec(n(rng), n(rng), n(rng));
+      }
+      case Cloud::kPlanar: {
+        std::uniform_int_distribution<int> g(-500, 500);
+        return {0.01f * float(g(rng)), 0.01f * float(g(rng)), 0.f};
+      }
+    }
+    return Vec::Zero();
+  }
+  std::vector<Vec> batch(std::size_t n) {
+    std::vector<Vec> v(n);
+    for (auto& p : v) p = (*this)();
+    return v;
+  }
+  AlignedBox random_box(float max_edge) {
+    const Vec c = (*this)();
+    std::uniform_real_distribution<float> e(0.1f, max_edge);
+    const Vec half(e(rng), e(rng), e(rng));
+    return {c - half, c + half};
+  }
+};
+
+// ------------------------------------------------------------------ query/delete suite
+
+class IkdTreeVsBruteForce : public ::testing::TestWithParam<Cloud> {};
+
+void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, int n_queries) {
+  ASSERT_EQ(tree.size(), ref.pts.size());
+  ASSERT_EQ(sorted(tree.points()), sorted(ref.pts));
+  std::vector<Neighbor> got;
+  std::vector<Vec> found;
+  std::uniform_int_distribution<int> kd(1, 12);
+  std::uniform_real_distribution<float> md(0.2f, 6.f);
+  for (int i = 0; i < n_queries; ++i) {
+    const Vec q = gen() + Vec(0.05f, -0.03f, 0.02f) * float(i % 3);
+    const int k = kd(gen.rng);
+    const float max_d = (i % 4 == 0) ? std::numeric_limits<float>::infinity() : md(gen.rng);
+    tree.knn(q, k, max_d, got);
+    expect_same_knn(got, ref.knn(q, k, max_d), k, ref.pts, q);
+
+    const float r = md(gen.rng);
+    tree.radius_search(q, r, found);
+    ASSERT_EQ(sorted(found), sorted(ref.radius(q, r)));
+
+    const AlignedBox b = gen.random_box(5.f);
+    tree.box_search(b, found);
+    ASSERT_EQ(sorted(found), sorted(ref.box(b)));
+  }
+}
+
+TEST_P(IkdTreeVsBruteForce, LongRandomSequenceOfInsertsAndDeletes) {
+  CloudGen gen(GetParam(), 42);
+  IkdTree tree;
+  BruteForce ref;
+  ref.pts = gen.batch(3000);
+  tree.build(ref.pts);
+  check_queries(tree, ref, gen, 50);
+
+  std::uniform_int_distribution<int> op(0, 9);
+  std::uniform_int_distribution<std::size_t> batch(1, 400);
+  for (int step = 0; step < 300; ++step) {
+    const int o = op(gen.rng);
+    if (o < 5) {  // insert a batch, no downsampling: every point goes in
+      const auto b = gen.batch(batch(gen.rng));
+      ASSERT_EQ(tree.insert(b, false), b.size());
+      ref.pts.insert(ref.pts.end(), b.begin(), b.end());
+    } else if (o < 8) {  // delete some existing points and some absent ones
+      std::vector<Vec> del;
+      for (int i = 0; i < 50 && !ref.pts.empty(); ++i)
+        del.push_back(
+            ref.pts[std::uniform_int_distribution<std::size_t>(0, ref.pts.size() - 1)(gen.rng)]);
+      del.push_back(Vec(1000.f, 1000.f, 1000.f));
+      std::sort(del.begin(), del.end(), less_xyz);
+      del.erase(std::unique(del.begin(), del.end()), del.end());
+      std::size_t expected = 0;
+      for (const Vec& p : del) expected += ref.remove_point(p);
+      ASSERT_EQ(tree.remove_points(del), expected);
+    } else {  // delete a box
+      const AlignedBox b = gen.random_box(8.f);
+      ASSERT_EQ(tree.remove_box(b), ref.remove_box(b));
+    }
+    if (step % 25 == 0) check_queries(tree, ref, gen, 20);
+  }
+  check_queries(tree, ref, gen, 100);
+}
+
+TEST_P(IkdTreeVsBruteForce, RemoveOutsideKeepsExactlyTheInside) {
+  CloudGen gen(GetParam(), 7);
+  IkdTree tree;
+  BruteForce ref;
+  ref.pts = gen.batch(5000);
+  tree.build(ref.pts);
+  // A local box following a "car" along x, inserting new points as it goes.
+  for (int step = 0; step < 20; ++step) {
+    const float cx = -10.f + 1.f * float(step);
+    const AlignedBox keep{Vec(cx - 12.f, -15.f, -30.f), Vec(cx + 12.f, 15.f, 30.f)};
+    ASSERT_EQ(tree.remove_outside(keep), ref.remove_outside(keep));
+    for (const Vec& p : tree.points()) ASSERT_TRUE(in_box(p, keep));
+    ASSERT_EQ(sorted(tree.points()), sorted(ref.pts));
+    const auto b = gen.batch(300);
+    tree.insert(b, false);
+    ref.pts.insert(ref.pts.end(), b.begin(), b.end());
+  }
+  check_queries(tree, ref, gen, 50);
+}
+
+TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
+  CloudGen gen(GetParam(), 3);
+  IkdTree tree;
+  BruteForce ref;
+  for (int i = 0; i < 20; ++i) {
+    const auto b = gen.batch(200);
+    tree.insert(b, false);
+    ref.pts.insert(ref.pts.end(), b.begin(), b.end());
+  }
+  check_queries(tree, ref, gen, 30);
+  const AlignedBox all{Vec::Constant(-100.f), Vec::Constant(100.f)};
+  EXPECT_EQ(tree.remove_box(all), ref.pts.size());
+  EXPECT_EQ(tree.size(), 0u);
+  EXPECT_TRUE(tree.points().empty());
+  std::vector<Neighbor> nn;
+  tree.knn(Vec::Zero(), 5, 1e9f, nn);
+  EXPECT_TRUE(nn.empty());
+  // Points come back after a full delete.
+  const auto b = gen.batch(100);
+  tree.insert(b, false);
+  ref.pts = b;
+  check_queries(tree, ref, gen, 30);
+}
+
+INSTANTIATE_TEST_SUITE_P(Clouds, IkdTreeVsBruteForce,
+                         ::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
+                         [](const auto& info) { return cloud_name(info.param); });
+
+// ------------------------------------------------------------------ downsampling
+
+using VoxelKey = std::array<long long, 3>;
+
+/// Reference voxel map: one point per voxel; a new point replaces the kept one only
+/// if strictly nearer the voxel centre.
+struct VoxelReference {
+  double voxel;
+  std::map<VoxelKey, Vec> cells;
+
+  VoxelKey key(const Vec& p) const {
+    return {(long long)std::floor(double(p.x()) / voxel),
+            (long long)std::floor(double(p.y()) / voxel),
+            (long long)std::floor(double(p.z()) / voxel)};
+  }
+  double d2(const Vec& p, const VoxelKey& k) const {
+    double s = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double c = (double(k[i]) + 0.5) * voxel;
+      s += (double(p[i]) - c) * (double(p[i]) - c);
+    }
+    return s;
+  }
+  std::size_t insert(const std::vector<Vec>& pts) {
+    std::size_t added_or_replaced = 0;
+    std::map<VoxelKey, bool> changed;
+    for (const Vec& p : pts) {
+      const VoxelKey k = key(p);
+      auto it = cells.find(k);
+      if (it == cells.end() || d2(p, k) < d2(it->second, k)) {
+        cells[k] = p;
+        changed[k] = true;
+      }
+    }
+    added_or_replaced = changed.size();
+    return added_or_replaced;
+  }
+  std::vector<Vec> points() const {
+    std::vector<Vec> v;
+    for (const auto& [k, p] : cells) v.push_back(p);
+    return v;
+  }
+};
+
+class IkdTreeDownsampling : public ::testing::TestWithParam<std::tuple<Cloud, double>> {};
+
+TEST_P(IkdTreeDownsampling, OnePointPerVoxelNearestToCentre) {
+  const auto [cloud, voxel] = GetParam();
+  CloudGen gen(cloud, 11);
+  IkdTreeParams params;
+  params.downsample_voxel = voxel;
+  IkdTree tree(params);
+  VoxelReference ref{voxel, {}};
+  std::uniform_int_distribution<int> op(0, 9);
+  for (int step = 0; step < 120; ++step) {
+    const int o = op(gen.rng);
+    if (o < 7) {
+      const auto b = gen.batch(500);
+      ASSERT_EQ(tree.insert(b), ref.insert(b)) << "step " << step;
+    } else if (o < 9) {
+      const AlignedBox b = gen.random_box(6.f);
+      std::size_t expected = 0;
+      for (auto it = ref.cells.begin(); it != ref.cells.end();) {
+        if (in_box(it->second, b)) {
+          it = ref.cells.erase(it);
+          ++expected;
+        } else {
+          ++it;
+        }
+      }
+      ASSERT_EQ(tree.remove_box(b), expected);
+    } else {
+      std::vector<Vec> del;
+      for (const auto& [k, p] : ref.cells)
+        if (std::uniform_int_distribution<int>(0, 9)(gen.rng) == 0) del.push_back(p);
+      for (const Vec& p : del) ref.cells.erase(ref.key(p));
+      ASSERT_EQ(tree.remove_points(del), del.size());
+    }
+    ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
+  }
+  // The queries still agree after all of it.
+  BruteForce bf{ref.points()};
+  check_queries(tree, bf, gen, 50);
+}
+
+INSTANTIATE_TEST_SUITE_P(CloudsAndVoxels, IkdTreeDownsampling,
+                         ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered,
+                                                              Cloud::kPlanar),
+                                            ::testing::Values(0.2, 1.0)),
+                         [](const auto& info) {
+                           return cloud_name(std::get<0>(info.param)) +
+                                  (std::get<1>(info.param) < 0.5 ? "Voxel20cm" : "Voxel1m");
+                         });
+
+TEST(IkdTreeDownsamplingEdges, NewPointReplacesOnlyIfStrictlyNearer) {
+  IkdTreeParams params;
+  params.downsample_voxel = 1.0;
+  IkdTree tree(params);
+  // Voxel [0,1)^3, centre (0.5,0.5,0.5).
+  const std::vector<Vec> first{Vec(0.25f, 0.25f, 0.25f)};
+  EXPECT_EQ(tree.insert(first), 1u);
+  const std::vector<Vec> farther{Vec(0.95f, 0.95f, 0.95f)};
+  EXPECT_EQ(tree.insert(farther), 0u);
+  const std::vector<Vec> equal{Vec(0.75f, 0.75f, 0.75f)};  // mirror image: same distance
+  EXPECT_EQ(tree.insert(equal), 0u);
+  const std::vector<Vec> nearer{Vec(0.4f, 0.6f, 0.5f)};
+  EXPECT_EQ(tree.insert(nearer), 1u);
+  ASSERT_EQ(tree.points().size(), 1u);
+  EXPECT_EQ(tree.points()[0], nearer[0]);
+  // Negative coordinates: voxel [-1,0) has centre -0.5.
+  const std::vector<Vec> neg{Vec(-0.5f, -0.5f, -0.5f), Vec(-0.01f, -0.01f, -0.01f)};
+  EXPECT_EQ(tree.insert(neg), 1u);
+  EXPECT_EQ(tree.size(), 2u);
+  // Insert without downsampling adds everything; a downsampled insert then cleans the voxel.
+  const std::vector<Vec> raw{Vec(0.2f, 0.2f, 0.2f), Vec(0.3f, 0.3f, 0.3f)};
+  EXPECT_EQ(tree.insert(raw, false), 2u);
+  EXPECT_EQ(tree.size(), 4u);
+  const std::vector<Vec> again{Vec(0.05f, 0.05f, 0.05f)};
+  EXPECT_EQ(tree.insert(again), 0u);
+  std::vector<Vec> in_cell;
+  tree.box_search({Vec::Zero(), Vec::Constant(0.999f)}, in_cell);
+  ASSERT_EQ(in_cell.size(), 1u);
+  EXPECT_EQ(in_cell[0], nearer[0]);
+}
+
+// ------------------------------------------------------------------ balance
+
+double log2n(std::size_t n) {
+  return std::log2(double(std::max<std::size_t>(n, 2)));
+}
+
+/// Mixed operations as the Mapper issues them: inserts of a moving "rotation",
+/// point deletes, box deletes and a local box following the car.
+void run_mixed_operations(std::size_t total_ops, IkdTree& tree, int& worst_depth,
+                          double& worst_ratio) {
+  std::mt19937 rng(2024);
+  std::normal_distribution<float> n(0.f, 1.f);
+  std::uniform_real_distribution<float> u(-30.f, 30.f);
+  std::size_t ops = 0;
+  float car_x = 0.f;
+  std::vector<Vec> recent;
+  worst_depth = 0;
+  worst_ratio = 0.0;
+  while (ops < total_ops) {
+    // One "rotation": points ahead of the car, sorted along x (worst case for balance).
+    std::vector<Vec> rot(5000);
+    for (auto& p : rot) p = Vec(car_x + std::abs(u(rng)), u(rng), 0.3f * n(rng));
+    std::sort(rot.begin(), rot.end(), less_xyz);
+    tree.insert(rot, false);
+    ops += rot.size();
+    // Point deletes of a few recent points.
+    recent.assign(rot.begin(), rot.begin() + 500);
+    ops += tree.remove_points(recent) > 0 ? recent.size() : recent.size();
+    // A box delete and the local map.
+    const Vec c(car_x + u(rng) * 0.3f, u(rng), 0.f);
+    tree.remove_box({c - Vec(2, 2, 2), c + Vec(2, 2, 2)});
+    tree.remove_outside({Vec(car_x - 40.f, -40.f, -10.f), Vec(car_x + 40.f, 40.f, 10.f)});
+    ops += 2;
+    car_x += 2.f;
+    const int d = tree.depth();
+    worst_depth = std::max(worst_depth, d);
+    worst_ratio = std::max(worst_ratio, double(d) / log2n(tree.node_count()));
+  }
+}
+
+TEST(IkdTreeBalance, DepthStaysNearLog2NUnderMixedOperations) {
+  IkdTree tree;
+  int worst_depth = 0;
+  double worst_ratio = 0;
+  run_mixed_operations(200'000, tree, worst_depth, worst_ratio);
+  RecordProperty("worst_depth", worst_depth);
+  RecordProperty("worst_depth_over_log2n", std::to_string(worst_ratio));
+  std::printf("200k mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu\n",
+              worst_depth, worst_ratio, tree.node_count());
+  // alpha_bal = 0.6 allows depth log_{1/0.6} n = 1.36 log2 n, plus the unchecked
+  // subtrees below min_rebuild_size.
+  EXPECT_LE(worst_ratio, 2.5);
+  EXPECT_GT(tree.size(), 0u);
+}
+
+// Run by hand: ./core_ikd_tree_test --gtest_also_run_disabled_tests --gtest_filter=*Million*
+TEST(IkdTreeBalance, DISABLED_DepthStaysNearLog2NAfterOneMillionOperations) {
+  IkdTree tree;
+  int worst_depth = 0;
+  double worst_ratio = 0;
+  run_mixed_operations(1'000'000, tree, worst_depth, worst_ratio);
+  std::printf("1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu\n",
+              worst_depth, worst_ratio, tree.node_count());
+  EXPECT_LE(worst_ratio, 2.5);
+}
+
+TEST(IkdTreeBalance, SortedInsertsDoNotDegenerate) {
+  IkdTree tree;
+  std::vector<Vec> line;
+  for (int i = 0; i < 100'000; ++i) line.emplace_back(0.001f * float(i), 0.f, 0.f);
+  tree.insert(line, false);
+  EXPECT_EQ(tree.size(), line.size());
+  EXPECT_LE(tree.depth(), int(2.5 * log2n(line.size())));
+  std::vector<Neighbor> nn;
+  tree.knn(Vec(50.0004f, 0.f, 0.f), 2, 1.f, nn);
+  ASSERT_EQ(nn.size(), 2u);
+  EXPECT_EQ(nn[0].point, line[50'000]);
+  EXPECT_EQ(nn[1].point, line[50'001]);
+}
+
+TEST(IkdTreeBalance, DeletesAreReclaimed) {
+  IkdTree tree;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 10.f);
+  for (int round = 0; round < 50; ++round) {
+    std::vector<Vec> b(2000);
+    for (auto& p : b) p = Vec(u(rng), u(rng), u(rng));
+    tree.insert(b, false);
+    tree.remove_points(b);
+  }
+  EXPECT_EQ(tree.size(), 0u);
+  // Lazily deleted nodes are dropped by the delete criterion, not kept forever.
+  EXPECT_LE(tree.node_count(), 2000u);
+}
+
+// ------------------------------------------------------------------ bad input
+
+TEST(IkdTreeBadInput, NonFinitePointsAreSkippedAndCounted) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<Vec> pts{Vec(1, 2, 3), Vec(nan, 0, 0), Vec(0, inf, 0), Vec(0, 0, -inf),
+                             Vec(4, 5, 6)};
+  IkdTree tree;
+  tree.build(pts);
+  EXPECT_EQ(tree.size(), 2u);
+  EXPECT_EQ(tree.stats().rejected_nonfinite, 3u);
+  EXPECT_EQ(tree.insert(pts, false), 2u);
+  EXPECT_EQ(tree.stats().rejected_nonfinite, 6u);
+  EXPECT_EQ(tree.insert(pts, true), 0u);  // voxels already hold those very points
+  EXPECT_EQ(tree.stats().rejected_nonfinite, 9u);
+  EXPECT_EQ(tree.size(), 2u);  // the downsampled insert merged the duplicates
+  EXPECT_EQ(sorted(tree.points()), sorted({Vec(1, 2, 3), Vec(4, 5, 6)}));
+}
+
+TEST(IkdTreeBadInput, BadQueriesThrow) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  IkdTree tree;
+  const std::vector<Vec> pts{Vec(1, 2, 3)};
+  tree.build(pts);
+  std::vector<Neighbor> nn;
+  std::vector<Vec> out;
+  EXPECT_THROW(tree.knn(Vec::Zero(), 0, 1.f, nn), std::invalid_argument);
+  EXPECT_THROW(tree.knn(Vec::Zero(), -3, 1.f, nn), std::invalid_argument);
+  EXPECT_THROW(tree.knn(Vec(nan, 0, 0), 5, 1.f, nn), std::invalid_argument);
+  EXPECT_THROW(tree.knn(Vec::Zero(), 5, nan, nn), std::invalid_argument);
+  EXPECT_THROW(tree.knn(Vec::Zero(), 5, -1.f, nn), std::invalid_argument);
+  EXPECT_THROW(tree.radius_search(Vec::Zero(), -1.f, out), std::invalid_argument);
+  EXPECT_THROW(tree.box_search({Vec(1, 1, 1), Vec(0, 2, 2)}, out), std::invalid_argument);
+  EXPECT_THROW(tree.remove_box({Vec(nan, 0, 0), Vec(1, 1, 1)}), std::invalid_argument);
+  EXPECT_THROW(tree.remove_outside({Vec(0, 0, 0), Vec(1, -1, 1)}), std::invalid_argument);
+  EXPECT_THROW(IkdTree(IkdTreeParams{.alpha_balance = 0.4}), std::invalid_argument);
+  EXPECT_THROW(IkdTree(IkdTreeParams{.alpha_delete = 1.5}), std::invalid_argument);
+  EXPECT_EQ(tree.size(), 1u);  // nothing changed
+  EXPECT_EQ(tree.remove_points(std::vector<Vec>{Vec(nan, 0, 0)}), 0u);
+}
+
+TEST(IkdTreeBadInput, EmptyTreeQueriesReturnNothing) {
+  IkdTree tree;
+  std::vector<Neighbor> nn{{Vec::Zero(), 1.f}};
+  std::vector<Vec> out{Vec::Zero()};
+  tree.knn(Vec::Zero(), 5, 10.f, nn);
+  tree.radius_search(Vec::Zero(), 10.f, out);
+  EXPECT_TRUE(nn.empty());
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(tree.size(), 0u);
+  EXPECT_EQ(tree.depth(), 0);
+  EXPECT_EQ(tree.remove_box({Vec::Zero(), Vec::Ones()}), 0u);
+}
+
+}  // namespace
