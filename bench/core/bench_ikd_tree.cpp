@@ -46,10 +46,10 @@ std::vector<Vec> make_map(std::size_t n, float cx, unsigned seed) {
   return pts;
 }
 
-/// One rotation: points on the ground within kRotationRadius of the car at (cx, 0).
-std::vector<Vec> make_rotation(float cx, unsigned seed) {
+/// One rotation: points on the ground within `radius` of the car at (cx, 0).
+std::vector<Vec> make_rotation(float cx, unsigned seed, float radius = kRotationRadius) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> r2(0.f, kRotationRadius * kRotationRadius);
+  std::uniform_real_distribution<float> r2(0.f, radius * radius);
   std::uniform_real_distribution<float> a(0.f, 6.2831853f);
   std::uniform_real_distribution<float> z(0.f, 0.1f);
   std::vector<Vec> pts(kRotationPoints);
@@ -58,6 +58,13 @@ std::vector<Vec> make_rotation(float cx, unsigned seed) {
     p = Vec(cx + r * std::cos(t), r * std::sin(t), z(rng));
   }
   return pts;
+}
+
+/// One Localizer update: the points of a rotation that lie over the mapped ground.
+std::vector<Vec> localizer_queries(std::size_t n) {
+  auto q = make_rotation(0.f, 3, std::min(kRotationRadius, 0.5f * map_side(n)));
+  q.resize(kQueries);
+  return q;
 }
 
 struct Cloud {
@@ -128,8 +135,7 @@ void BM_Ikd_Knn5(benchmark::State& state) {
       state.range(1) == 0 ? std::numeric_limits<float>::infinity() : float(state.range(1));
   limo::IkdTree tree;
   tree.build(make_map(map_size(state), 0.f, 1));
-  auto queries = make_rotation(0.f, 3);
-  queries.resize(kQueries);
+  auto queries = localizer_queries(map_size(state));
   std::vector<limo::Neighbor> nn;
   for (auto _ : state) {
     for (const Vec& q : queries) {
@@ -148,8 +154,7 @@ void BM_Static_Knn5(benchmark::State& state) {
   Cloud cloud;
   cloud.pts = make_map(map_size(state), 0.f, 1);
   StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  auto queries = make_rotation(0.f, 3);
-  queries.resize(kQueries);
+  auto queries = localizer_queries(map_size(state));
   std::uint32_t idx[5];
   float d2[5];
   for (auto _ : state) {

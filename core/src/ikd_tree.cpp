@@ -41,9 +41,10 @@ float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
 /// Squared distance from q to the box [lo, hi]; +inf for an empty box (lo > hi).
 float box_squared_distance(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
                            const Eigen::Vector3f& hi) {
+  // Branch-free; at most one of the two terms is positive per axis of a non-empty box.
   float sum = 0.f;
   for (int i = 0; i < 3; ++i) {
-    const float d = std::max({lo[i] - q[i], 0.f, q[i] - hi[i]});
+    const float d = std::max(lo[i] - q[i], 0.f) + std::max(q[i] - hi[i], 0.f);
     sum += d * d;
   }
   return sum;
@@ -186,9 +187,7 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   out.reserve(std::size_t(k));
   if (root_ == kNone) return;
   float worst = max_distance * max_distance;  // +inf stays +inf
-  const Node& r = nodes_[root_];
-  if (!r.tree_deleted && box_squared_distance(q, r.box_min, r.box_max) <= worst)
-    knn_rec(root_, q, std::size_t(k), worst, out);
+  knn_rec(root_, q, std::size_t(k), worst, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -520,34 +519,30 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
 // ---------------------------------------------------------------- queries
 
 /// kNN descent; `out` is kept sorted, `worst` is the current admission distance^2.
+/// Subtrees are pruned on their valid-point box; the far child is first tested
+/// against its split plane (left subtree <= split <= right subtree on the node's
+/// axis, kept by build and insert), which saves loading it from memory at all.
 void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
                       std::vector<Neighbor>& out) const {
   const Node& n = nodes_[idx];
+  if (n.tree_deleted || box_squared_distance(q, n.box_min, n.box_max) > worst) return;
   if (!n.deleted) {
     const float d2 = squared_distance(n.point, q);
-    const bool admit = out.size() < k ? d2 <= worst : d2 < worst;
-    if (admit) {
+    if (out.size() < k ? d2 <= worst : d2 < worst) {
       if (out.size() == k) out.pop_back();
-      auto pos = std::upper_bound(out.begin(), out.end(), d2, [](float d, const Neighbor& nb) {
-        return d < nb.squared_distance;
-      });
+      auto pos = out.end();
+      while (pos != out.begin() && (pos - 1)->squared_distance > d2) --pos;
       out.insert(pos, Neighbor{n.point, d2});
       if (out.size() == k) worst = out.back().squared_distance;
     }
   }
-  // Children: nearer box first; each child box is tested against the updated bound.
-  float dl = kInf, dr = kInf;
-  if (n.left != kNone && !nodes_[n.left].tree_deleted)
-    dl = box_squared_distance(q, nodes_[n.left].box_min, nodes_[n.left].box_max);
-  if (n.right != kNone && !nodes_[n.right].tree_deleted)
-    dr = box_squared_distance(q, nodes_[n.right].box_min, nodes_[n.right].box_max);
-  const bool left_first = dl <= dr;
-  const std::int32_t first = left_first ? n.left : n.right;
-  const std::int32_t second = left_first ? n.right : n.left;
-  const float d_first = left_first ? dl : dr;
-  const float d_second = left_first ? dr : dl;
-  if (first != kNone && d_first <= worst) knn_rec(first, q, k, worst, out);
-  if (second != kNone && d_second <= worst) knn_rec(second, q, k, worst, out);
+  const float diff = q[n.axis] - n.point[n.axis];
+  const std::int32_t near = diff < 0.f ? n.left : n.right;
+  const std::int32_t far = diff < 0.f ? n.right : n.left;
+  // The far child is likely needed after the near one: start loading it now.
+  if (far != kNone && diff * diff <= worst) __builtin_prefetch(&nodes_[far]);
+  if (near != kNone) knn_rec(near, q, k, worst, out);
+  if (far != kNone && diff * diff <= worst) knn_rec(far, q, k, worst, out);
 }
 
 template <class Fn>

@@ -102,7 +102,7 @@ class IkdTree {
  private:
   static constexpr std::int32_t kNone = -1;
 
-  struct Node {
+  struct alignas(64) Node {
     Eigen::Vector3f point;
     Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
     Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
