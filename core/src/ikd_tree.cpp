@@ -38,18 +38,6 @@ float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-/// Squared distance from q to the box [lo, hi]; +inf for an empty box (lo > hi).
-float box_squared_distance(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
-                           const Eigen::Vector3f& hi) {
-  // Branch-free; at most one of the two terms is positive per axis of a non-empty box.
-  float sum = 0.f;
-  for (int i = 0; i < 3; ++i) {
-    const float d = std::max(lo[i] - q[i], 0.f) + std::max(q[i] - hi[i], 0.f);
-    sum += d * d;
-  }
-  return sum;
-}
-
 bool inside(const Eigen::Vector3f& p, const AlignedBox& b) {
   return (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
 }
@@ -115,6 +103,7 @@ IkdTree::IkdTree(IkdTreeParams params) : params_(params) {
 
 void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   nodes_.clear();
+  meta_.clear();
   free_.clear();
   stats_ = {};
   std::vector<Eigen::Vector3f> pts;
@@ -127,6 +116,7 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
     }
   }
   nodes_.reserve(pts.size());
+  meta_.reserve(pts.size());
   root_ = build_rec(pts, 0, pts.size());
 }
 
@@ -187,7 +177,13 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   out.reserve(std::size_t(k));
   if (root_ == kNone) return;
   float worst = max_distance * max_distance;  // +inf stays +inf
-  knn_rec(root_, q, std::size_t(k), worst, out);
+  // Start from the distance to the valid-point box of the whole tree.
+  Eigen::Vector3f offset;
+  for (int a = 0; a < 3; ++a)
+    offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
+                std::max(q[a] - meta_[root_].box_max[a], 0.f);
+  const float cell_d2 = offset.squaredNorm();
+  if (cell_d2 <= worst) knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -211,11 +207,11 @@ void IkdTree::box_search(const AlignedBox& box, std::vector<Eigen::Vector3f>& ou
 }
 
 std::size_t IkdTree::size() const {
-  return root_ == kNone ? 0 : nodes_[root_].size - nodes_[root_].invalid;
+  return root_ == kNone ? 0 : meta_[root_].size - meta_[root_].invalid;
 }
 
 std::size_t IkdTree::node_count() const {
-  return root_ == kNone ? 0 : nodes_[root_].size;
+  return root_ == kNone ? 0 : meta_[root_].size;
 }
 
 int IkdTree::depth() const {
@@ -241,19 +237,21 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
       throw std::length_error("IkdTree: too many nodes");
     idx = std::int32_t(nodes_.size());
     nodes_.emplace_back();
+    meta_.emplace_back();
   }
   Node& n = nodes_[idx];
   n.left = kNone;
   n.right = kNone;
-  n.size = 1;
-  n.invalid = 0;
   n.axis = 0;
   n.deleted = false;
   n.tree_deleted = false;
   n.touched = false;
   n.point = p;
-  n.box_min = p;
-  n.box_max = p;
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = 0;
+  m.box_min = p;
+  m.box_max = p;
   return idx;
 }
 
@@ -301,13 +299,13 @@ void IkdTree::free_subtree(std::int32_t idx) {
 /// Replaces the subtree at idx by a balanced one over its valid points.
 std::int32_t IkdTree::rebuild(std::int32_t idx) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nodes = nodes_[idx].size;
+  const std::size_t nodes = meta_[idx].size;
   std::vector<Eigen::Vector3f> pts;
-  pts.reserve(nodes_[idx].size - nodes_[idx].invalid);
+  pts.reserve(meta_[idx].size - meta_[idx].invalid);
   collect_valid(idx, pts);
   ++stats_.rebuilds;
-  stats_.rebuilt_nodes += nodes_[idx].size;
-  stats_.largest_rebuild = std::max<std::size_t>(stats_.largest_rebuild, nodes_[idx].size);
+  stats_.rebuilt_nodes += nodes;
+  stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
   free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size());
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -317,13 +315,15 @@ std::int32_t IkdTree::rebuild(std::int32_t idx) {
 }
 
 /// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated.
-bool IkdTree::needs_rebuild(const Node& n) const {
-  if (n.size < params_.min_rebuild_size) return false;
-  const double left = n.left == kNone ? 0.0 : double(nodes_[n.left].size);
-  const double right = n.right == kNone ? 0.0 : double(nodes_[n.right].size);
-  const double children = double(n.size) - 1.0;
+bool IkdTree::needs_rebuild(std::int32_t idx) const {
+  const Node& n = nodes_[idx];
+  const Meta& m = meta_[idx];
+  if (m.size < params_.min_rebuild_size) return false;
+  const double left = n.left == kNone ? 0.0 : double(meta_[n.left].size);
+  const double right = n.right == kNone ? 0.0 : double(meta_[n.right].size);
+  const double children = double(m.size) - 1.0;
   const bool unbalanced = std::max(left, right) > params_.alpha_balance * children;
-  const bool too_deleted = double(n.invalid) > params_.alpha_delete * double(n.size);
+  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
   return unbalanced || too_deleted;
 }
 
@@ -331,7 +331,7 @@ bool IkdTree::needs_rebuild(const Node& n) const {
 std::int32_t IkdTree::rebalance(std::int32_t idx) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(nodes_[idx])) return rebuild(idx);
+  if (needs_rebuild(idx)) return rebuild(idx);
   if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
   const std::int32_t left = rebalance(nodes_[idx].left);
   nodes_[idx].left = left;
@@ -353,33 +353,35 @@ void IkdTree::push_down(std::int32_t idx) {
 /// Recomputes a node's counts, valid-point box and label from its children ("pull up").
 void IkdTree::pull_up(std::int32_t idx) {
   Node& n = nodes_[idx];
-  n.size = 1;
-  n.invalid = n.deleted ? 1 : 0;
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = n.deleted ? 1 : 0;
   if (n.deleted) {
-    n.box_min.setConstant(kInf);
-    n.box_max.setConstant(-kInf);
+    m.box_min.setConstant(kInf);
+    m.box_max.setConstant(-kInf);
   } else {
-    n.box_min = n.point;
-    n.box_max = n.point;
+    m.box_min = n.point;
+    m.box_max = n.point;
   }
   for (const std::int32_t c : {n.left, n.right}) {
     if (c == kNone) continue;
-    const Node& child = nodes_[c];
-    n.size += child.size;
-    n.invalid += child.invalid;
-    n.box_min = n.box_min.cwiseMin(child.box_min);
-    n.box_max = n.box_max.cwiseMax(child.box_max);
+    const Meta& child = meta_[c];
+    m.size += child.size;
+    m.invalid += child.invalid;
+    m.box_min = m.box_min.cwiseMin(child.box_min);
+    m.box_max = m.box_max.cwiseMax(child.box_max);
   }
-  n.tree_deleted = n.invalid == n.size;
+  n.tree_deleted = m.invalid == m.size;
 }
 
 void IkdTree::mark_subtree_deleted(std::int32_t idx) {
   Node& n = nodes_[idx];
   n.deleted = true;
   n.tree_deleted = true;
-  n.invalid = n.size;
-  n.box_min.setConstant(kInf);
-  n.box_max.setConstant(-kInf);
+  Meta& m = meta_[idx];
+  m.invalid = m.size;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
 }
 
 // ---------------------------------------------------------------- updates
@@ -420,10 +422,10 @@ std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
 template <class Classify, class Match>
 std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match) {
   if (idx == kNone || nodes_[idx].tree_deleted) return 0;
-  const Overlap overlap = classify(nodes_[idx].box_min, nodes_[idx].box_max);
+  const Overlap overlap = classify(meta_[idx].box_min, meta_[idx].box_max);
   if (overlap == Overlap::kNone) return 0;
   if (overlap == Overlap::kAll) {
-    const std::size_t removed = nodes_[idx].size - nodes_[idx].invalid;
+    const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
     mark_subtree_deleted(idx);
     nodes_[idx].touched = true;
     return removed;
@@ -518,14 +520,16 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
 
 // ---------------------------------------------------------------- queries
 
-/// kNN descent; `out` is kept sorted, `worst` is the current admission distance^2.
-/// Subtrees are pruned on their valid-point box; the far child is first tested
-/// against its split plane (left subtree <= split <= right subtree on the node's
-/// axis, kept by build and insert), which saves loading it from memory at all.
+/// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
+/// distance from q to the cell of the subtree, built from the per-axis offsets
+/// `offset` to the split planes crossed so far (left subtree <= split <= right
+/// subtree on the node's axis, kept by build and insert). A far child is entered
+/// only if its cell can still hold a point nearer than `worst`, so it is not even
+/// loaded from memory otherwise. `out` is kept sorted.
 void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                      std::vector<Neighbor>& out) const {
+                      float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
   const Node& n = nodes_[idx];
-  if (n.tree_deleted || box_squared_distance(q, n.box_min, n.box_max) > worst) return;
+  if (n.tree_deleted) return;
   if (!n.deleted) {
     const float d2 = squared_distance(n.point, q);
     if (out.size() < k ? d2 <= worst : d2 < worst) {
@@ -536,21 +540,28 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
       if (out.size() == k) worst = out.back().squared_distance;
     }
   }
-  const float diff = q[n.axis] - n.point[n.axis];
+  const int axis = n.axis;
+  const float diff = q[axis] - n.point[axis];
   const std::int32_t near = diff < 0.f ? n.left : n.right;
   const std::int32_t far = diff < 0.f ? n.right : n.left;
+  const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
   // The far child is likely needed after the near one: start loading it now.
-  if (far != kNone && diff * diff <= worst) __builtin_prefetch(&nodes_[far]);
-  if (near != kNone) knn_rec(near, q, k, worst, out);
-  if (far != kNone && diff * diff <= worst) knn_rec(far, q, k, worst, out);
+  if (far != kNone && far_d2 <= worst) __builtin_prefetch(&nodes_[far]);
+  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
+  if (far != kNone && far_d2 <= worst) {
+    const float saved = offset[axis];
+    offset[axis] = diff;
+    knn_rec(far, q, k, worst, far_d2, offset, out);
+    offset[axis] = saved;
+  }
 }
 
 template <class Fn>
 void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
   if (idx == kNone) return;
   const Node& n = nodes_[idx];
-  if (n.tree_deleted || box_disjoint(n.box_min, n.box_max, box)) return;
-  if (box_inside(n.box_min, n.box_max, box)) {
+  if (n.tree_deleted || box_disjoint(meta_[idx].box_min, meta_[idx].box_max, box)) return;
+  if (box_inside(meta_[idx].box_min, meta_[idx].box_max, box)) {
     // Whole subtree inside: no further tests.
     std::vector<std::int32_t> stack{idx};
     while (!stack.empty()) {

@@ -102,18 +102,22 @@ class IkdTree {
  private:
   static constexpr std::int32_t kNone = -1;
 
-  struct alignas(64) Node {
+  // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
+  // cache line) and what the updates and range queries need besides.
+  struct alignas(32) Node {
     Eigen::Vector3f point;
-    Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
-    Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
     std::int32_t left = kNone;
     std::int32_t right = kNone;
-    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
-    std::uint32_t invalid = 0;  // deleted nodes in the subtree
-    std::uint8_t axis = 0;
+    std::uint8_t axis = 0;      // split axis; left subtree <= point[axis] <= right subtree
     bool deleted = false;       // this node's point is deleted
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
+  };
+  struct Meta {
+    Eigen::Vector3f box_min;    // bounding box of the subtree's valid points
+    Eigen::Vector3f box_max;    // (empty: min = +inf, max = -inf)
+    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
+    std::uint32_t invalid = 0;  // deleted nodes in the subtree
   };
 
   // Region test used by the erase traversal.
@@ -126,7 +130,7 @@ class IkdTree {
   void free_subtree(std::int32_t idx);
   std::int32_t rebuild(std::int32_t idx);
   std::int32_t rebalance(std::int32_t idx);
-  bool needs_rebuild(const Node& n) const;
+  bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
   void pull_up(std::int32_t idx);
   void mark_subtree_deleted(std::int32_t idx);
@@ -142,13 +146,14 @@ class IkdTree {
 
   // Queries.
   void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-               std::vector<Neighbor>& out) const;
+               float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
 
   IkdTreeParams params_;
-  std::vector<Node> nodes_;
+  std::vector<Node> nodes_;  // indexed like meta_
+  std::vector<Meta> meta_;
   std::vector<std::int32_t> free_;
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
