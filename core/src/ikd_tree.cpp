@@ -296,13 +296,14 @@ void IkdTree::free_subtree(std::int32_t idx) {
   free_.push_back(idx);
 }
 
-/// Replaces the subtree at idx by a balanced one over its valid points.
-std::int32_t IkdTree::rebuild(std::int32_t idx) {
+/// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
+std::int32_t IkdTree::rebuild(std::int32_t idx, const Eigen::Vector3f* extra) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nodes = meta_[idx].size;
   std::vector<Eigen::Vector3f> pts;
-  pts.reserve(meta_[idx].size - meta_[idx].invalid);
+  pts.reserve(meta_[idx].size - meta_[idx].invalid + 1);
   collect_valid(idx, pts);
+  if (extra != nullptr) pts.push_back(*extra);
   ++stats_.rebuilds;
   stats_.rebuilt_nodes += nodes;
   stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
@@ -328,16 +329,24 @@ bool IkdTree::needs_rebuild(std::int32_t idx) const {
 }
 
 /// Top-down over the nodes touched by the last update; rebuilds the topmost violator.
-std::int32_t IkdTree::rebalance(std::int32_t idx) {
+/// `changed` is set when a subtree below was rebuilt (its counts changed).
+std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(idx)) return rebuild(idx);
+  if (needs_rebuild(idx)) {
+    changed = true;
+    return rebuild(idx, nullptr);
+  }
   if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
-  const std::int32_t left = rebalance(nodes_[idx].left);
+  bool below = false;
+  const std::int32_t left = rebalance(nodes_[idx].left, below);
   nodes_[idx].left = left;
-  const std::int32_t right = rebalance(nodes_[idx].right);
+  const std::int32_t right = rebalance(nodes_[idx].right, below);
   nodes_[idx].right = right;
-  pull_up(idx);
+  if (below) {
+    pull_up(idx);
+    changed = true;
+  }
   return idx;
 }
 
@@ -392,28 +401,48 @@ bool IkdTree::add_point(const Eigen::Vector3f& p) {
     return false;
   }
   root_ = insert_rec(root_, p);
-  root_ = rebalance(root_);
   return true;
 }
 
+/// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
+/// subtree will have after the insertion, so the topmost node that would break them
+/// is rebuilt (with p) at once and nothing below it is touched; on the way back the
+/// counts and box are updated incrementally (a valid point only adds to them).
 std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
   if (idx == kNone) return new_node(p);
   push_down(idx);
-  nodes_[idx].touched = true;
-  const int axis = nodes_[idx].axis;
-  const bool go_left = p[axis] < nodes_[idx].point[axis];
-  const std::int32_t child = go_left ? nodes_[idx].left : nodes_[idx].right;
+  const Node& n = nodes_[idx];
+  const int axis = n.axis;
+  const bool go_left = p[axis] < n.point[axis];
+  const std::int32_t child = go_left ? n.left : n.right;
+  const std::int32_t other = go_left ? n.right : n.left;
+  const double size_after = double(meta_[idx].size) + 1.0;
+  if (size_after >= double(params_.min_rebuild_size)) {
+    const double child_after = (child == kNone ? 0.0 : double(meta_[child].size)) + 1.0;
+    const double other_size = other == kNone ? 0.0 : double(meta_[other].size);
+    const bool unbalanced =
+        std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
+    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
+    if (unbalanced || too_deleted) return rebuild(idx, &p);
+  }
   const std::int32_t updated = insert_rec(child, p);
   if (child == kNone) nodes_[updated].axis = std::uint8_t((axis + 1) % 3);
   (go_left ? nodes_[idx].left : nodes_[idx].right) = updated;
-  pull_up(idx);
+  Meta& m = meta_[idx];
+  m.size += 1;
+  m.box_min = m.box_min.cwiseMin(p);
+  m.box_max = m.box_max.cwiseMax(p);
+  nodes_[idx].tree_deleted = false;
   return idx;
 }
 
 template <class Classify, class Match>
 std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
   const std::size_t removed = erase_rec(root_, classify, match);
-  if (removed > 0) root_ = rebalance(root_);
+  if (removed > 0) {
+    bool changed = false;
+    root_ = rebalance(root_, changed);
+  }
   return removed;
 }
 

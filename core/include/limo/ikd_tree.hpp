@@ -128,8 +128,8 @@ class IkdTree {
   std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi);
   void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx);
-  std::int32_t rebalance(std::int32_t idx);
+  std::int32_t rebuild(std::int32_t idx, const Eigen::Vector3f* extra);
+  std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
   void pull_up(std::int32_t idx);
