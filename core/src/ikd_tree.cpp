@@ -585,27 +585,20 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   }
 }
 
+/// Calls fn on every valid point inside `box`. Descends by the split planes only
+/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes.
 template <class Fn>
 void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
-  if (idx == kNone) return;
-  const Node& n = nodes_[idx];
-  if (n.tree_deleted || box_disjoint(meta_[idx].box_min, meta_[idx].box_max, box)) return;
-  if (box_inside(meta_[idx].box_min, meta_[idx].box_max, box)) {
-    // Whole subtree inside: no further tests.
-    std::vector<std::int32_t> stack{idx};
-    while (!stack.empty()) {
-      const Node& m = nodes_[stack.back()];
-      stack.pop_back();
-      if (m.tree_deleted) continue;
-      if (!m.deleted) fn(m.point);
-      if (m.left != kNone) stack.push_back(m.left);
-      if (m.right != kNone) stack.push_back(m.right);
-    }
-    return;
+  while (idx != kNone) {
+    const Node& n = nodes_[idx];
+    if (n.tree_deleted) return;
+    if (!n.deleted && inside(n.point, box)) fn(n.point);
+    const float split = n.point[n.axis];
+    const bool go_left = n.left != kNone && box.min[n.axis] <= split;
+    const bool go_right = n.right != kNone && box.max[n.axis] >= split;
+    if (go_left && go_right) box_visit(n.left, box, fn);  // recurse on one, loop on the other
+    idx = go_right ? n.right : (go_left ? n.left : kNone);
   }
-  if (!n.deleted && inside(n.point, box)) fn(n.point);
-  box_visit(n.left, box, fn);
-  box_visit(n.right, box, fn);
 }
 
 int IkdTree::depth_rec(std::int32_t idx) const {
