@@ -1,16 +1,23 @@
 // Incremental kd-tree (ikd-Tree paper, Cai, Xu, Zhang 2021). See ikd_tree.hpp.
 //
 // Invariants kept by every update:
-//  * each node stores size/invalid counts and the bounding box of the *valid* points
-//    of its subtree; all queries prune on that box only, so correctness never depends
-//    on the split planes (which only matter for balance);
+//  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
+//    point and its right subtree >= it (build splits at the median with nth_element,
+//    insert sends equal values right). kNN and box queries prune on these planes and
+//    read only the compact `Node` array;
+//  * `Meta` holds each subtree's size, deleted count and the bounding box of its
+//    *valid* points; the deletes classify subtrees with that box (whole subtree
+//    inside a deleted region: one lazy label instead of a walk);
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
-//    update calls push_down() before descending and pull_up() on the way back;
-//  * after each update the nodes it touched are checked top-down by rebalance(), and
-//    the topmost one that breaks the balance or delete criterion is rebuilt (paper
-//    §III-D "re-building"), so one update rebuilds every subtree at most once.
+//    update calls push_down() before descending and pull_up() (or, for an insert, the
+//    incremental equivalent) on the way back;
+//  * re-building (paper §III-D): an insert checks the balance (eq. 1) and delete
+//    (eq. 2) criteria on the way down for the sizes after the insertion and rebuilds
+//    the topmost violating subtree together with the new point; a delete marks the
+//    nodes it touched and rebalance() checks them top-down afterwards, rebuilding the
+//    topmost violator. Either way one update rebuilds each subtree at most once.
 #include "limo/ikd_tree.hpp"
 
 #include <algorithm>
@@ -21,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <utility>
 
 namespace limo {
 namespace {
@@ -80,6 +88,18 @@ double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, d
   return sum;
 }
 
+/// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
+/// batch in this order keeps consecutive tree paths in cache.
+std::uint64_t morton(const VoxelKey& k) {
+  std::uint64_t code = 0;
+  for (int bit = 0; bit < 21; ++bit)
+    for (int a = 0; a < 3; ++a) code |= ((std::uint64_t(k[a]) >> bit) & 1u) << (3 * bit + a);
+  return code;
+}
+
+/// Cell edge used only to order a batch that is inserted without downsampling.
+constexpr double kOrderCell = 0.5;  // m
+
 struct VoxelHash {
   std::size_t operator()(const VoxelKey& k) const {
     // Large primes (Teschner et al. 2003 spatial hashing).
@@ -122,11 +142,46 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
 
 std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
   if (downsample && params_.downsample_voxel > 0.0) return insert_downsampled(points);
-  std::size_t added = 0;
+  std::vector<Eigen::Vector3f> batch;
+  batch.reserve(points.size());
   for (const auto& p : points) {
-    if (add_point(p)) ++added;
+    if (is_finite(p)) {
+      batch.push_back(p);
+    } else {
+      ++stats_.rejected_nonfinite;
+    }
   }
+  const std::size_t added = batch.size();
+  add_batch(batch);
   return added;
+}
+
+/// Adds finite points. A batch at least as large as half the tree's valid points is
+/// merged by one rebuild of the whole tree (cheaper than the several root rebuilds
+/// the point-wise inserts would trigger); otherwise the points go in one by one, in
+/// Z-order so that consecutive tree paths stay in cache.
+void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
+  if (batch.empty()) return;
+  if (2 * batch.size() >= size()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t nodes = node_count();
+    collect_valid(root_, batch);
+    free_subtree(root_);
+    root_ = build_rec(batch, 0, batch.size());
+    ++stats_.rebuilds;
+    stats_.rebuilt_nodes += nodes;
+    stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats_.rebuild_seconds += dt;
+    if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+    return;
+  }
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    order.emplace_back(morton(voxel_of(batch[i], kOrderCell)), i);
+  std::sort(order.begin(), order.end());  // ties keep input order
+  for (const auto& [code, i] : order) root_ = insert_rec(root_, batch[i]);
 }
 
 std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
@@ -395,15 +450,6 @@ void IkdTree::mark_subtree_deleted(std::int32_t idx) {
 
 // ---------------------------------------------------------------- updates
 
-bool IkdTree::add_point(const Eigen::Vector3f& p) {
-  if (!is_finite(p)) {
-    ++stats_.rejected_nonfinite;
-    return false;
-  }
-  root_ = insert_rec(root_, p);
-  return true;
-}
-
 /// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
 /// subtree will have after the insertion, so the topmost node that would break them
 /// is rebuilt (with p) at once and nothing below it is touched; on the way back the
@@ -483,6 +529,7 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     VoxelKey key;
     std::size_t index;
     double d2;
+    std::uint64_t code = 0;  // Z-order of the voxel
   };
   std::vector<Candidate> winners;
   std::unordered_map<VoxelKey, std::size_t, VoxelHash> slot;
@@ -496,16 +543,22 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     const double d2 = squared_distance_to_centre(points[i], key, voxel);
     const auto [it, fresh] = slot.try_emplace(key, winners.size());
     if (fresh) {
-      winners.push_back({key, i, d2});
+      winners.push_back({key, i, d2, 0});
     } else if (d2 < winners[it->second].d2) {
       winners[it->second].index = i;
       winners[it->second].d2 = d2;
     }
   }
 
+  // Voxels are independent of each other: handle them in Z-order for cache locality.
+  for (Candidate& c : winners) c.code = morton(c.key);
+  std::sort(winners.begin(), winners.end(), [](const Candidate& a, const Candidate& b) {
+    return a.code != b.code ? a.code < b.code : a.key < b.key;
+  });
+
   // 2. Against the tree: the nearest of the voxel's current points and the candidate stays.
   std::size_t added = 0;
-  std::vector<Eigen::Vector3f> in_voxel;
+  std::vector<Eigen::Vector3f> in_voxel, adds;
   for (const Candidate& c : winners) {
     // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
     AlignedBox cell;
@@ -538,12 +591,14 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
           [&](const Eigen::Vector3f& p) { return voxel_of(p, voxel) == c.key; });
     }
     if (candidate_wins) {
-      add_point(points[c.index]);
+      adds.push_back(points[c.index]);
       ++added;
     } else {
-      add_point(in_voxel[best]);  // several points shared the voxel: keep only the best
+      adds.push_back(in_voxel[best]);  // several points shared the voxel: keep only the best
     }
   }
+  // Voxels are disjoint, so the additions can wait until all voxels are decided.
+  add_batch(adds);
   return added;
 }
 

@@ -5,12 +5,13 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
-// Design choice (measured, see bench/core/bench_ikd_tree.cpp and the report): the
-// paper rebuilds subtrees of >= 1500 points in a second thread. Here every rebuild
-// runs synchronously in the calling thread. The pipeline is single-threaded and
-// lockstep-deterministic, the machine has few cores, and the measured amortised
-// rebuild cost per rotation is small next to the insert itself; the synchronous
-// tree needs no operation log, no locks and has no data races by construction.
+// Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
+// subtrees of >= 1500 points in a second thread. Here every rebuild runs
+// synchronously in the calling thread: the pipeline is single-threaded and
+// lockstep-deterministic, the machine has few cores, and a synchronous tree needs no
+// operation log, no locks and has no data races by construction; the cost is the
+// occasional large rebuild inside one update (reported by the benchmark as the
+// per-update p99/max and IkdTreeStats::large_rebuild_seconds).
 #pragma once
 
 #include <cstddef>
@@ -136,7 +137,7 @@ class IkdTree {
   void mark_subtree_deleted(std::int32_t idx);
 
   // Updates.
-  bool add_point(const Eigen::Vector3f& p);
+  void add_batch(std::vector<Eigen::Vector3f>& batch);
   std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
