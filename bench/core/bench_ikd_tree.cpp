@@ -175,7 +175,8 @@ BENCHMARK(BM_Static_Knn5)
 
 // ---------------------------------------------------------------- the whole Mapper cycle
 
-/// The car drives 1 m per rotation along x; each update inserts the rotation
+/// The car drives 0.25 m per rotation along x (200 rotations: 50 m, so the map stays
+/// near its initial size); each update inserts the rotation
 /// (downsampled) and deletes outside the local box that follows the car. Reports the
 /// per-update median / p99 / max and the time spent in rebuilds, in particular in
 /// subtrees >= 1500 nodes (the part the paper moves to a second thread).
@@ -190,7 +191,7 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
   std::vector<Vec> rotation(kRotationPoints);
   float car_x = 0.f;
   for (auto _ : state) {
-    car_x += 1.f;
+    car_x += 0.25f;
     const auto& pat = patterns[ms.size() % patterns.size()];
     for (std::size_t i = 0; i < pat.size(); ++i) rotation[i] = pat[i] + Vec(car_x, 0.f, 0.f);
     const auto t0 = std::chrono::steady_clock::now();

@@ -75,7 +75,9 @@ class IkdTree {
 
   /// Adds points; with `downsample` and a positive voxel each occupied voxel keeps
   /// one point, the one nearest its centre (a new point replaces the kept one only if
-  /// strictly nearer). Returns the number of points added to the tree.
+  /// strictly nearer). Returns the number of points added to the tree. The points go
+  /// in one by one in Z-order; a batch of at least half the tree's size is instead
+  /// merged by one full rebuild. Either way the contents are the same.
   std::size_t insert(std::span<const Eigen::Vector3f> points, bool downsample = true);
 
   /// Deletes every valid point exactly equal to one of `points`. Returns #deleted.
