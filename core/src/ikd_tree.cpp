@@ -617,10 +617,14 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   if (!n.deleted) {
     const float d2 = squared_distance(n.point, q);
     if (out.size() < k ? d2 <= worst : d2 < worst) {
-      if (out.size() == k) out.pop_back();
-      auto pos = out.end();
-      while (pos != out.begin() && (pos - 1)->squared_distance > d2) --pos;
-      out.insert(pos, Neighbor{n.point, d2});
+      // Insertion sort into the (short) sorted list, dropping the k-th if full.
+      std::size_t i = out.size();
+      if (i < k) {
+        out.push_back(Neighbor{n.point, d2});
+      } else {
+        out[--i] = Neighbor{n.point, d2};
+      }
+      for (; i > 0 && out[i - 1].squared_distance > d2; --i) std::swap(out[i - 1], out[i]);
       if (out.size() == k) worst = out.back().squared_distance;
     }
   }
