@@ -558,6 +558,7 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
 
   // 2. Against the tree: the nearest of the voxel's current points and the candidate stays.
   std::size_t added = 0;
+  std::size_t erased = 0;
   std::vector<Eigen::Vector3f> in_voxel, adds;
   for (const Candidate& c : winners) {
     // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
@@ -584,7 +585,9 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     const bool candidate_wins = c.d2 < best_d2;
     if (!candidate_wins && in_voxel.size() <= 1) continue;  // the common case: nothing to do
     if (!in_voxel.empty()) {
-      erase(
+      // Deletes only set labels and counts, so the rebuild check can wait for the batch.
+      erased += erase_rec(
+          root_,
           [&cell](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
             return box_disjoint(lo, hi, cell) ? Overlap::kNone : Overlap::kSome;
           },
@@ -598,6 +601,10 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     }
   }
   // Voxels are disjoint, so the additions can wait until all voxels are decided.
+  if (erased > 0) {
+    bool changed = false;
+    root_ = rebalance(root_, changed);
+  }
   add_batch(adds);
   return added;
 }
