@@ -34,6 +34,9 @@ namespace limo {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+/// The incremental cell distance is a float sum with rounding: a cell is pruned only
+/// when its bound exceeds the admission distance by this factor, never on a tie.
+constexpr float kBoundSlack = 1.f + 1e-5f;
 
 bool is_finite(const Eigen::Vector3f& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -238,7 +241,8 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
     offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
                 std::max(q[a] - meta_[root_].box_max[a], 0.f);
   const float cell_d2 = offset.squaredNorm();
-  if (cell_d2 <= worst) knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
+  if (cell_d2 <= worst * kBoundSlack)
+    knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -249,7 +253,9 @@ void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
   out.clear();
   const float r2 = radius * radius;
   // Box visit over the ball's bounding box, then the exact ball test on each point.
-  const AlignedBox bb{q.array() - radius, q.array() + radius};
+  // Widened by a relative epsilon so rounding of q +- radius cannot drop a point.
+  const float pad = radius * (1.f + 1e-5f) + 1e-6f * q.cwiseAbs().maxCoeff();
+  const AlignedBox bb{q.array() - pad, q.array() + pad};
   box_visit(root_, bb, [&](const Eigen::Vector3f& p) {
     if (squared_distance(p, q) <= r2) out.push_back(p);
   });
@@ -641,9 +647,10 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   const std::int32_t far = diff < 0.f ? n.right : n.left;
   const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
   // The far child is likely needed after the near one: start loading it now.
-  if (far != kNone && far_d2 <= worst) __builtin_prefetch(&nodes_[far]);
+  const bool visit_far = far != kNone && far_d2 <= worst * kBoundSlack;
+  if (visit_far) __builtin_prefetch(&nodes_[far]);
   if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
-  if (far != kNone && far_d2 <= worst) {
+  if (visit_far) {
     const float saved = offset[axis];
     offset[axis] = diff;
     knn_rec(far, q, k, worst, far_d2, offset, out);
