@@ -1,0 +1,41 @@
+// Compensator (seed §5.2.2): removes the motion distortion of timestamped points, using
+// the estimated states and IMU integration between them (position, velocity and
+// acceleration at each point's own time).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limo/types.hpp"
+
+namespace limo {
+
+class Compensator {
+ public:
+  /// The points in the LiDAR frame at t_end (the slice's end time). `states` are
+  /// time-ordered, the first at or before the first point; between and after them the
+  /// pose is integrated from `imu`. The LiDAR-IMU extrinsic is the last state's.
+  std::vector<Eigen::Vector3d> deskew(std::span<const Point> points, std::span<const State> states,
+                                      std::span<const ImuSample> imu, double t_end) const;
+
+  /// The points in the world frame, each through the pose at its own time.
+  std::vector<Eigen::Vector3d> to_world(std::span<const Point> points,
+                                        std::span<const State> states,
+                                        std::span<const ImuSample> imu) const;
+
+  /// The IMU pose in the world at time t (same integration as deskew).
+  Eigen::Isometry3d pose_at(double t, std::span<const State> states,
+                            std::span<const ImuSample> imu) const;
+
+ private:
+  /// A state at every IMU sample time from states.front().t up to t_end.
+  static std::vector<State> densify(std::span<const State> states, std::span<const ImuSample> imu,
+                                    double t_end);
+  /// Pose at t integrated from the last chain node at or before t (chain non-empty).
+  static Eigen::Isometry3d pose_from_chain(const std::vector<State>& chain, std::size_t& hint,
+                                           double t, std::span<const ImuSample> imu);
+};
+
+}  // namespace limo

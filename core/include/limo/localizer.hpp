@@ -1,0 +1,102 @@
+// Localizer (seed §5.2.3): an iterated error-state Kalman filter on the manifold
+// SO(3) x R^3 x R^3 x R^3 x R^3 x R^3 x SO(3) x R^3 (in the spirit of IKFoM), driven by
+// the IMU and corrected by point-to-plane residuals against the map.
+//
+// Error state (right perturbations, R = R_hat Exp(dtheta); everything else additive):
+//   rotation of B in W, position, velocity, gyro bias, accel bias, gravity (R^3, in W),
+//   extrinsic rotation of L in B, extrinsic translation of L in B.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limo/mapper.hpp"
+#include "limo/params.hpp"
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// Offsets of the blocks of the error state.
+inline constexpr int kRot = 0;
+inline constexpr int kPos = 3;
+inline constexpr int kVel = 6;
+inline constexpr int kBiasGyr = 9;
+inline constexpr int kBiasAcc = 12;
+inline constexpr int kGravity = 15;
+inline constexpr int kExtRot = 18;
+inline constexpr int kExtPos = 21;
+inline constexpr int kStateDim = 24;
+inline constexpr int kPoseDim = 6;  ///< rotation and position, the block analysed for degeneracy
+
+using ErrorState = Eigen::Matrix<double, kStateDim, 1>;
+using Covariance = Eigen::Matrix<double, kStateDim, kStateDim>;
+using MeasurementRow = Eigen::Matrix<double, 1, kStateDim>;
+
+/// x [+] dx.
+State boxplus(const State& x, const ErrorState& dx);
+/// a [-] b: the dx with boxplus(b, dx) == a.
+ErrorState boxminus(const State& a, const State& b);
+
+/// Diagnostics of one update.
+struct LocalizerResult {
+  bool updated = false;    ///< false: too few matches, the state is the prediction
+  bool converged = false;  ///< the last step was below the convergence threshold
+  int iterations = 0;
+  int points = 0;          ///< points offered
+  int matches = 0;         ///< point-to-plane matches at the last iteration
+  double residual_rms = 0.0;  ///< m, at the last iteration
+  int degenerate_directions = 0;  ///< of the pose block, filled from the prediction
+  Eigen::Matrix<double, kPoseDim, 1> pose_eigenvalues = Eigen::Matrix<double, kPoseDim, 1>::Zero();
+  Eigen::Matrix<double, kPoseDim, 1> correction = Eigen::Matrix<double, kPoseDim, 1>::Zero();  ///< rad, m: pose change vs prediction
+};
+
+class Localizer {
+ public:
+  Localizer(const LocalizerParams& params = {}, const ImuParams& imu = {});
+
+  /// Start-up: gravity and gyro bias from static IMU samples (no orientation input).
+  /// The world frame has z against gravity and the yaw of the IMU at start.
+  void initialize(std::span<const ImuSample> static_samples, const Eigen::Isometry3d& T_imu_lidar);
+  /// Sets the state and covariance directly.
+  void reset(const State& x, const Covariance& P) { x_ = x; P_ = P; }
+  /// The initial covariance from the parameters.
+  Covariance initial_covariance() const;
+
+  /// Propagates state and covariance with the IMU up to t_end; returns the state at each
+  /// IMU sample time inside (t, t_end) and at t_end.
+  std::vector<State> predict(std::span<const ImuSample> imu, double t_end);
+
+  /// Corrects the state with points (LiDAR frame, deskewed to the state's time) against the
+  /// map; matches are recomputed at every iteration (seed §5.4.1).
+  LocalizerResult update(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map);
+
+  const State& state() const { return x_; }
+  const Covariance& covariance() const { return P_; }
+  long saturated_steps() const { return saturated_steps_; }
+
+  // --- The model, public so that tests can check it against numerical differentiation ---
+  /// Jacobian of the discrete propagation with respect to the error state.
+  static Covariance transition_jacobian(const State& x, const ImuSample& u, double dt);
+  /// Discrete process noise of one step (Kalibr densities; saturated axes inflated).
+  Covariance process_noise(const State& x, const ImuSample& u, double dt) const;
+  /// Jacobian of the point-to-plane residual n^T (R (R_il p + p_il) + p) + d.
+  static MeasurementRow plane_jacobian(const State& x, const Eigen::Vector3d& p_lidar,
+                                       const Eigen::Vector3d& normal);
+
+ private:
+  struct Matches;
+  Matches match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
+                const Mapper& map) const;
+  Eigen::Vector3i saturated_axes_gyr(const ImuSample& u) const;
+  Eigen::Vector3i saturated_axes_acc(const ImuSample& u) const;
+
+  LocalizerParams params_;
+  ImuParams imu_;
+  State x_;
+  Covariance P_ = Covariance::Identity();
+  long saturated_steps_ = 0;
+};
+
+}  // namespace limo

@@ -1,0 +1,118 @@
+// Odometry: the LIMO-Velo pipeline (seed §5.2, Figure 5.1). Feed it IMU samples and LiDAR
+// points as they come; step() localizes every Δt with the points in (t - Δt, t]
+// ("localize intensively") and maps each rotation once it has ended ("map offline").
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "limo/accumulator.hpp"
+#include "limo/compensator.hpp"
+#include "limo/localizer.hpp"
+#include "limo/mapper.hpp"
+#include "limo/params.hpp"
+#include "limo/types.hpp"
+
+namespace limo {
+
+/// Input that was rejected or dropped, by reason.
+struct InputCounters {
+  std::uint64_t imu_accepted = 0;
+  std::uint64_t imu_nonfinite = 0;        ///< NaN/inf in t, acc or gyr
+  std::uint64_t imu_backwards = 0;        ///< time not after the previous sample
+  std::uint64_t imu_saturated_steps = 0;  ///< propagation steps with a clipped axis
+  std::uint64_t points_accepted = 0;
+  std::uint64_t points_nonfinite = 0;
+  std::uint64_t points_backwards = 0;     ///< earlier than the previous accepted point
+  std::uint64_t points_before_imu = 0;    ///< before the first IMU sample
+  std::uint64_t points_before_start = 0;  ///< during the static start-up (IMU initialisation)
+  std::uint64_t points_out_of_range = 0;  ///< closer than min_range or farther than max_range
+  std::uint64_t points_dropped_realtime = 0;  ///< skipped by the real-time rule
+};
+
+/// What the pipeline did.
+struct OdometryDiagnostics {
+  std::uint64_t slices = 0;          ///< slices processed
+  std::uint64_t updates = 0;         ///< slices with a LiDAR correction
+  std::uint64_t updates_skipped = 0; ///< too few matches (state = prediction)
+  std::uint64_t updates_degenerate = 0;  ///< at least one degenerate direction
+  std::uint64_t updates_unreliable = 0;  ///< kept out of the map
+  std::uint64_t slices_realtime_late = 0;  ///< slices that started late under the real-time rule
+  std::uint64_t rotations_mapped = 0;
+  double last_slice_ms = 0.0;        ///< processing time of the last slice (scaled in realtime mode)
+  double max_slice_ms = 0.0;
+  double total_processing_s = 0.0;   ///< processing time of all slices
+  LocalizerResult last_update;       ///< diagnostics of the last correction
+};
+
+class Odometry {
+ public:
+  /// Throws std::invalid_argument naming the field when a parameter is out of range.
+  explicit Odometry(const Params& params = {});
+
+  /// Sensor input. Bad samples are rejected and counted (see counters()), never thrown.
+  void add(const ImuSample& sample);
+  void add(std::span<const Point> points);
+
+  /// Processes every slice whose data has arrived; returns the corrected states produced
+  /// (plus, with odometry.output_imu_rate, the IMU-rate states between them), in time order.
+  std::vector<State> step();
+
+  /// The newest state: the last correction propagated through the IMU samples since.
+  std::optional<State> latest_state() const;
+
+  const Mapper& map() const { return mapper_; }
+  const InputCounters& counters() const { return counters_; }
+  const OdometryDiagnostics& diagnostics() const { return diagnostics_; }
+  bool initialized() const { return initialized_; }
+
+  /// Receives one line per rejection reason (the first time, then every 10x more).
+  void set_logger(std::function<void(const std::string&)> logger) { logger_ = std::move(logger); }
+
+ private:
+  struct Slice {
+    double t_begin;  // exclusive, where the prediction starts
+    double t_points; // exclusive, where the points start ( > t_begin when the real-time rule drops)
+    double t_end;    // inclusive
+  };
+
+  void initialize_if_ready();
+  std::optional<Slice> next_slice() const;
+  double dt_at(double t) const;
+  std::vector<Eigen::Vector3d> downsample(const std::vector<Eigen::Vector3d>& points) const;
+  std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
+                                       double t_begin) const;
+  void map_ended_rotations();
+  void map_interval(double t1, double t2);
+  bool mappable(double t1, double t2) const;
+  void reject(std::uint64_t& counter, const char* reason);
+
+  Params params_;
+  Accumulator accumulator_;
+  Compensator compensator_;
+  Localizer localizer_;
+  Mapper mapper_;
+  InputCounters counters_;
+  OdometryDiagnostics diagnostics_;
+  std::function<void(const std::string&)> logger_;
+
+  bool initialized_ = false;
+  double t_first_imu_ = 0.0;
+  bool have_imu_ = false;
+  std::vector<ImuSample> init_samples_;
+  double t_last_imu_ = 0.0;
+  double t_last_point_ = -1e300;
+  double t_start_ = 0.0;       // filter start (end of the static initialisation)
+  double t_last_ = 0.0;        // end of the last processed slice
+  double realtime_next_ = 0.0; // earliest end of the next slice under the real-time rule
+  double t_mapped_ = 0.0;      // end of the last mapped rotation
+  std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map
+};
+
+}  // namespace limo

@@ -1,0 +1,300 @@
+#include "limo/localizer.hpp"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "limo/kinematics.hpp"
+#include "limo/so3.hpp"
+
+namespace limo {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using so3::hat;
+
+/// Columns of the error state that the point-to-plane residual depends on.
+constexpr int kMeasuredBlocks[4] = {kRot, kPos, kExtRot, kExtPos};
+constexpr int kMeasuredDim = 12;
+using CompactRow = Eigen::Matrix<double, 1, kMeasuredDim>;
+
+Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const Vector3d& dtheta) {
+  return Eigen::Quaterniond(q.toRotationMatrix() * so3::exp(dtheta)).normalized();
+}
+
+}  // namespace
+
+State boxplus(const State& x, const ErrorState& dx) {
+  State y = x;
+  y.q_world_imu = rotate(x.q_world_imu, dx.segment<3>(kRot));
+  y.p_world_imu += dx.segment<3>(kPos);
+  y.v_world += dx.segment<3>(kVel);
+  y.bias_gyr += dx.segment<3>(kBiasGyr);
+  y.bias_acc += dx.segment<3>(kBiasAcc);
+  y.gravity += dx.segment<3>(kGravity);
+  y.q_imu_lidar = rotate(x.q_imu_lidar, dx.segment<3>(kExtRot));
+  y.p_imu_lidar += dx.segment<3>(kExtPos);
+  return y;
+}
+
+ErrorState boxminus(const State& a, const State& b) {
+  ErrorState d;
+  d.segment<3>(kRot) = so3::log(b.q_world_imu.toRotationMatrix().transpose() * a.q_world_imu.toRotationMatrix());
+  d.segment<3>(kPos) = a.p_world_imu - b.p_world_imu;
+  d.segment<3>(kVel) = a.v_world - b.v_world;
+  d.segment<3>(kBiasGyr) = a.bias_gyr - b.bias_gyr;
+  d.segment<3>(kBiasAcc) = a.bias_acc - b.bias_acc;
+  d.segment<3>(kGravity) = a.gravity - b.gravity;
+  d.segment<3>(kExtRot) = so3::log(b.q_imu_lidar.toRotationMatrix().transpose() * a.q_imu_lidar.toRotationMatrix());
+  d.segment<3>(kExtPos) = a.p_imu_lidar - b.p_imu_lidar;
+  return d;
+}
+
+Localizer::Localizer(const LocalizerParams& params, const ImuParams& imu)
+    : params_(params), imu_(imu), P_(initial_covariance()) {}
+
+Covariance Localizer::initial_covariance() const {
+  ErrorState sigma;
+  sigma.segment<3>(kRot).setConstant(params_.init_rot_std);
+  sigma.segment<3>(kPos).setConstant(params_.init_pos_std);
+  sigma.segment<3>(kVel).setConstant(params_.init_vel_std);
+  sigma.segment<3>(kBiasGyr).setConstant(params_.init_bias_gyr_std);
+  sigma.segment<3>(kBiasAcc).setConstant(params_.init_bias_acc_std);
+  sigma.segment<3>(kGravity).setConstant(params_.init_gravity_std);
+  sigma.segment<3>(kExtRot).setConstant(params_.init_ext_rot_std);
+  sigma.segment<3>(kExtPos).setConstant(params_.init_ext_pos_std);
+  return sigma.cwiseAbs2().asDiagonal();
+}
+
+void Localizer::initialize(std::span<const ImuSample> static_samples,
+                           const Eigen::Isometry3d& T_imu_lidar) {
+  Vector3d acc = Vector3d::Zero(), gyr = Vector3d::Zero();
+  for (const ImuSample& s : static_samples) {
+    acc += s.acc;
+    gyr += s.gyr;
+  }
+  const double n = std::max<double>(1.0, double(static_samples.size()));
+  acc /= n;
+  gyr /= n;
+  x_ = State{};
+  x_.t = static_samples.empty() ? 0.0 : static_samples.back().t;
+  // At rest the accelerometer reads -g in the body: align that direction with world +z.
+  x_.q_world_imu = Eigen::Quaterniond::FromTwoVectors(acc, Vector3d::UnitZ());
+  x_.gravity = Vector3d(0.0, 0.0, -acc.norm());
+  x_.bias_gyr = gyr;
+  x_.q_imu_lidar = Eigen::Quaterniond(T_imu_lidar.linear()).normalized();
+  x_.p_imu_lidar = T_imu_lidar.translation();
+  P_ = initial_covariance();
+}
+
+Eigen::Vector3i Localizer::saturated_axes_gyr(const ImuSample& u) const {
+  return (u.gyr.array().abs() >= imu_.saturation_margin * imu_.gyr_range).cast<int>();
+}
+Eigen::Vector3i Localizer::saturated_axes_acc(const ImuSample& u) const {
+  return (u.acc.array().abs() >= imu_.saturation_margin * imu_.acc_range).cast<int>();
+}
+
+std::vector<State> Localizer::predict(std::span<const ImuSample> imu, double t_end) {
+  std::vector<State> out;
+  for_each_imu_step(x_.t, t_end, imu, [&](double ta, double tb, const ImuSample& u) {
+    const double dt = tb - ta;
+    const Covariance F = transition_jacobian(x_, u, dt);
+    const Covariance Q = process_noise(x_, u, dt);
+    if (saturated_axes_gyr(u).any() || saturated_axes_acc(u).any()) ++saturated_steps_;
+    x_ = integrate(x_, u, dt);
+    x_.t = tb;
+    P_ = F * P_ * F.transpose() + Q;
+    out.push_back(x_);
+  });
+  return out;
+}
+
+Covariance Localizer::transition_jacobian(const State& x, const ImuSample& u, double dt) {
+  const Matrix3d R = x.q_world_imu.toRotationMatrix();
+  const Vector3d w = u.gyr - x.bias_gyr;
+  const Vector3d a = u.acc - x.bias_acc;
+  const Matrix3d I = Matrix3d::Identity();
+  Covariance F = Covariance::Identity();
+  // Rotation: R' = R Exp(dtheta) Exp((w - dbg) dt).
+  F.block<3, 3>(kRot, kRot) = so3::exp(-w * dt);
+  F.block<3, 3>(kRot, kBiasGyr) = -so3::right_jacobian(w * dt) * dt;
+  // Velocity: v' = v + (R Exp(dtheta) (a - dba) + g) dt.
+  F.block<3, 3>(kVel, kRot) = -R * hat(a) * dt;
+  F.block<3, 3>(kVel, kBiasAcc) = -R * dt;
+  F.block<3, 3>(kVel, kGravity) = I * dt;
+  // Position: p' = p + v dt + (R Exp(dtheta) (a - dba) + g) dt^2 / 2.
+  F.block<3, 3>(kPos, kVel) = I * dt;
+  F.block<3, 3>(kPos, kRot) = -0.5 * R * hat(a) * dt * dt;
+  F.block<3, 3>(kPos, kBiasAcc) = -0.5 * R * dt * dt;
+  F.block<3, 3>(kPos, kGravity) = 0.5 * I * dt * dt;
+  return F;
+}
+
+Covariance Localizer::process_noise(const State& x, const ImuSample& u, double dt) const {
+  // Kalibr: white noise of density s gives variance s^2 / dt per sample, i.e. s^2 dt once
+  // integrated over dt; a random walk of density s_b gives s_b^2 dt per step.
+  Vector3d gyr_density = Vector3d::Constant(imu_.gyr_noise_density);
+  Vector3d acc_density = Vector3d::Constant(imu_.acc_noise_density);
+  const Eigen::Vector3i sat_g = saturated_axes_gyr(u), sat_a = saturated_axes_acc(u);
+  for (int i = 0; i < 3; ++i) {
+    // A clipped axis reads less than the truth: let the LiDAR correct it.
+    if (sat_g[i]) gyr_density[i] = std::max(gyr_density[i], imu_.gyr_saturated_density);
+    if (sat_a[i]) acc_density[i] = std::max(acc_density[i], imu_.acc_saturated_density);
+  }
+  const Matrix3d R = x.q_world_imu.toRotationMatrix();
+  const Matrix3d Qa_body = (acc_density.cwiseAbs2() * dt).asDiagonal();
+  const Matrix3d Qv = R * Qa_body * R.transpose();
+  Covariance Q = Covariance::Zero();
+  Q.block<3, 3>(kRot, kRot) = (gyr_density.cwiseAbs2() * dt).asDiagonal();
+  Q.block<3, 3>(kVel, kVel) = Qv;
+  Q.block<3, 3>(kPos, kPos) = 0.25 * dt * dt * Qv;
+  Q.block<3, 3>(kPos, kVel) = 0.5 * dt * Qv;
+  Q.block<3, 3>(kVel, kPos) = 0.5 * dt * Qv;
+  Q.block<3, 3>(kBiasGyr, kBiasGyr) = Matrix3d::Identity() * imu_.gyr_random_walk * imu_.gyr_random_walk * dt;
+  Q.block<3, 3>(kBiasAcc, kBiasAcc) = Matrix3d::Identity() * imu_.acc_random_walk * imu_.acc_random_walk * dt;
+  return Q;
+}
+
+MeasurementRow Localizer::plane_jacobian(const State& x, const Vector3d& p_lidar,
+                                         const Vector3d& normal) {
+  const Matrix3d R = x.q_world_imu.toRotationMatrix();
+  const Matrix3d R_il = x.q_imu_lidar.toRotationMatrix();
+  const Vector3d p_body = R_il * p_lidar + x.p_imu_lidar;
+  MeasurementRow H = MeasurementRow::Zero();
+  H.segment<3>(kRot) = -normal.transpose() * R * hat(p_body);
+  H.segment<3>(kPos) = normal.transpose();
+  H.segment<3>(kExtRot) = -normal.transpose() * R * R_il * hat(p_lidar);
+  H.segment<3>(kExtPos) = normal.transpose() * R;
+  return H;
+}
+
+/// The point-to-plane measurement at one linearisation point.
+struct Localizer::Matches {
+  std::vector<CompactRow> H;   // columns: kMeasuredBlocks
+  std::vector<double> r;       // residuals, m
+};
+
+Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
+                                    const Mapper& map) const {
+  Matches m;
+  m.H.reserve(points_lidar.size());
+  m.r.reserve(points_lidar.size());
+  const Eigen::Isometry3d T_world_lidar = x.T_world_imu() * x.T_imu_lidar();
+  std::vector<Vector3d> nbrs;
+  for (const Vector3d& p : points_lidar) {
+    const Vector3d q = T_world_lidar * p;
+    map.nearest(q, params_.num_neighbours, params_.max_neighbour_distance, nbrs);
+    if (int(nbrs.size()) < params_.num_neighbours) continue;
+    // Plane through the neighbours: centroid and the smallest principal direction.
+    Vector3d c = Vector3d::Zero();
+    for (const Vector3d& n : nbrs) c += n;
+    c /= double(nbrs.size());
+    Matrix3d C = Matrix3d::Zero();
+    for (const Vector3d& n : nbrs) C += (n - c) * (n - c).transpose();
+    Eigen::SelfAdjointEigenSolver<Matrix3d> es;
+    es.computeDirect(C);
+    const Vector3d normal = es.eigenvectors().col(0);
+    bool planar = true;
+    for (const Vector3d& n : nbrs) planar = planar && std::abs(normal.dot(n - c)) <= params_.plane_threshold;
+    if (!planar) continue;
+    const double r = normal.dot(q - c);
+    if (std::abs(r) > params_.max_residual) continue;
+    const MeasurementRow H = plane_jacobian(x, p, normal);
+    CompactRow h;
+    for (int b = 0; b < 4; ++b) h.segment<3>(3 * b) = H.segment<3>(kMeasuredBlocks[b]);
+    m.H.push_back(h);
+    m.r.push_back(r);
+  }
+  return m;
+}
+
+LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map) {
+  LocalizerResult result;
+  result.points = int(points_lidar.size());
+  const State prior = x_;
+  const int n = params_.estimate_extrinsics ? kStateDim : kExtRot;  // active dimensions
+  const Eigen::MatrixXd P_prior_inv = P_.topLeftCorner(n, n).inverse();
+  const double inv_noise = 1.0 / params_.lidar_noise;
+  State xj = prior;
+  Eigen::MatrixXd A(n, n);
+  for (int iter = 1; iter <= params_.max_iterations; ++iter) {
+    // 1. Matches at the current estimate (recomputed at every iteration).
+    const Matches m = match(xj, points_lidar, map);
+    result.matches = int(m.r.size());
+    if (result.matches < params_.min_matches) break;
+    result.iterations = iter;
+    result.updated = true;
+    Eigen::Matrix<double, kMeasuredDim, kMeasuredDim> HtH = Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
+    Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
+    double sq = 0.0;
+    for (std::size_t i = 0; i < m.r.size(); ++i) {
+      HtH.noalias() += m.H[i].transpose() * m.H[i];
+      Htr.noalias() += m.H[i].transpose() * m.r[i];
+      sq += m.r[i] * m.r[i];
+    }
+    result.residual_rms = std::sqrt(sq / double(m.r.size()));
+    // 2. Gauss-Newton step of the IEKF (IKFoM / Fast-LIO2 eq. 18, information form):
+    //    min |x [-] x_prior|^2_P + |h(x)|^2_R around xj.
+    const ErrorState delta = boxminus(xj, prior);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n);  // d(xj [+] dx [-] prior)/d dx
+    G.block<3, 3>(kRot, kRot) = so3::right_jacobian_inverse(delta.segment<3>(kRot));
+    if (params_.estimate_extrinsics) {
+      G.block<3, 3>(kExtRot, kExtRot) = so3::right_jacobian_inverse(delta.segment<3>(kExtRot));
+    }
+    A = G.transpose() * P_prior_inv * G;
+    Eigen::VectorXd b = G.transpose() * P_prior_inv * delta.head(n);
+    for (int bi = 0; bi < 4; ++bi) {
+      const int ci = kMeasuredBlocks[bi];
+      if (ci >= n) continue;
+      b.segment<3>(ci) += inv_noise * Htr.segment<3>(3 * bi);
+      for (int bj = 0; bj < 4; ++bj) {
+        const int cj = kMeasuredBlocks[bj];
+        if (cj >= n) continue;
+        A.block<3, 3>(ci, cj) += inv_noise * HtH.block<3, 3>(3 * bi, 3 * bj);
+      }
+    }
+    ErrorState dx = ErrorState::Zero();
+    dx.head(n) = -A.ldlt().solve(b);
+    State next = boxplus(xj, dx);
+    // 3. Degeneracy (seed §5.1.1, Zhang et al. 2016): directions of the pose block of H^T H
+    //    with small eigenvalues are taken from the prediction.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kPoseDim, kPoseDim>> es(
+        HtH.topLeftCorner<kPoseDim, kPoseDim>() / double(m.r.size()));
+    result.pose_eigenvalues = es.eigenvalues();
+    result.degenerate_directions = 0;
+    Eigen::Matrix<double, kPoseDim, 1> e = boxminus(next, prior).head<kPoseDim>();
+    for (int k = 0; k < kPoseDim; ++k) {
+      if (es.eigenvalues()[k] >= params_.degeneracy_threshold) continue;
+      const Eigen::Matrix<double, kPoseDim, 1> v = es.eigenvectors().col(k);
+      e -= v * v.dot(e);
+      ++result.degenerate_directions;
+    }
+    if (result.degenerate_directions > 0) {
+      next.q_world_imu = rotate(prior.q_world_imu, e.segment<3>(kRot));
+      next.p_world_imu = prior.p_world_imu + e.segment<3>(kPos);
+    }
+    // 4. Converged when the step is small.
+    const double step = boxminus(next, xj).norm();
+    xj = next;
+    if (step < params_.convergence) {
+      result.converged = true;
+      break;
+    }
+  }
+  if (!result.updated) return result;
+  x_ = xj;
+  P_.topLeftCorner(n, n) = A.inverse();
+  if (n < kStateDim) {
+    // Frozen blocks keep their covariance; their correlations with the rest are dropped.
+    P_.block(0, n, n, kStateDim - n).setZero();
+    P_.block(n, 0, kStateDim - n, n).setZero();
+  }
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  result.correction = boxminus(x_, prior).head<kPoseDim>();
+  return result;
+}
+
+}  // namespace limo

@@ -1,0 +1,263 @@
+#include "limo/odometry.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_set>
+
+#include "limo/so3.hpp"
+
+namespace limo {
+
+namespace {
+
+void require(bool ok, const char* field, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("limo::Params: ") + field + " " + what);
+}
+
+bool finite(const Point& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.t);
+}
+
+}  // namespace
+
+Odometry::Odometry(const Params& params)
+    : params_(params),
+      accumulator_(params.accumulator),
+      localizer_(params.localizer, params.imu),
+      mapper_(params.mapper) {
+  require(params.mapper.rotation_period > 0.0, "mapper.rotation_period", "must be > 0 s");
+  require(params.odometry.final_dt > 0.0, "odometry.final_dt", "must be > 0 s");
+  for (const auto& [until, dt] : params.odometry.dt_schedule) {
+    require(dt > 0.0 && std::isfinite(until), "odometry.dt_schedule", "needs finite times and dt > 0");
+  }
+  require(params.accumulator.horizon >= 2.0 * params.mapper.rotation_period, "accumulator.horizon",
+          "must hold at least two rotations");
+  require(params.imu.init_duration >= 0.0, "imu.init_duration", "must be >= 0 s");
+  require(params.localizer.num_neighbours >= 3, "localizer.num_neighbours", "must be >= 3");
+  require(params.localizer.max_iterations >= 1, "localizer.max_iterations", "must be >= 1");
+  require(params.localizer.lidar_noise > 0.0, "localizer.lidar_noise", "must be > 0");
+}
+
+void Odometry::reject(std::uint64_t& counter, const char* reason) {
+  ++counter;
+  // Log the first occurrence, then at 10, 100, 1000, ...
+  std::uint64_t c = counter;
+  while (c % 10 == 0) c /= 10;
+  if (logger_ && c == 1) logger_("limo: rejected input (" + std::string(reason) + "), " + std::to_string(counter) + " so far");
+}
+
+void Odometry::add(const ImuSample& s) {
+  if (!std::isfinite(s.t) || !s.acc.allFinite() || !s.gyr.allFinite()) {
+    return reject(counters_.imu_nonfinite, "IMU sample with NaN/inf");
+  }
+  if (have_imu_ && s.t <= t_last_imu_) return reject(counters_.imu_backwards, "IMU time not increasing");
+  if (!have_imu_) t_first_imu_ = s.t;
+  have_imu_ = true;
+  t_last_imu_ = s.t;
+  ++counters_.imu_accepted;
+  accumulator_.add(s);
+  if (!initialized_) {
+    init_samples_.push_back(s);
+    initialize_if_ready();
+  }
+}
+
+void Odometry::add(std::span<const Point> points) {
+  const double r_min2 = params_.mapper.min_range * params_.mapper.min_range;
+  const double r_max2 = params_.mapper.max_range * params_.mapper.max_range;
+  for (const Point& p : points) {
+    if (!finite(p)) { reject(counters_.points_nonfinite, "point with NaN/inf"); continue; }
+    if (!have_imu_ || p.t < t_first_imu_) { reject(counters_.points_before_imu, "point before the first IMU sample"); continue; }
+    if (p.t < t_last_point_) { reject(counters_.points_backwards, "point time going backwards"); continue; }
+    const double r2 = p.xyz().squaredNorm();
+    if (r2 < r_min2 || r2 > r_max2) { ++counters_.points_out_of_range; continue; }
+    if (initialized_ && p.t <= t_start_) { ++counters_.points_before_start; continue; }
+    t_last_point_ = p.t;
+    ++counters_.points_accepted;
+    accumulator_.add(p);
+  }
+}
+
+void Odometry::initialize_if_ready() {
+  if (init_samples_.back().t - t_first_imu_ < params_.imu.init_duration) return;
+  // Start-up: gravity and gyro bias from the static samples (no orientation input).
+  Eigen::Isometry3d T_imu_lidar = Eigen::Isometry3d::Identity();
+  T_imu_lidar.linear() = so3::exp(params_.odometry.rotvec_imu_lidar);
+  T_imu_lidar.translation() = params_.odometry.p_imu_lidar;
+  localizer_.initialize(init_samples_, T_imu_lidar);
+  init_samples_.clear();
+  init_samples_.shrink_to_fit();
+  t_start_ = t_last_ = t_mapped_ = realtime_next_ = localizer_.state().t;
+  counters_.points_before_start += accumulator_.num_points(-1e300, t_start_);
+  State x0 = localizer_.state();
+  x0.corrected = true;
+  accumulator_.add(x0);
+  initialized_ = true;
+}
+
+double Odometry::dt_at(double t) const {
+  for (const auto& [until, dt] : params_.odometry.dt_schedule) {
+    if (t - t_start_ < until) return dt;
+  }
+  return params_.odometry.final_dt;
+}
+
+std::optional<Odometry::Slice> Odometry::next_slice() const {
+  const double dt = dt_at(t_last_);
+  const double t_end = std::max(t_last_ + dt, realtime_next_);
+  // Both streams must have reached t_end, unless one is so far behind that it counts as lost.
+  const double imu = accumulator_.newest_imu_time(), pts = accumulator_.newest_point_time();
+  const double wait = params_.odometry.max_wait;
+  const bool imu_ok = imu >= t_end || pts >= t_end + wait;
+  const bool pts_ok = pts >= t_end || imu >= t_end + wait;
+  if (!imu_ok || !pts_ok) return std::nullopt;
+  return Slice{t_last_, std::max(t_last_, t_end - dt), t_end};
+}
+
+std::vector<State> Odometry::step() {
+  std::vector<State> out;
+  while (initialized_) {
+    // 1. The next slice (t - Δt, t]; the real-time rule may have moved t forward.
+    const std::optional<Slice> slice = next_slice();
+    if (!slice) break;
+    const auto clock_start = std::chrono::steady_clock::now();
+    const double t1 = slice->t_begin, t2 = slice->t_end;
+    // 2. Predict: IMU propagation from the last corrected state to t (IMU-rate states).
+    const std::vector<ImuSample> imu = accumulator_.imu_covering(t1, t2);
+    const State start = localizer_.state();
+    std::vector<State> propagated = localizer_.predict(imu, t2);
+    const State predicted = localizer_.state();
+    // 3. Compensate: deskew the slice's points to t with those states, then downsample.
+    const std::vector<Point> points = accumulator_.points(slice->t_points, t2);
+    counters_.points_dropped_realtime += accumulator_.num_points(t1, slice->t_points);
+    std::vector<State> chain{start};
+    chain.insert(chain.end(), propagated.begin(), propagated.end());
+    const std::vector<Eigen::Vector3d> deskewed = downsample(compensator_.deskew(points, chain, imu, t2));
+    // 4. Localize: correct the state against the map (once the first rotation built it).
+    LocalizerResult result;
+    if (!mapper_.empty() && !deskewed.empty()) result = localizer_.update(deskewed, mapper_);
+    // 5. Accumulate: spread the correction over the slice's states and store them.
+    State corrected = localizer_.state();
+    corrected.corrected = result.updated;
+    propagated = spread_correction(std::move(propagated), corrected, t1);
+    for (const State& x : propagated) accumulator_.add(x);
+    // 6. Keep doubtful slices out of the map; map what is due (offline: ended rotations).
+    const bool degenerate = result.degenerate_directions > 0;
+    const bool unreliable = (!mapper_.empty() && !result.updated) ||
+                            (result.updated && !result.converged &&
+                             result.residual_rms > params_.localizer.max_rms_reliable) ||
+                            (degenerate && !params_.odometry.map_degenerate);
+    if (unreliable) unmappable_.emplace_back(t1, t2);
+    t_last_ = t2;
+    map_ended_rotations();
+    // 7. Book-keeping: outputs, diagnostics, memory, real-time budget.
+    if (params_.odometry.output_imu_rate) {
+      out.insert(out.end(), propagated.begin(), propagated.end());
+    } else {
+      out.push_back(propagated.empty() ? corrected : propagated.back());
+    }
+    (void)predicted;
+    ++diagnostics_.slices;
+    diagnostics_.updates += result.updated;
+    diagnostics_.updates_skipped += !result.updated;
+    diagnostics_.updates_degenerate += degenerate;
+    diagnostics_.updates_unreliable += unreliable;
+    if (result.updated) diagnostics_.last_update = result;
+    accumulator_.release(t_mapped_);
+    while (!unmappable_.empty() && unmappable_.front().second < t_mapped_ - params_.mapper.rotation_period) unmappable_.pop_front();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() *
+                           (params_.odometry.realtime ? params_.odometry.cpu_time_scale : 1.0);
+    diagnostics_.last_slice_ms = 1e3 * seconds;
+    diagnostics_.max_slice_ms = std::max(diagnostics_.max_slice_ms, 1e3 * seconds);
+    diagnostics_.total_processing_s += seconds;
+    if (params_.odometry.realtime && seconds > t2 - slice->t_points) {
+      // Real-time rule (seed §5.1.1): the next update takes the latest (t - Δt, t].
+      realtime_next_ = t2 + seconds;
+      ++diagnostics_.slices_realtime_late;
+    }
+  }
+  return out;
+}
+
+std::optional<State> Odometry::latest_state() const {
+  if (!initialized_) return std::nullopt;
+  Localizer copy = localizer_;
+  const std::vector<ImuSample> imu = accumulator_.imu_covering(t_last_, accumulator_.newest_imu_time());
+  const double t = std::max(t_last_, accumulator_.newest_imu_time());
+  std::vector<State> states = copy.predict(imu, t);
+  return states.empty() ? copy.state() : states.back();
+}
+
+std::vector<Eigen::Vector3d> Odometry::downsample(const std::vector<Eigen::Vector3d>& points) const {
+  const double v = params_.localizer.downsample_voxel;
+  if (v <= 0.0) return points;
+  // First point per voxel (deterministic, keeps time order).
+  std::unordered_set<std::uint64_t> seen;
+  seen.reserve(points.size());
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3d& p : points) {
+    const auto c = [&](double x) { return std::uint64_t(std::int64_t(std::floor(x / v)) + (1 << 20)) & 0x1FFFFF; };
+    if (seen.insert((c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z())).second) out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<State> Odometry::spread_correction(std::vector<State> propagated, const State& corrected,
+                                               double t_begin) const {
+  if (propagated.empty()) return {corrected};
+  // The correction found at t grows linearly over the slice, so that the states used to
+  // map these points agree with the corrected ones at both ends.
+  ErrorState delta = boxminus(corrected, propagated.back());
+  delta.segment<kStateDim - kVel - 3>(kVel + 3).setZero();  // only pose and velocity
+  const double span = corrected.t - t_begin;
+  for (State& x : propagated) {
+    const double alpha = span > 0.0 ? (x.t - t_begin) / span : 1.0;
+    const bool last = &x == &propagated.back();
+    x = last ? corrected : boxplus(x, alpha * delta);
+  }
+  return propagated;
+}
+
+void Odometry::map_ended_rotations() {
+  const double period = params_.mapper.rotation_period;
+  if (!params_.mapper.offline && !mapper_.empty()) {
+    // Online mapping (for comparison): every slice right after its update.
+    map_interval(t_mapped_, t_last_);
+    t_mapped_ = t_last_;
+    return;
+  }
+  // Map offline (seed §5.1.2): a rotation once it has ended; the first one builds the map.
+  while (t_mapped_ + period <= t_last_) {
+    map_interval(t_mapped_, t_mapped_ + period);
+    t_mapped_ += period;
+    ++diagnostics_.rotations_mapped;
+  }
+}
+
+bool Odometry::mappable(double t1, double t2) const {
+  for (const auto& [a, b] : unmappable_) {
+    if (a < t2 && t1 < b) return false;
+  }
+  return true;
+}
+
+void Odometry::map_interval(double t1, double t2) {
+  const std::vector<Point> points = accumulator_.points(t1, t2);
+  if (points.empty()) return;
+  const std::optional<State> first = accumulator_.state_at_or_before(t1);
+  if (!first) return;
+  std::vector<State> states{*first};
+  for (const State& x : accumulator_.states(t1, t2)) states.push_back(x);
+  const std::vector<ImuSample> imu = accumulator_.imu_covering(t1, t2);
+  // Re-deskew with the corrected states, leaving out the slices that are not trusted.
+  std::vector<Point> keep;
+  keep.reserve(points.size());
+  for (const Point& p : points) {
+    if (mappable(p.t - 1e-12, p.t)) keep.push_back(p);
+  }
+  const std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
+  mapper_.add(world, states.back().p_world_imu);
+}
+
+}  // namespace limo
