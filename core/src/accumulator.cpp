@@ -27,9 +27,15 @@ std::vector<ImuSample> Accumulator::imu_covering(double t1, double t2) const {
   return out;
 }
 
-double Accumulator::newest_point_time() const { return points_.empty() ? kNoTime : points_.back().t; }
-double Accumulator::newest_imu_time() const { return imu_.empty() ? kNoTime : imu_.back().t; }
-double Accumulator::newest_state_time() const { return states_.empty() ? kNoTime : states_.back().t; }
+double Accumulator::newest_point_time() const {
+  return points_.empty() ? kNoTime : points_.back().t;
+}
+double Accumulator::newest_imu_time() const {
+  return imu_.empty() ? kNoTime : imu_.back().t;
+}
+double Accumulator::newest_state_time() const {
+  return states_.empty() ? kNoTime : states_.back().t;
+}
 
 void Accumulator::release(double finished_time) {
   const double cutoff = finished_time - params_.horizon;

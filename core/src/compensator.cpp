@@ -15,7 +15,8 @@ std::vector<Eigen::Vector3d> Compensator::deskew(std::span<const Point> points,
   const std::vector<State> chain = densify(states, imu, t_end);
   std::size_t hint = 0;
   const Eigen::Isometry3d T_imu_lidar = states.back().T_imu_lidar();
-  const Eigen::Isometry3d T_end_inv = (pose_from_chain(chain, hint, t_end, imu) * T_imu_lidar).inverse();
+  const Eigen::Isometry3d T_end_inv =
+      (pose_from_chain(chain, hint, t_end, imu) * T_imu_lidar).inverse();
   out.reserve(points.size());
   hint = 0;
   for (const Point& p : points) {

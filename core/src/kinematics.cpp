@@ -21,9 +21,11 @@ ImuSample interpolate(std::span<const ImuSample> samples, double t) {
 State integrate(const State& x, const ImuSample& u, double dt) {
   State y = x;
   const Eigen::Matrix3d R = x.q_world_imu.toRotationMatrix();
-  const Eigen::Vector3d acc_world = R * (u.acc - x.bias_acc) + x.gravity;
+  const Eigen::Vector3d w = u.gyr - x.bias_gyr;
+  // The specific force is rotated with the attitude at mid-step (second-order accurate).
+  const Eigen::Vector3d acc_world = R * (so3::exp(0.5 * dt * w) * (u.acc - x.bias_acc)) + x.gravity;
   y.t = x.t + dt;
-  y.q_world_imu = Eigen::Quaterniond(R * so3::exp((u.gyr - x.bias_gyr) * dt)).normalized();
+  y.q_world_imu = Eigen::Quaterniond(R * so3::exp(w * dt)).normalized();
   y.p_world_imu = x.p_world_imu + x.v_world * dt + 0.5 * acc_world * dt * dt;
   y.v_world = x.v_world + acc_world * dt;
   y.corrected = false;

@@ -42,13 +42,15 @@ State boxplus(const State& x, const ErrorState& dx) {
 
 ErrorState boxminus(const State& a, const State& b) {
   ErrorState d;
-  d.segment<3>(kRot) = so3::log(b.q_world_imu.toRotationMatrix().transpose() * a.q_world_imu.toRotationMatrix());
+  d.segment<3>(kRot) =
+      so3::log(b.q_world_imu.toRotationMatrix().transpose() * a.q_world_imu.toRotationMatrix());
   d.segment<3>(kPos) = a.p_world_imu - b.p_world_imu;
   d.segment<3>(kVel) = a.v_world - b.v_world;
   d.segment<3>(kBiasGyr) = a.bias_gyr - b.bias_gyr;
   d.segment<3>(kBiasAcc) = a.bias_acc - b.bias_acc;
   d.segment<3>(kGravity) = a.gravity - b.gravity;
-  d.segment<3>(kExtRot) = so3::log(b.q_imu_lidar.toRotationMatrix().transpose() * a.q_imu_lidar.toRotationMatrix());
+  d.segment<3>(kExtRot) =
+      so3::log(b.q_imu_lidar.toRotationMatrix().transpose() * a.q_imu_lidar.toRotationMatrix());
   d.segment<3>(kExtPos) = a.p_imu_lidar - b.p_imu_lidar;
   return d;
 }
@@ -121,14 +123,21 @@ Covariance Localizer::transition_jacobian(const State& x, const ImuSample& u, do
   // Rotation: R' = R Exp(dtheta) Exp((w - dbg) dt).
   F.block<3, 3>(kRot, kRot) = so3::exp(-w * dt);
   F.block<3, 3>(kRot, kBiasGyr) = -so3::right_jacobian(w * dt) * dt;
-  // Velocity: v' = v + (R Exp(dtheta) (a - dba) + g) dt.
-  F.block<3, 3>(kVel, kRot) = -R * hat(a) * dt;
-  F.block<3, 3>(kVel, kBiasAcc) = -R * dt;
+  // Velocity: v' = v + (R Exp(dtheta) M (a - dba) + g) dt, M = Exp((w - dbg) dt / 2), and
+  // d(M a)/d(dbg) = M [a]x J_r(w dt / 2) dt / 2.
+  const Matrix3d M = so3::exp(0.5 * dt * w);
+  const Matrix3d dacc_drot = -R * hat(M * a);
+  const Matrix3d dacc_dbg = R * M * hat(a) * so3::right_jacobian(0.5 * dt * w) * (0.5 * dt);
+  const Matrix3d dacc_dba = -R * M;
+  F.block<3, 3>(kVel, kRot) = dacc_drot * dt;
+  F.block<3, 3>(kVel, kBiasGyr) = dacc_dbg * dt;
+  F.block<3, 3>(kVel, kBiasAcc) = dacc_dba * dt;
   F.block<3, 3>(kVel, kGravity) = I * dt;
-  // Position: p' = p + v dt + (R Exp(dtheta) (a - dba) + g) dt^2 / 2.
+  // Position: p' = p + v dt + (R Exp(dtheta) M (a - dba) + g) dt^2 / 2.
   F.block<3, 3>(kPos, kVel) = I * dt;
-  F.block<3, 3>(kPos, kRot) = -0.5 * R * hat(a) * dt * dt;
-  F.block<3, 3>(kPos, kBiasAcc) = -0.5 * R * dt * dt;
+  F.block<3, 3>(kPos, kRot) = 0.5 * dacc_drot * dt * dt;
+  F.block<3, 3>(kPos, kBiasGyr) = 0.5 * dacc_dbg * dt * dt;
+  F.block<3, 3>(kPos, kBiasAcc) = 0.5 * dacc_dba * dt * dt;
   F.block<3, 3>(kPos, kGravity) = 0.5 * I * dt * dt;
   return F;
 }
@@ -153,8 +162,10 @@ Covariance Localizer::process_noise(const State& x, const ImuSample& u, double d
   Q.block<3, 3>(kPos, kPos) = 0.25 * dt * dt * Qv;
   Q.block<3, 3>(kPos, kVel) = 0.5 * dt * Qv;
   Q.block<3, 3>(kVel, kPos) = 0.5 * dt * Qv;
-  Q.block<3, 3>(kBiasGyr, kBiasGyr) = Matrix3d::Identity() * imu_.gyr_random_walk * imu_.gyr_random_walk * dt;
-  Q.block<3, 3>(kBiasAcc, kBiasAcc) = Matrix3d::Identity() * imu_.acc_random_walk * imu_.acc_random_walk * dt;
+  Q.block<3, 3>(kBiasGyr, kBiasGyr) =
+      Matrix3d::Identity() * imu_.gyr_random_walk * imu_.gyr_random_walk * dt;
+  Q.block<3, 3>(kBiasAcc, kBiasAcc) =
+      Matrix3d::Identity() * imu_.acc_random_walk * imu_.acc_random_walk * dt;
   return Q;
 }
 
@@ -173,8 +184,8 @@ MeasurementRow Localizer::plane_jacobian(const State& x, const Vector3d& p_lidar
 
 /// The point-to-plane measurement at one linearisation point.
 struct Localizer::Matches {
-  std::vector<CompactRow> H;   // columns: kMeasuredBlocks
-  std::vector<double> r;       // residuals, m
+  std::vector<CompactRow> H;  // columns: kMeasuredBlocks
+  std::vector<double> r;      // residuals, m
 };
 
 Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
@@ -195,10 +206,14 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
     Matrix3d C = Matrix3d::Zero();
     for (const Vector3d& n : nbrs) C += (n - c) * (n - c).transpose();
     Eigen::SelfAdjointEigenSolver<Matrix3d> es;
-    es.computeDirect(C);
+    es.compute(C);
     const Vector3d normal = es.eigenvectors().col(0);
+    // Neighbours along a line (one scan ring) leave the normal undetermined: reject them.
+    const double spread2 = params_.min_plane_spread * params_.min_plane_spread;
+    if (es.eigenvalues()[1] < spread2 * double(nbrs.size())) continue;
     bool planar = true;
-    for (const Vector3d& n : nbrs) planar = planar && std::abs(normal.dot(n - c)) <= params_.plane_threshold;
+    for (const Vector3d& n : nbrs)
+      planar = planar && std::abs(normal.dot(n - c)) <= params_.plane_threshold;
     if (!planar) continue;
     const double r = normal.dot(q - c);
     if (std::abs(r) > params_.max_residual) continue;
@@ -211,7 +226,8 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
   return m;
 }
 
-LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map) {
+LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
+                                  const Mapper& map) {
   LocalizerResult result;
   result.points = int(points_lidar.size());
   const State prior = x_;
@@ -227,7 +243,8 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     if (result.matches < params_.min_matches) break;
     result.iterations = iter;
     result.updated = true;
-    Eigen::Matrix<double, kMeasuredDim, kMeasuredDim> HtH = Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
+    Eigen::Matrix<double, kMeasuredDim, kMeasuredDim> HtH =
+        Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
     Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
     double sq = 0.0;
     for (std::size_t i = 0; i < m.r.size(); ++i) {

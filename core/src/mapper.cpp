@@ -31,8 +31,12 @@ void Mapper::nearest(const Eigen::Vector3d& q, int k, double max_distance,
   for (const auto& n : found) out.push_back(n.point.cast<double>());
 }
 
-std::size_t Mapper::size() const { return map_->size(); }
-std::vector<Eigen::Vector3f> Mapper::points() const { return map_->points(); }
+std::size_t Mapper::size() const {
+  return map_->size();
+}
+std::vector<Eigen::Vector3f> Mapper::points() const {
+  return map_->points();
+}
 
 void Mapper::follow(const Eigen::Vector3d& car_position) {
   const Eigen::Vector3d half = Eigen::Vector3d::Constant(params_.local_map_half_size);

@@ -29,7 +29,8 @@ Odometry::Odometry(const Params& params)
   require(params.mapper.rotation_period > 0.0, "mapper.rotation_period", "must be > 0 s");
   require(params.odometry.final_dt > 0.0, "odometry.final_dt", "must be > 0 s");
   for (const auto& [until, dt] : params.odometry.dt_schedule) {
-    require(dt > 0.0 && std::isfinite(until), "odometry.dt_schedule", "needs finite times and dt > 0");
+    require(dt > 0.0 && std::isfinite(until), "odometry.dt_schedule",
+            "needs finite times and dt > 0");
   }
   require(params.accumulator.horizon >= 2.0 * params.mapper.rotation_period, "accumulator.horizon",
           "must hold at least two rotations");
@@ -44,14 +45,17 @@ void Odometry::reject(std::uint64_t& counter, const char* reason) {
   // Log the first occurrence, then at 10, 100, 1000, ...
   std::uint64_t c = counter;
   while (c % 10 == 0) c /= 10;
-  if (logger_ && c == 1) logger_("limo: rejected input (" + std::string(reason) + "), " + std::to_string(counter) + " so far");
+  if (logger_ && c == 1)
+    logger_("limo: rejected input (" + std::string(reason) + "), " + std::to_string(counter) +
+            " so far");
 }
 
 void Odometry::add(const ImuSample& s) {
   if (!std::isfinite(s.t) || !s.acc.allFinite() || !s.gyr.allFinite()) {
     return reject(counters_.imu_nonfinite, "IMU sample with NaN/inf");
   }
-  if (have_imu_ && s.t <= t_last_imu_) return reject(counters_.imu_backwards, "IMU time not increasing");
+  if (have_imu_ && s.t <= t_last_imu_)
+    return reject(counters_.imu_backwards, "IMU time not increasing");
   if (!have_imu_) t_first_imu_ = s.t;
   have_imu_ = true;
   t_last_imu_ = s.t;
@@ -67,12 +71,27 @@ void Odometry::add(std::span<const Point> points) {
   const double r_min2 = params_.mapper.min_range * params_.mapper.min_range;
   const double r_max2 = params_.mapper.max_range * params_.mapper.max_range;
   for (const Point& p : points) {
-    if (!finite(p)) { reject(counters_.points_nonfinite, "point with NaN/inf"); continue; }
-    if (!have_imu_ || p.t < t_first_imu_) { reject(counters_.points_before_imu, "point before the first IMU sample"); continue; }
-    if (p.t < t_last_point_) { reject(counters_.points_backwards, "point time going backwards"); continue; }
+    if (!finite(p)) {
+      reject(counters_.points_nonfinite, "point with NaN/inf");
+      continue;
+    }
+    if (!have_imu_ || p.t < t_first_imu_) {
+      reject(counters_.points_before_imu, "point before the first IMU sample");
+      continue;
+    }
+    if (p.t < t_last_point_) {
+      reject(counters_.points_backwards, "point time going backwards");
+      continue;
+    }
     const double r2 = p.xyz().squaredNorm();
-    if (r2 < r_min2 || r2 > r_max2) { ++counters_.points_out_of_range; continue; }
-    if (initialized_ && p.t <= t_start_) { ++counters_.points_before_start; continue; }
+    if (r2 < r_min2 || r2 > r_max2) {
+      ++counters_.points_out_of_range;
+      continue;
+    }
+    if (initialized_ && p.t <= t_start_) {
+      ++counters_.points_before_start;
+      continue;
+    }
     t_last_point_ = p.t;
     ++counters_.points_accepted;
     accumulator_.add(p);
@@ -133,7 +152,8 @@ std::vector<State> Odometry::step() {
     counters_.points_dropped_realtime += accumulator_.num_points(t1, slice->t_points);
     std::vector<State> chain{start};
     chain.insert(chain.end(), propagated.begin(), propagated.end());
-    const std::vector<Eigen::Vector3d> deskewed = downsample(compensator_.deskew(points, chain, imu, t2));
+    const std::vector<Eigen::Vector3d> deskewed =
+        downsample(compensator_.deskew(points, chain, imu, t2));
     // 4. Localize: correct the state against the map (once the first rotation built it).
     LocalizerResult result;
     if (!mapper_.empty() && !deskewed.empty()) result = localizer_.update(deskewed, mapper_);
@@ -165,9 +185,12 @@ std::vector<State> Odometry::step() {
     diagnostics_.updates_unreliable += unreliable;
     if (result.updated) diagnostics_.last_update = result;
     accumulator_.release(t_mapped_);
-    while (!unmappable_.empty() && unmappable_.front().second < t_mapped_ - params_.mapper.rotation_period) unmappable_.pop_front();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() *
-                           (params_.odometry.realtime ? params_.odometry.cpu_time_scale : 1.0);
+    while (!unmappable_.empty() &&
+           unmappable_.front().second < t_mapped_ - params_.mapper.rotation_period)
+      unmappable_.pop_front();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() *
+        (params_.odometry.realtime ? params_.odometry.cpu_time_scale : 1.0);
     diagnostics_.last_slice_ms = 1e3 * seconds;
     diagnostics_.max_slice_ms = std::max(diagnostics_.max_slice_ms, 1e3 * seconds);
     diagnostics_.total_processing_s += seconds;
@@ -183,13 +206,15 @@ std::vector<State> Odometry::step() {
 std::optional<State> Odometry::latest_state() const {
   if (!initialized_) return std::nullopt;
   Localizer copy = localizer_;
-  const std::vector<ImuSample> imu = accumulator_.imu_covering(t_last_, accumulator_.newest_imu_time());
+  const std::vector<ImuSample> imu =
+      accumulator_.imu_covering(t_last_, accumulator_.newest_imu_time());
   const double t = std::max(t_last_, accumulator_.newest_imu_time());
   std::vector<State> states = copy.predict(imu, t);
   return states.empty() ? copy.state() : states.back();
 }
 
-std::vector<Eigen::Vector3d> Odometry::downsample(const std::vector<Eigen::Vector3d>& points) const {
+std::vector<Eigen::Vector3d> Odometry::downsample(
+    const std::vector<Eigen::Vector3d>& points) const {
   const double v = params_.localizer.downsample_voxel;
   if (v <= 0.0) return points;
   // First point per voxel (deterministic, keeps time order).
@@ -197,14 +222,16 @@ std::vector<Eigen::Vector3d> Odometry::downsample(const std::vector<Eigen::Vecto
   seen.reserve(points.size());
   std::vector<Eigen::Vector3d> out;
   for (const Eigen::Vector3d& p : points) {
-    const auto c = [&](double x) { return std::uint64_t(std::int64_t(std::floor(x / v)) + (1 << 20)) & 0x1FFFFF; };
+    const auto c = [&](double x) {
+      return std::uint64_t(std::int64_t(std::floor(x / v)) + (1 << 20)) & 0x1FFFFF;
+    };
     if (seen.insert((c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z())).second) out.push_back(p);
   }
   return out;
 }
 
-std::vector<State> Odometry::spread_correction(std::vector<State> propagated, const State& corrected,
-                                               double t_begin) const {
+std::vector<State> Odometry::spread_correction(std::vector<State> propagated,
+                                               const State& corrected, double t_begin) const {
   if (propagated.empty()) return {corrected};
   // The correction found at t grows linearly over the slice, so that the states used to
   // map these points agree with the corrected ones at both ends.

@@ -54,7 +54,10 @@ void VoxelGridMap::remove_outside(const Box& keep) {
   for (auto it = buckets_.begin(); it != buckets_.end();) {
     std::vector<Eigen::Vector3f>& pts = it->second;
     for (std::size_t i = 0; i < pts.size();) {
-      if (inside(pts[i])) { ++i; continue; }
+      if (inside(pts[i])) {
+        ++i;
+        continue;
+      }
       voxels_.erase(key_of(cell_of(pts[i], voxel_)));
       pts[i] = pts.back();
       pts.pop_back();
@@ -72,9 +75,9 @@ void VoxelGridMap::knn(const Eigen::Vector3f& q, int k, float max_distance,
   const Eigen::Vector3i c = cell_of(q, bucket_);
   // Distance from q to the faces of its own bucket: ring r covers at least r * bucket + margin.
   const Eigen::Vector3f lo = c.cast<float>() * bucket_;
-  const float margin = std::min({q.x() - lo.x(), q.y() - lo.y(), q.z() - lo.z(),
-                                 lo.x() + bucket_ - q.x(), lo.y() + bucket_ - q.y(),
-                                 lo.z() + bucket_ - q.z()});
+  const float margin =
+      std::min({q.x() - lo.x(), q.y() - lo.y(), q.z() - lo.z(), lo.x() + bucket_ - q.x(),
+                lo.y() + bucket_ - q.y(), lo.z() + bucket_ - q.z()});
   const int max_ring = int(std::ceil(max_distance / bucket_));
   for (int r = 0; r <= max_ring; ++r) {
     for (int dx = -r; dx <= r; ++dx)
@@ -88,9 +91,10 @@ void VoxelGridMap::knn(const Eigen::Vector3f& q, int k, float max_distance,
             if (d2 > max_d2) continue;
             if (int(out.size()) == k && d2 >= out.back().squared_distance) continue;
             Neighbor n{p, d2};
-            auto pos = std::upper_bound(out.begin(), out.end(), n, [](const Neighbor& a, const Neighbor& b) {
-              return a.squared_distance < b.squared_distance;
-            });
+            auto pos = std::upper_bound(out.begin(), out.end(), n,
+                                        [](const Neighbor& a, const Neighbor& b) {
+                                          return a.squared_distance < b.squared_distance;
+                                        });
             out.insert(pos, n);
             if (int(out.size()) > k) out.pop_back();
           }

@@ -62,7 +62,10 @@ class TimedBuffer {
     std::size_t lo = 0, hi = items_.size();
     while (lo < hi) {
       const std::size_t mid = (lo + hi) / 2;
-      if (items_[mid].t <= time) lo = mid + 1; else hi = mid;
+      if (items_[mid].t <= time)
+        lo = mid + 1;
+      else
+        hi = mid;
     }
     return items_.begin() + static_cast<std::ptrdiff_t>(lo);
   }

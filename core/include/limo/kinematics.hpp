@@ -13,8 +13,10 @@ namespace limo {
 /// The IMU reading at time t, linearly interpolated between samples, held at the ends.
 ImuSample interpolate(std::span<const ImuSample> samples, double t);
 
-/// One nominal strapdown step of length dt with reading u (biases removed inside):
-/// R' = R Exp((w - bg) dt), v' = v + (R (a - ba) + g) dt, p' = p + v dt + (R (a - ba) + g) dt^2 / 2.
+/// One nominal strapdown step of length dt with reading u (biases removed inside), the
+/// specific force rotated with the mid-step attitude M = Exp((w - bg) dt / 2):
+/// R' = R Exp((w - bg) dt), v' = v + (R M (a - ba) + g) dt, p' = p + v dt + (R M (a - ba) + g) dt^2
+/// / 2.
 State integrate(const State& x, const ImuSample& u, double dt);
 
 /// Splits (t_begin, t_end] at the sample times and calls step(t_a, t_b, u) for every piece,

@@ -44,12 +44,13 @@ struct LocalizerResult {
   bool updated = false;    ///< false: too few matches, the state is the prediction
   bool converged = false;  ///< the last step was below the convergence threshold
   int iterations = 0;
-  int points = 0;          ///< points offered
-  int matches = 0;         ///< point-to-plane matches at the last iteration
-  double residual_rms = 0.0;  ///< m, at the last iteration
+  int points = 0;                 ///< points offered
+  int matches = 0;                ///< point-to-plane matches at the last iteration
+  double residual_rms = 0.0;      ///< m, at the last iteration
   int degenerate_directions = 0;  ///< of the pose block, filled from the prediction
   Eigen::Matrix<double, kPoseDim, 1> pose_eigenvalues = Eigen::Matrix<double, kPoseDim, 1>::Zero();
-  Eigen::Matrix<double, kPoseDim, 1> correction = Eigen::Matrix<double, kPoseDim, 1>::Zero();  ///< rad, m: pose change vs prediction
+  Eigen::Matrix<double, kPoseDim, 1> correction =
+      Eigen::Matrix<double, kPoseDim, 1>::Zero();  ///< rad, m: pose change vs prediction
 };
 
 class Localizer {
@@ -60,7 +61,10 @@ class Localizer {
   /// The world frame has z against gravity and the yaw of the IMU at start.
   void initialize(std::span<const ImuSample> static_samples, const Eigen::Isometry3d& T_imu_lidar);
   /// Sets the state and covariance directly.
-  void reset(const State& x, const Covariance& P) { x_ = x; P_ = P; }
+  void reset(const State& x, const Covariance& P) {
+    x_ = x;
+    P_ = P;
+  }
   /// The initial covariance from the parameters.
   Covariance initial_covariance() const;
 

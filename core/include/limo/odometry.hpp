@@ -29,26 +29,26 @@ struct InputCounters {
   std::uint64_t imu_saturated_steps = 0;  ///< propagation steps with a clipped axis
   std::uint64_t points_accepted = 0;
   std::uint64_t points_nonfinite = 0;
-  std::uint64_t points_backwards = 0;     ///< earlier than the previous accepted point
-  std::uint64_t points_before_imu = 0;    ///< before the first IMU sample
-  std::uint64_t points_before_start = 0;  ///< during the static start-up (IMU initialisation)
-  std::uint64_t points_out_of_range = 0;  ///< closer than min_range or farther than max_range
+  std::uint64_t points_backwards = 0;         ///< earlier than the previous accepted point
+  std::uint64_t points_before_imu = 0;        ///< before the first IMU sample
+  std::uint64_t points_before_start = 0;      ///< during the static start-up (IMU initialisation)
+  std::uint64_t points_out_of_range = 0;      ///< closer than min_range or farther than max_range
   std::uint64_t points_dropped_realtime = 0;  ///< skipped by the real-time rule
 };
 
 /// What the pipeline did.
 struct OdometryDiagnostics {
-  std::uint64_t slices = 0;          ///< slices processed
-  std::uint64_t updates = 0;         ///< slices with a LiDAR correction
-  std::uint64_t updates_skipped = 0; ///< too few matches (state = prediction)
-  std::uint64_t updates_degenerate = 0;  ///< at least one degenerate direction
-  std::uint64_t updates_unreliable = 0;  ///< kept out of the map
+  std::uint64_t slices = 0;                ///< slices processed
+  std::uint64_t updates = 0;               ///< slices with a LiDAR correction
+  std::uint64_t updates_skipped = 0;       ///< too few matches (state = prediction)
+  std::uint64_t updates_degenerate = 0;    ///< at least one degenerate direction
+  std::uint64_t updates_unreliable = 0;    ///< kept out of the map
   std::uint64_t slices_realtime_late = 0;  ///< slices that started late under the real-time rule
   std::uint64_t rotations_mapped = 0;
-  double last_slice_ms = 0.0;        ///< processing time of the last slice (scaled in realtime mode)
+  double last_slice_ms = 0.0;  ///< processing time of the last slice (scaled in realtime mode)
   double max_slice_ms = 0.0;
-  double total_processing_s = 0.0;   ///< processing time of all slices
-  LocalizerResult last_update;       ///< diagnostics of the last correction
+  double total_processing_s = 0.0;  ///< processing time of all slices
+  LocalizerResult last_update;      ///< diagnostics of the last correction
 };
 
 class Odometry {
@@ -78,8 +78,9 @@ class Odometry {
  private:
   struct Slice {
     double t_begin;  // exclusive, where the prediction starts
-    double t_points; // exclusive, where the points start ( > t_begin when the real-time rule drops)
-    double t_end;    // inclusive
+    double
+        t_points;  // exclusive, where the points start ( > t_begin when the real-time rule drops)
+    double t_end;  // inclusive
   };
 
   void initialize_if_ready();
@@ -108,10 +109,10 @@ class Odometry {
   std::vector<ImuSample> init_samples_;
   double t_last_imu_ = 0.0;
   double t_last_point_ = -1e300;
-  double t_start_ = 0.0;       // filter start (end of the static initialisation)
-  double t_last_ = 0.0;        // end of the last processed slice
-  double realtime_next_ = 0.0; // earliest end of the next slice under the real-time rule
-  double t_mapped_ = 0.0;      // end of the last mapped rotation
+  double t_start_ = 0.0;        // filter start (end of the static initialisation)
+  double t_last_ = 0.0;         // end of the last processed slice
+  double realtime_next_ = 0.0;  // earliest end of the next slice under the real-time rule
+  double t_mapped_ = 0.0;       // end of the last mapped rotation
   std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map
 };
 

@@ -16,67 +16,70 @@ struct AccumulatorParams {
 
 /// IMU noise model (Kalibr-style continuous densities) and sensor range.
 struct ImuParams {
-  double gyr_noise_density = 1e-3;   ///< rad/s/sqrt(Hz), white noise on the gyro
-  double acc_noise_density = 1e-2;   ///< m/s^2/sqrt(Hz), white noise on the accelerometer
-  double gyr_random_walk = 1e-5;     ///< rad/s^2/sqrt(Hz), gyro bias random walk
-  double acc_random_walk = 1e-4;     ///< m/s^3/sqrt(Hz), accelerometer bias random walk
-  double gyr_range = 34.906585;      ///< rad/s, sensor full scale (2000 deg/s)
-  double acc_range = 156.9064;       ///< m/s^2, sensor full scale (16 g)
-  double saturation_margin = 0.995;  ///< fraction of the range from which an axis counts as saturated
+  double gyr_noise_density = 1e-3;  ///< rad/s/sqrt(Hz), white noise on the gyro
+  double acc_noise_density = 1e-2;  ///< m/s^2/sqrt(Hz), white noise on the accelerometer
+  double gyr_random_walk = 1e-5;    ///< rad/s^2/sqrt(Hz), gyro bias random walk
+  double acc_random_walk = 1e-4;    ///< m/s^3/sqrt(Hz), accelerometer bias random walk
+  double gyr_range = 34.906585;     ///< rad/s, sensor full scale (2000 deg/s)
+  double acc_range = 156.9064;      ///< m/s^2, sensor full scale (16 g)
+  double saturation_margin =
+      0.995;  ///< fraction of the range from which an axis counts as saturated
   double gyr_saturated_density = 3.0;   ///< rad/s/sqrt(Hz), process noise on a saturated gyro axis
   double acc_saturated_density = 30.0;  ///< m/s^2/sqrt(Hz), process noise on a saturated accel axis
-  double init_duration = 0.5;   ///< s, static IMU period averaged for gravity and gyro bias
-  double max_gap = 0.1;         ///< s, a longer IMU gap is bridged holding the last sample (counted)
+  double init_duration = 0.5;           ///< s, static IMU period averaged for gravity and gyro bias
+  double max_gap = 0.1;  ///< s, a longer IMU gap is bridged holding the last sample (counted)
 };
 
 /// Localizer: the iterated error-state Kalman filter and its point-to-plane measurement.
 struct LocalizerParams {
-  int num_neighbours = 5;            ///< map points fitted to a plane per LiDAR point
+  int num_neighbours = 5;               ///< map points fitted to a plane per LiDAR point
   double max_neighbour_distance = 2.0;  ///< m, farthest neighbour accepted for a plane
-  double plane_threshold = 0.1;      ///< m, max distance of any neighbour to the fitted plane
-  double max_residual = 1.0;         ///< m, point-to-plane residuals above this are not matches
-  double lidar_noise = 1e-3;         ///< m^2, variance of one point-to-plane residual
-  int max_iterations = 4;            ///< IEKF iterations (original: 3 + 1)
-  double convergence = 1e-3;         ///< norm of the error-state step below which iterating stops
-  double downsample_voxel = 0.5;     ///< m, voxel filter on a slice before matching (0 = off)
-  int min_matches = 10;              ///< fewer matches: the update is skipped (state = prediction)
-  double degeneracy_threshold = 0.02;  ///< eigenvalue of the pose block of H^T H / matches (seed §5.1.1)
-  bool estimate_extrinsics = true;   ///< online LiDAR-IMU extrinsic estimation
-  double init_rot_std = 1e-3;        ///< rad, initial attitude uncertainty
-  double init_pos_std = 1e-3;        ///< m, initial position uncertainty
-  double init_vel_std = 1e-2;        ///< m/s, initial velocity uncertainty
-  double init_bias_gyr_std = 1e-2;   ///< rad/s, initial gyro bias uncertainty
-  double init_bias_acc_std = 1e-1;   ///< m/s^2, initial accel bias uncertainty
-  double init_gravity_std = 1e-2;    ///< m/s^2, initial gravity uncertainty (R^3 gravity)
-  double init_ext_rot_std = 0.1;     ///< rad, initial extrinsic rotation uncertainty
-  double init_ext_pos_std = 0.1;     ///< m, initial extrinsic translation uncertainty
-  double max_rms_reliable = 0.1;     ///< m, a converged update above this residual RMS is unreliable
+  double plane_threshold = 0.1;         ///< m, max distance of any neighbour to the fitted plane
+  double min_plane_spread = 0.05;       ///< m, min std of the neighbours across their main line
+  double max_residual = 1.0;            ///< m, point-to-plane residuals above this are not matches
+  double lidar_noise = 1e-3;            ///< m^2, variance of one point-to-plane residual
+  int max_iterations = 4;               ///< IEKF iterations (original: 3 + 1)
+  double convergence = 1e-3;      ///< norm of the error-state step below which iterating stops
+  double downsample_voxel = 0.5;  ///< m, voxel filter on a slice before matching (0 = off)
+  int min_matches = 10;           ///< fewer matches: the update is skipped (state = prediction)
+  double degeneracy_threshold =
+      0.02;  ///< eigenvalue of the pose block of H^T H / matches (seed §5.1.1)
+  bool estimate_extrinsics = true;  ///< online LiDAR-IMU extrinsic estimation
+  double init_rot_std = 1e-3;       ///< rad, initial attitude uncertainty
+  double init_pos_std = 1e-3;       ///< m, initial position uncertainty
+  double init_vel_std = 1e-2;       ///< m/s, initial velocity uncertainty
+  double init_bias_gyr_std = 1e-2;  ///< rad/s, initial gyro bias uncertainty
+  double init_bias_acc_std = 1e-1;  ///< m/s^2, initial accel bias uncertainty
+  double init_gravity_std = 1e-2;   ///< m/s^2, initial gravity uncertainty (R^3 gravity)
+  double init_ext_rot_std = 0.1;    ///< rad, initial extrinsic rotation uncertainty
+  double init_ext_pos_std = 0.1;    ///< m, initial extrinsic translation uncertainty
+  double max_rms_reliable = 0.1;    ///< m, a converged update above this residual RMS is unreliable
 };
 
 /// Mapper: the map and its local box.
 struct MapperParams {
-  double voxel = 0.2;              ///< m, one map point per voxel (the ikd-tree's downsampling)
+  double voxel = 0.2;                  ///< m, one map point per voxel (the ikd-tree's downsampling)
   double local_map_half_size = 100.0;  ///< m, half side of the box kept around the car
-  double box_move_margin = 20.0;   ///< m, the box moves when the car is this close to its side
-  bool offline = true;             ///< true: map a rotation once it ended (seed §5.1.2); false: every slice
-  double rotation_period = 0.1;    ///< s, LiDAR rotation period (must be > 0)
-  double min_range = 1.0;          ///< m, closer points (the car itself) are never used
-  double max_range = 150.0;        ///< m, farther points are not used
+  double box_move_margin = 20.0;       ///< m, the box moves when the car is this close to its side
+  bool offline = true;  ///< true: map a rotation once it ended (seed §5.1.2); false: every slice
+  double rotation_period = 0.1;  ///< s, LiDAR rotation period (must be > 0)
+  double min_range = 1.0;        ///< m, closer points (the car itself) are never used
+  double max_range = 150.0;      ///< m, farther points are not used
 };
 
 /// Odometry: the pipeline's schedule and real-time rule.
 struct OdometryParams {
   /// Δt schedule since start: {until_s, dt_s}, then final_dt (seed §5.1.1 "localize intensively").
   std::vector<std::pair<double, double>> dt_schedule = {{0.5, 0.1}, {1.0, 0.05}};
-  double final_dt = 0.02;      ///< s, Δt once the schedule has ended
-  bool realtime = false;       ///< true: measure processing time and drop what cannot be processed
-  double cpu_time_scale = 1.0; ///< multiplies the measured processing time (emulates a slower CPU)
+  double final_dt = 0.02;       ///< s, Δt once the schedule has ended
+  bool realtime = false;        ///< true: measure processing time and drop what cannot be processed
+  double cpu_time_scale = 1.0;  ///< multiplies the measured processing time (emulates a slower CPU)
   bool output_imu_rate = false;  ///< step() also returns the IMU-rate propagated states
-  double max_wait = 0.2;       ///< s, a stream this far behind the other is treated as lost
-  bool map_degenerate = false; ///< false: points of degenerate updates are kept out of the map
+  double max_wait = 0.2;         ///< s, a stream this far behind the other is treated as lost
+  bool map_degenerate = false;   ///< false: points of degenerate updates are kept out of the map
   /// LiDAR-IMU extrinsic prior: pose of L in B.
-  Eigen::Vector3d p_imu_lidar = Eigen::Vector3d::Zero();         ///< m
-  Eigen::Vector3d rotvec_imu_lidar = Eigen::Vector3d::Zero();    ///< rad, rotation vector of L in B
+  Eigen::Vector3d p_imu_lidar = Eigen::Vector3d::Zero();       ///< m
+  Eigen::Vector3d rotvec_imu_lidar = Eigen::Vector3d::Zero();  ///< rad, rotation vector of L in B
 };
 
 /// Everything, with defaults.
