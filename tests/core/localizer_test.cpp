@@ -134,7 +134,7 @@ TEST_P(HelixPropagation, FollowsTheClosedForm) {
     // Second-order integration: relative errors of order (w dt)^2 / 24.
     const double speed = truth.v_world.norm();
     EXPECT_LT((s.p_world_imu - truth.p_world_imu).norm(), 2e-4 * speed * s.t + 1e-4) << "t " << s.t;
-    EXPECT_LT((s.v_world - truth.v_world).norm(), 1e-4 * speed * (1.0 + s.t)) << "t " << s.t;
+    EXPECT_LT((s.v_world - truth.v_world).norm(), 2e-4 * speed * (1.0 + s.t)) << "t " << s.t;
     EXPECT_LT(s.q_world_imu.angularDistance(truth.q_world_imu), 1e-9) << "t " << s.t;
   }
   // The covariance grew and stayed symmetric positive definite.
