@@ -1,0 +1,187 @@
+// Odometry end to end on synthetic data: an analytic room with poles and boxes, a 32-beam
+// 10 Hz spinning LiDAR (every ray at its own time) and exact IMU readings, along an
+// aggressive run (20 m/s, 500 deg/s spin bursts). Also the input validation and the
+// real-time rule.
+#include "limo/odometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "limo/so3.hpp"
+#include "synthetic.hpp"
+
+namespace {
+
+using namespace limo::synthetic;
+using Eigen::Vector3d;
+
+struct RunResult {
+  double distance = 0, final_error = 0, max_error = 0, final_rot_error_deg = 0;
+  limo::State last;
+  limo::OdometryDiagnostics diag;
+  limo::InputCounters counters;
+  std::size_t map_points = 0;
+};
+
+Eigen::Isometry3d make_pose(const Vector3d& rotvec, const Vector3d& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = limo::so3::exp(rotvec);
+  T.translation() = t;
+  return T;
+}
+
+RunResult run(limo::Params params, double duration, const Eigen::Isometry3d& T_imu_lidar) {
+  const Trajectory traj = racing_trajectory();
+  const Scene scene = racing_scene();
+  const SpinningLidar lidar;
+  const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, duration, 400.0);
+  limo::Odometry odom(params);
+  RunResult res;
+  std::size_t next_imu = 0;
+  std::vector<limo::State> states;
+  const double chunk = 0.01;
+  for (double t = 0.0; t < duration - 1e-9; t += chunk) {
+    while (next_imu < imu.size() && imu[next_imu].t <= t + chunk) odom.add(imu[next_imu++]);
+    const std::vector<limo::Point> pts = lidar.scan(scene, traj, T_imu_lidar, t, t + chunk);
+    odom.add(pts);
+    for (const limo::State& s : odom.step()) states.push_back(s);
+  }
+  EXPECT_GT(states.size(), 100u);
+  // The estimate's world is the IMU at start with z against gravity: align at the start.
+  const limo::State& s0 = states.front();
+  const Eigen::Isometry3d T_gt_est = traj.at(s0.t).T() * s0.T_world_imu().inverse();
+  Vector3d prev = traj.at(s0.t).p;
+  for (const limo::State& s : states) {
+    const TruthSample g = traj.at(s.t);
+    res.distance += (g.p - prev).norm();
+    prev = g.p;
+    const double err = (T_gt_est * s.p_world_imu - g.p).norm();
+    res.max_error = std::max(res.max_error, err);
+    res.final_error = err;
+    res.final_rot_error_deg =
+        Eigen::AngleAxisd(g.R.transpose() * T_gt_est.linear() * s.q_world_imu.toRotationMatrix()).angle() * 180 / M_PI;
+  }
+  res.last = states.back();
+  res.diag = odom.diagnostics();
+  res.counters = odom.counters();
+  res.map_points = odom.map().size();
+  return res;
+}
+
+struct E2eCase {
+  const char* name;
+  double final_dt;
+  bool offline;
+};
+
+class EndToEnd : public ::testing::TestWithParam<E2eCase> {};
+
+TEST_P(EndToEnd, AggressiveRunDriftsLessThanHalfAPercent) {
+  limo::Params p;
+  p.odometry.final_dt = GetParam().final_dt;
+  p.mapper.offline = GetParam().offline;
+  p.localizer.estimate_extrinsics = false;
+  const Eigen::Isometry3d T_il = make_pose(Vector3d(0, 0, 0), Vector3d(0.3, 0.0, 0.5));
+  p.odometry.p_imu_lidar = T_il.translation();
+  const RunResult r = run(p, 12.0, T_il);
+  std::printf("[%s] distance %.1f m, final error %.3f m (%.3f %%), max %.3f m, rot %.3f deg, updates %llu, degenerate %llu, unreliable %llu, map %zu\n",
+              GetParam().name, r.distance, r.final_error, 100 * r.final_error / r.distance, r.max_error,
+              r.final_rot_error_deg, (unsigned long long)r.diag.updates,
+              (unsigned long long)r.diag.updates_degenerate, (unsigned long long)r.diag.updates_unreliable,
+              r.map_points);
+  EXPECT_GT(r.distance, 100.0);
+  EXPECT_LT(r.final_error / r.distance, 0.005);
+  EXPECT_LT(r.max_error / r.distance, 0.01);
+  EXPECT_LT(r.final_rot_error_deg, 0.5);
+  EXPECT_GT(r.diag.updates, r.diag.slices / 2);
+}
+INSTANTIATE_TEST_SUITE_P(Schedules, EndToEnd,
+                         ::testing::Values(E2eCase{"dt20ms_offline", 0.02, true},
+                                           E2eCase{"dt5ms_offline", 0.005, true},
+                                           E2eCase{"dt100ms_offline", 0.1, true},
+                                           E2eCase{"dt20ms_online", 0.02, false}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
+  const Eigen::Isometry3d T_true = make_pose(Vector3d(0.02, -0.01, 0.03), Vector3d(0.3, 0.05, 0.5));
+  limo::Params p;
+  p.localizer.estimate_extrinsics = true;
+  p.localizer.init_gravity_std = 0.5;
+  const Vector3d rot_err = Vector3d(1, 1, -1).normalized() * (5.0 * M_PI / 180);
+  const Vector3d pos_err = Vector3d(0.06, -0.06, 0.05).normalized() * 0.10;
+  p.odometry.rotvec_imu_lidar = limo::so3::log(T_true.linear() * limo::so3::exp(rot_err));
+  p.odometry.p_imu_lidar = T_true.translation() + pos_err;
+  const RunResult r = run(p, 12.0, T_true);
+  const double rot_deg = Eigen::AngleAxisd(T_true.linear().transpose() * r.last.q_imu_lidar.toRotationMatrix()).angle() * 180 / M_PI;
+  const double pos_cm = 100 * (r.last.p_imu_lidar - T_true.translation()).norm();
+  std::printf("extrinsics: %.3f deg, %.2f cm (from 5 deg, 10 cm)\n", rot_deg, pos_cm);
+  EXPECT_LT(rot_deg, 0.5);
+  EXPECT_LT(pos_cm, 2.0);
+}
+
+TEST(OdometryInput, BadSamplesAreRejectedAndCounted) {
+  limo::Odometry odom;
+  std::vector<std::string> log;
+  odom.set_logger([&](const std::string& s) { log.push_back(s); });
+  limo::Point early;
+  early.x = 5;
+  early.t = 0.0;
+  odom.add(std::span<const limo::Point>(&early, 1));  // before any IMU sample
+  limo::ImuSample u;
+  u.t = 0.0;
+  u.acc = Vector3d(0, 0, 9.81);
+  odom.add(u);
+  odom.add(u);  // same time: backwards
+  limo::ImuSample bad = u;
+  bad.t = 0.01;
+  bad.gyr.x() = std::nan("");
+  odom.add(bad);
+  limo::Point nanp;
+  nanp.x = std::nanf("");
+  nanp.t = 0.01;
+  odom.add(std::span<const limo::Point>(&nanp, 1));
+  limo::Point a = early, b = early;
+  a.t = 0.02;
+  b.t = 0.015;
+  const limo::Point ab[] = {a, b};
+  odom.add(ab);
+  const limo::InputCounters& c = odom.counters();
+  EXPECT_EQ(c.points_before_imu, 1u);
+  EXPECT_EQ(c.imu_backwards, 1u);
+  EXPECT_EQ(c.imu_nonfinite, 1u);
+  EXPECT_EQ(c.points_nonfinite, 1u);
+  EXPECT_EQ(c.points_backwards, 1u);
+  EXPECT_EQ(c.points_accepted, 1u);
+  EXPECT_EQ(log.size(), 5u);
+  EXPECT_TRUE(odom.step().empty());  // not initialised yet: nothing, and no crash
+}
+
+TEST(OdometryInput, InvalidParametersNameTheField) {
+  limo::Params p;
+  p.mapper.rotation_period = 0.0;
+  try {
+    limo::Odometry odom(p);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mapper.rotation_period"), std::string::npos);
+  }
+}
+
+TEST(OdometryRealtime, SlowProcessingDropsPointsButKeepsTracking) {
+  limo::Params p;
+  p.localizer.estimate_extrinsics = false;
+  p.odometry.realtime = true;
+  p.odometry.cpu_time_scale = 30.0;  // emulate a CPU 30x slower than this one
+  const Eigen::Isometry3d T_il = make_pose(Vector3d::Zero(), Vector3d(0.3, 0.0, 0.5));
+  p.odometry.p_imu_lidar = T_il.translation();
+  const RunResult r = run(p, 6.0, T_il);
+  std::printf("realtime: dropped %llu points, %llu late slices, error %.3f m over %.1f m\n",
+              (unsigned long long)r.counters.points_dropped_realtime,
+              (unsigned long long)r.diag.slices_realtime_late, r.final_error, r.distance);
+  EXPECT_GT(r.counters.points_dropped_realtime, 0u);
+  EXPECT_GT(r.diag.slices_realtime_late, 0u);
+  EXPECT_LT(r.final_error / r.distance, 0.02);
+}
+
+}  // namespace
