@@ -1,3 +1,6 @@
 limo_add_gtest(core_so3_test SOURCES so3_test.cpp LIBS limo_core)
 limo_add_gtest(core_localizer_test SOURCES localizer_test.cpp LIBS limo_core)
 limo_add_gtest(core_odometry_test SOURCES odometry_test.cpp LIBS limo_core)
+limo_add_gtest(core_compensator_test SOURCES compensator_test.cpp LIBS limo_core)
+limo_add_gtest(core_accumulator_test SOURCES accumulator_test.cpp LIBS limo_core)
+limo_add_gtest(core_mapper_test SOURCES mapper_test.cpp LIBS limo_core)

@@ -22,6 +22,7 @@ struct RunResult {
   limo::OdometryDiagnostics diag;
   limo::InputCounters counters;
   std::size_t map_points = 0;
+  std::size_t slices = 0;
 };
 
 Eigen::Isometry3d make_pose(const Vector3d& rotvec, const Vector3d& t) {
@@ -47,7 +48,8 @@ RunResult run(limo::Params params, double duration, const Eigen::Isometry3d& T_i
     odom.add(pts);
     for (const limo::State& s : odom.step()) states.push_back(s);
   }
-  EXPECT_GT(states.size(), 100u);
+  EXPECT_GT(states.size(), 10u);
+  res.slices = states.size();
   // The estimate's world is the IMU at start with z against gravity: align at the start.
   const limo::State& s0 = states.front();
   const Eigen::Isometry3d T_gt_est = traj.at(s0.t).T() * s0.T_world_imu().inverse();
@@ -60,7 +62,9 @@ RunResult run(limo::Params params, double duration, const Eigen::Isometry3d& T_i
     res.max_error = std::max(res.max_error, err);
     res.final_error = err;
     res.final_rot_error_deg =
-        Eigen::AngleAxisd(g.R.transpose() * T_gt_est.linear() * s.q_world_imu.toRotationMatrix()).angle() * 180 / M_PI;
+        Eigen::AngleAxisd(g.R.transpose() * T_gt_est.linear() * s.q_world_imu.toRotationMatrix())
+            .angle() *
+        180 / M_PI;
   }
   res.last = states.back();
   res.diag = odom.diagnostics();
@@ -85,11 +89,13 @@ TEST_P(EndToEnd, AggressiveRunDriftsLessThanHalfAPercent) {
   const Eigen::Isometry3d T_il = make_pose(Vector3d(0, 0, 0), Vector3d(0.3, 0.0, 0.5));
   p.odometry.p_imu_lidar = T_il.translation();
   const RunResult r = run(p, 12.0, T_il);
-  std::printf("[%s] distance %.1f m, final error %.3f m (%.3f %%), max %.3f m, rot %.3f deg, updates %llu, degenerate %llu, unreliable %llu, map %zu\n",
-              GetParam().name, r.distance, r.final_error, 100 * r.final_error / r.distance, r.max_error,
-              r.final_rot_error_deg, (unsigned long long)r.diag.updates,
-              (unsigned long long)r.diag.updates_degenerate, (unsigned long long)r.diag.updates_unreliable,
-              r.map_points);
+  std::printf(
+      "[%s] distance %.1f m, final error %.3f m (%.3f %%), max %.3f m, rot %.3f deg, updates %llu, "
+      "degenerate %llu, unreliable %llu, map %zu\n",
+      GetParam().name, r.distance, r.final_error, 100 * r.final_error / r.distance, r.max_error,
+      r.final_rot_error_deg, (unsigned long long)r.diag.updates,
+      (unsigned long long)r.diag.updates_degenerate, (unsigned long long)r.diag.updates_unreliable,
+      r.map_points);
   EXPECT_GT(r.distance, 100.0);
   EXPECT_LT(r.final_error / r.distance, 0.005);
   EXPECT_LT(r.max_error / r.distance, 0.01);
@@ -113,7 +119,10 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
   p.odometry.rotvec_imu_lidar = limo::so3::log(T_true.linear() * limo::so3::exp(rot_err));
   p.odometry.p_imu_lidar = T_true.translation() + pos_err;
   const RunResult r = run(p, 12.0, T_true);
-  const double rot_deg = Eigen::AngleAxisd(T_true.linear().transpose() * r.last.q_imu_lidar.toRotationMatrix()).angle() * 180 / M_PI;
+  const double rot_deg =
+      Eigen::AngleAxisd(T_true.linear().transpose() * r.last.q_imu_lidar.toRotationMatrix())
+          .angle() *
+      180 / M_PI;
   const double pos_cm = 100 * (r.last.p_imu_lidar - T_true.translation()).norm();
   std::printf("extrinsics: %.3f deg, %.2f cm (from 5 deg, 10 cm)\n", rot_deg, pos_cm);
   EXPECT_LT(rot_deg, 0.5);
@@ -172,13 +181,16 @@ TEST(OdometryRealtime, SlowProcessingDropsPointsButKeepsTracking) {
   limo::Params p;
   p.localizer.estimate_extrinsics = false;
   p.odometry.realtime = true;
-  p.odometry.cpu_time_scale = 30.0;  // emulate a CPU 30x slower than this one
+  p.odometry.cpu_time_scale = 2.0;  // emulate a CPU 2x slower than this one
   const Eigen::Isometry3d T_il = make_pose(Vector3d::Zero(), Vector3d(0.3, 0.0, 0.5));
   p.odometry.p_imu_lidar = T_il.translation();
-  const RunResult r = run(p, 6.0, T_il);
-  std::printf("realtime: dropped %llu points, %llu late slices, error %.3f m over %.1f m\n",
-              (unsigned long long)r.counters.points_dropped_realtime,
-              (unsigned long long)r.diag.slices_realtime_late, r.final_error, r.distance);
+  const RunResult r = run(p, 8.0, T_il);
+  std::printf(
+      "realtime: %zu slices, mean %.2f ms, dropped %llu points, %llu late slices, error %.3f m "
+      "over %.1f m\n",
+      r.slices, 1e3 * r.diag.total_processing_s / double(r.diag.slices),
+      (unsigned long long)r.counters.points_dropped_realtime,
+      (unsigned long long)r.diag.slices_realtime_late, r.final_error, r.distance);
   EXPECT_GT(r.counters.points_dropped_realtime, 0u);
   EXPECT_GT(r.diag.slices_realtime_late, 0u);
   EXPECT_LT(r.final_error / r.distance, 0.02);

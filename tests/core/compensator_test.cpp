@@ -1,0 +1,103 @@
+// Compensator: a sweep taken on a known aggressive trajectory (20 m/s, 500 deg/s) is
+// deskewed with IMU integration and compared with the true static scene.
+#include "limo/compensator.hpp"
+
+#include <gtest/gtest.h>
+
+#include "limo/so3.hpp"
+#include "synthetic.hpp"
+
+namespace {
+
+using namespace limo::synthetic;
+using Eigen::Vector3d;
+
+struct Motion {
+  const char* name;
+  double speed;     // m/s
+  double yaw_rate;  // rad/s
+  double weave;     // m, lateral sinusoid amplitude (adds acceleration)
+};
+
+Trajectory moving(const Motion& m) {
+  return Trajectory{[=](Jet t, Jet p[3], Jet e[3]) {
+    p[0] = Jet(m.speed) * t;
+    p[1] = Jet(m.weave) * sin(Jet(6.0) * t);
+    p[2] = Jet(1.0) + Jet(0.1) * sin(Jet(4.0) * t);
+    e[0] = Jet(0.05) * sin(Jet(3.0) * t);
+    e[1] = Jet(0.03) * cos(Jet(5.0) * t);
+    e[2] = Jet(m.yaw_rate) * t;
+  }};
+}
+
+class Deskew : public ::testing::TestWithParam<Motion> {};
+
+TEST_P(Deskew, RecoversTheStaticSceneToAMillimetre) {
+  const Trajectory traj = moving(GetParam());
+  const Scene scene = racing_scene();
+  const SpinningLidar lidar;
+  Eigen::Isometry3d T_il = Eigen::Isometry3d::Identity();
+  T_il.linear() = limo::so3::exp(Vector3d(0.01, 0.02, 0.5));
+  T_il.translation() = Vector3d(0.4, -0.1, 0.6);
+  const double t0 = 0.3, t1 = 0.4;  // one full rotation
+  const std::vector<limo::Point> pts = lidar.scan(scene, traj, T_il, t0, t1);
+  ASSERT_GT(pts.size(), 5000u);
+  const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 1000.0);
+  // The only state given is the true one at the sweep start.
+  limo::State x0;
+  const TruthSample g0 = traj.at(t0);
+  x0.t = t0;
+  x0.q_world_imu = Eigen::Quaterniond(g0.R);
+  x0.p_world_imu = g0.p;
+  x0.v_world = g0.v;
+  x0.gravity = Vector3d(0, 0, -kGravity);
+  x0.q_imu_lidar = Eigen::Quaterniond(T_il.linear());
+  x0.p_imu_lidar = T_il.translation();
+  const std::vector<limo::State> states{x0};
+  const limo::Compensator comp;
+  const std::vector<Vector3d> out = comp.deskew(pts, states, imu, t1);
+  ASSERT_EQ(out.size(), pts.size());
+  // Reference: each point's true world position seen from the LiDAR pose at t1.
+  const Eigen::Isometry3d T_end_inv = (traj.at(t1).T() * T_il).inverse();
+  double max_err = 0, max_skew = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vector3d world = traj.at(pts[i].t).T() * T_il * pts[i].xyz();
+    const Vector3d truth = T_end_inv * world;
+    max_err = std::max(max_err, (out[i] - truth).norm());
+    max_skew = std::max(max_skew, (pts[i].xyz() - truth).norm());
+  }
+  EXPECT_LT(max_err, 1e-3) << "distortion before deskewing: " << max_skew << " m";
+  EXPECT_GT(max_skew, 1.0);  // the sweep really was distorted
+  // World-frame version: same points, each through its own pose.
+  const std::vector<Vector3d> world = comp.to_world(pts, states, imu);
+  double max_world = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    max_world =
+        std::max(max_world, (world[i] - traj.at(pts[i].t).T() * T_il * pts[i].xyz()).norm());
+  }
+  EXPECT_LT(max_world, 1e-3);
+}
+INSTANTIATE_TEST_SUITE_P(Aggressive, Deskew,
+                         ::testing::Values(Motion{"fast_spin", 20.0, 500.0 * M_PI / 180, 0.5},
+                                           Motion{"fast_straight", 20.0, 0.0, 1.0},
+                                           Motion{"spin_in_place", 0.0, 500.0 * M_PI / 180, 0.0}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Deskew, LaterStatesOverrideIntegration) {
+  // Two states: integration restarts at the second, so a wrong velocity there shows.
+  limo::State a, b;
+  a.t = 0.0;
+  b.t = 0.05;
+  b.p_world_imu = Vector3d(1.0, 0, 0);
+  b.v_world = Vector3d(0, 0, 0);
+  std::vector<limo::ImuSample> imu(2);
+  imu[0].t = 0.0;
+  imu[1].t = 1.0;
+  imu[0].acc = imu[1].acc = Vector3d(0, 0, 9.81);
+  const limo::Compensator comp;
+  const std::vector<limo::State> states{a, b};
+  EXPECT_NEAR(comp.pose_at(0.02, states, imu).translation().x(), 0.0, 1e-12);
+  EXPECT_NEAR(comp.pose_at(0.07, states, imu).translation().x(), 1.0, 1e-12);
+}
+
+}  // namespace

@@ -1,0 +1,92 @@
+// Mapper: kNN against brute force, one point per voxel (the one nearest the centre), and
+// the local box that follows the car.
+#include "limo/mapper.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace {
+
+using Eigen::Vector3d;
+
+class MapperKnn : public ::testing::TestWithParam<double> {};  // max distance
+
+TEST_P(MapperKnn, MatchesBruteForce) {
+  limo::MapperParams params;
+  params.voxel = 0.0;  // no downsampling: compare every point
+  limo::Mapper map(params);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-10, 10);
+  std::vector<Vector3d> pts;
+  for (int i = 0; i < 5000; ++i) pts.emplace_back(u(rng), u(rng), 0.2 * u(rng));
+  map.add(pts, Vector3d::Zero());
+  ASSERT_EQ(map.size(), pts.size());
+  const double max_d = GetParam();
+  std::vector<Vector3d> got;
+  for (int q = 0; q < 300; ++q) {
+    const Vector3d query(u(rng), u(rng), 0.2 * u(rng));
+    map.nearest(query, 5, max_d, got);
+    std::vector<double> d;
+    for (const Vector3d& p : pts) {
+      const double dist = (p - query).norm();
+      if (dist <= max_d) d.push_back(dist);
+    }
+    std::sort(d.begin(), d.end());
+    ASSERT_EQ(got.size(), std::min<std::size_t>(5, d.size()));
+    for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR((got[i] - query).norm(), d[i], 1e-5);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Radii, MapperKnn, ::testing::Values(0.3, 1.0, 2.0, 5.0));
+
+TEST(Mapper, KeepsOnePointPerVoxelNearestItsCentre) {
+  limo::MapperParams params;
+  params.voxel = 0.5;
+  limo::Mapper map(params);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0.0, 2.0);
+  std::vector<Vector3d> pts;
+  for (int i = 0; i < 4000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  for (std::size_t i = 0; i < pts.size(); i += 500) {
+    map.add(std::span<const Vector3d>(pts).subspan(i, 500), Vector3d::Zero());
+  }
+  ASSERT_EQ(map.size(), 64u);  // 4 x 4 x 4 voxels
+  for (const Eigen::Vector3f& m : map.points()) {
+    const Vector3d c = ((m.cast<double>() / 0.5).array().floor() + 0.5) * 0.5;
+    double best = 1e9;
+    for (const Vector3d& p : pts)
+      if (((p / 0.5).array().floor() == (m.cast<double>() / 0.5).array().floor()).all())
+        best = std::min(best, (p - c).norm());
+    EXPECT_NEAR((m.cast<double>() - c).norm(), best, 1e-6);
+  }
+}
+
+TEST(Mapper, LocalBoxFollowsTheCarAndBoundsMemory) {
+  limo::MapperParams params;
+  params.voxel = 0.5;
+  params.local_map_half_size = 30.0;
+  params.box_move_margin = 10.0;
+  limo::Mapper map(params);
+  std::size_t max_size = 0;
+  for (int k = 0; k < 200; ++k) {  // drive 1 km along x, mapping a wall at y = 5
+    const double x = 5.0 * k;
+    std::vector<Vector3d> wall;
+    for (double dx = -20; dx <= 20; dx += 0.25)
+      for (double z = 0; z <= 3; z += 0.25) wall.emplace_back(x + dx, 5.0, z);
+    map.add(wall, Vector3d(x, 0, 0));
+    max_size = std::max(max_size, map.size());
+    const limo::Mapper::Box& b = map.local_box();
+    EXPECT_GE(x, b.min.x() + params.box_move_margin - 5.0);
+    EXPECT_LE(x, b.max.x() - params.box_move_margin + 5.0);
+    for (const Eigen::Vector3f& p : map.points()) {
+      ASSERT_GE(p.x(), b.min.x() - 1e-3);
+      ASSERT_LE(p.x(), b.max.x() + 1e-3);
+    }
+  }
+  // At most a 60 m box of wall: 120 x 7 voxels (+ the just-inserted).
+  EXPECT_LT(max_size, 1200u);
+}
+
+}  // namespace
