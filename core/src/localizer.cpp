@@ -206,7 +206,7 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
     Matrix3d C = Matrix3d::Zero();
     for (const Vector3d& n : nbrs) C += (n - c) * (n - c).transpose();
     Eigen::SelfAdjointEigenSolver<Matrix3d> es;
-    es.compute(C);
+    es.computeDirect(C);
     const Vector3d normal = es.eigenvectors().col(0);
     // Neighbours along a line (one scan ring) leave the normal undetermined: reject them.
     const double spread2 = params_.min_plane_spread * params_.min_plane_spread;

@@ -5,7 +5,7 @@
 namespace limo {
 
 Mapper::Mapper(const MapperParams& params)
-    : params_(params), map_(std::make_unique<detail::VoxelGridMap>(float(params.voxel))) {}
+    : params_(params), map_(std::make_unique<detail::VoxelGridMap>(float(params.voxel), 1.0f)) {}
 Mapper::~Mapper() = default;
 Mapper::Mapper(Mapper&&) noexcept = default;
 Mapper& Mapper::operator=(Mapper&&) noexcept = default;

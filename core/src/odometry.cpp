@@ -227,7 +227,12 @@ std::vector<Eigen::Vector3d> Odometry::downsample(
     };
     if (seen.insert((c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z())).second) out.push_back(p);
   }
-  return out;
+  const std::size_t max_points = std::size_t(std::max(0, params_.localizer.max_points));
+  if (max_points == 0 || out.size() <= max_points) return out;
+  std::vector<Eigen::Vector3d> even;  // evenly spread over the slice (time order)
+  even.reserve(max_points);
+  for (std::size_t i = 0; i < max_points; ++i) even.push_back(out[i * out.size() / max_points]);
+  return even;
 }
 
 std::vector<State> Odometry::spread_correction(std::vector<State> propagated,

@@ -41,7 +41,8 @@ struct LocalizerParams {
   int max_iterations = 4;               ///< IEKF iterations (original: 3 + 1)
   double convergence = 1e-3;      ///< norm of the error-state step below which iterating stops
   double downsample_voxel = 0.5;  ///< m, voxel filter on a slice before matching (0 = off)
-  int min_matches = 10;           ///< fewer matches: the update is skipped (state = prediction)
+  int max_points = 0;    ///< after the voxel filter, keep at most this many (evenly; 0 = all)
+  int min_matches = 10;  ///< fewer matches: the update is skipped (state = prediction)
   double degeneracy_threshold =
       0.02;  ///< eigenvalue of the pose block of H^T H / matches (seed §5.1.1)
   bool estimate_extrinsics = true;  ///< online LiDAR-IMU extrinsic estimation

@@ -1,0 +1,98 @@
+// Time per update of the whole pipeline at Δt = 10 ms on a synthetic 32-beam, 10 Hz stream
+// (the aggressive run of the core tests), and the real-time factor on one core.
+// The sensor data are generated before timing; only Odometry::add/step are timed.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+#include "limo/odometry.hpp"
+#include "synthetic.hpp"
+
+namespace {
+
+using namespace limo::synthetic;
+
+struct Stream {
+  std::vector<std::vector<limo::ImuSample>> imu;  // per 10 ms chunk
+  std::vector<std::vector<limo::Point>> points;   // per 10 ms chunk
+  double duration = 0;
+};
+
+const Stream& stream() {
+  static const Stream s = [] {
+    Stream out;
+    out.duration = 12.0;
+    const Trajectory traj = racing_trajectory();
+    const Scene scene = racing_scene();
+    const SpinningLidar lidar;
+    Eigen::Isometry3d T_il = Eigen::Isometry3d::Identity();
+    T_il.translation() = Eigen::Vector3d(0.3, 0.0, 0.5);
+    const std::vector<limo::ImuSample> imu =
+        imu_stream(traj, 0.0, out.duration, 400.0, 0.02, 0.002);
+    std::size_t k = 0;
+    for (double t = 0.0; t < out.duration - 1e-9; t += 0.01) {
+      std::vector<limo::ImuSample> chunk;
+      while (k < imu.size() && imu[k].t <= t + 0.01) chunk.push_back(imu[k++]);
+      out.imu.push_back(std::move(chunk));
+      out.points.push_back(lidar.scan(scene, traj, T_il, t, t + 0.01));
+    }
+    return out;
+  }();
+  return s;
+}
+
+void BM_OdometryUpdate(benchmark::State& state) {
+  const Stream& s = stream();
+  limo::Params params;
+  params.odometry.dt_schedule.clear();
+  params.odometry.final_dt = 0.01;
+  params.odometry.p_imu_lidar = Eigen::Vector3d(0.3, 0.0, 0.5);
+  params.localizer.estimate_extrinsics = state.range(0) != 0;
+  params.localizer.max_points = int(state.range(1));
+  std::vector<double> per_update_ms;
+  double total_s = 0, cpu_s = 0;
+  for (auto _ : state) {
+    const std::clock_t c0 = std::clock();
+    limo::Odometry odom(params);
+    per_update_ms.clear();
+    total_s = 0;
+    for (std::size_t i = 0; i < s.imu.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const limo::ImuSample& u : s.imu[i]) odom.add(u);
+      odom.add(s.points[i]);
+      const std::vector<limo::State> out = odom.step();
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      total_s += dt;
+      if (!out.empty()) per_update_ms.push_back(1e3 * dt / double(out.size()));
+      benchmark::DoNotOptimize(out.data());
+    }
+    cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  }
+  std::sort(per_update_ms.begin(), per_update_ms.end());
+  const auto pct = [&](double q) {
+    return per_update_ms.empty() ? 0.0
+                                 : per_update_ms[std::size_t(q * double(per_update_ms.size() - 1))];
+  };
+  state.counters["update_ms_p50"] = pct(0.5);
+  state.counters["update_ms_p99"] = pct(0.99);
+  state.counters["realtime_factor_wall"] = s.duration / total_s;
+  state.counters["realtime_factor_cpu"] = s.duration / cpu_s;
+  state.counters["updates"] = double(per_update_ms.size());
+}
+// Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter).
+BENCHMARK(BM_OdometryUpdate)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 200})
+    ->Args({1, 100})
+    ->ArgNames({"extrinsics", "max_points"})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
