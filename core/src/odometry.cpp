@@ -141,66 +141,74 @@ std::vector<State> Odometry::step() {
     const std::optional<Slice> slice = next_slice();
     if (!slice) break;
     const auto clock_start = std::chrono::steady_clock::now();
-    const double t1 = slice->t_begin, t2 = slice->t_end;
     // 2. Predict: IMU propagation from the last corrected state to t (IMU-rate states).
-    const std::vector<ImuSample> imu = accumulator_.imu_covering(t1, t2);
-    const State start = localizer_.state();
-    std::vector<State> propagated = localizer_.predict(imu, t2);
-    const State predicted = localizer_.state();
+    const std::vector<ImuSample> imu = accumulator_.imu_covering(slice->t_begin, slice->t_end);
+    std::vector<State> states{localizer_.state()};
+    const std::vector<State> propagated = localizer_.predict(imu, slice->t_end);
+    states.insert(states.end(), propagated.begin(), propagated.end());
     // 3. Compensate: deskew the slice's points to t with those states, then downsample.
-    const std::vector<Point> points = accumulator_.points(slice->t_points, t2);
-    counters_.points_dropped_realtime += accumulator_.num_points(t1, slice->t_points);
-    std::vector<State> chain{start};
-    chain.insert(chain.end(), propagated.begin(), propagated.end());
+    const std::vector<Point> points = accumulator_.points(slice->t_points, slice->t_end);
     const std::vector<Eigen::Vector3d> deskewed =
-        downsample(compensator_.deskew(points, chain, imu, t2));
+        downsample(compensator_.deskew(points, states, imu, slice->t_end));
     // 4. Localize: correct the state against the map (once the first rotation built it).
     LocalizerResult result;
     if (!mapper_.empty() && !deskewed.empty()) result = localizer_.update(deskewed, mapper_);
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
     corrected.corrected = result.updated;
-    propagated = spread_correction(std::move(propagated), corrected, t1);
-    for (const State& x : propagated) accumulator_.add(x);
-    // 6. Keep doubtful slices out of the map; map what is due (offline: ended rotations).
-    const bool degenerate = result.degenerate_directions > 0;
-    const bool unreliable = (!mapper_.empty() && !result.updated) ||
-                            (result.updated && !result.converged &&
-                             result.residual_rms > params_.localizer.max_rms_reliable) ||
-                            (degenerate && !params_.odometry.map_degenerate);
-    if (unreliable) unmappable_.emplace_back(t1, t2);
-    t_last_ = t2;
+    const std::vector<State> slice_states =
+        spread_correction(propagated, corrected, slice->t_begin);
+    for (const State& x : slice_states) accumulator_.add(x);
+    // 6. Map: keep doubtful slices out, then map what is due (offline: ended rotations).
+    if (!trusted(result)) unmappable_.emplace_back(slice->t_begin, slice->t_end);
+    t_last_ = slice->t_end;
     map_ended_rotations();
-    // 7. Book-keeping: outputs, diagnostics, memory, real-time budget.
+    // 7. Output and book-keeping (diagnostics, memory, real-time budget).
     if (params_.odometry.output_imu_rate) {
-      out.insert(out.end(), propagated.begin(), propagated.end());
+      out.insert(out.end(), slice_states.begin(), slice_states.end());
     } else {
-      out.push_back(propagated.empty() ? corrected : propagated.back());
+      out.push_back(slice_states.back());
     }
-    (void)predicted;
-    ++diagnostics_.slices;
-    diagnostics_.updates += result.updated;
-    diagnostics_.updates_skipped += !result.updated;
-    diagnostics_.updates_degenerate += degenerate;
-    diagnostics_.updates_unreliable += unreliable;
-    if (result.updated) diagnostics_.last_update = result;
-    accumulator_.release(t_mapped_);
-    while (!unmappable_.empty() &&
-           unmappable_.front().second < t_mapped_ - params_.mapper.rotation_period)
-      unmappable_.pop_front();
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count() *
-        (params_.odometry.realtime ? params_.odometry.cpu_time_scale : 1.0);
-    diagnostics_.last_slice_ms = 1e3 * seconds;
-    diagnostics_.max_slice_ms = std::max(diagnostics_.max_slice_ms, 1e3 * seconds);
-    diagnostics_.total_processing_s += seconds;
-    if (params_.odometry.realtime && seconds > t2 - slice->t_points) {
-      // Real-time rule (seed §5.1.1): the next update takes the latest (t - Δt, t].
-      realtime_next_ = t2 + seconds;
-      ++diagnostics_.slices_realtime_late;
-    }
+    record(*slice, result, std::chrono::steady_clock::now() - clock_start);
   }
   return out;
+}
+
+bool Odometry::trusted(const LocalizerResult& r) const {
+  if (mapper_.empty()) return true;  // the first rotation builds the map
+  const bool diverged =
+      !r.updated || (!r.converged && r.residual_rms > params_.localizer.max_rms_reliable);
+  const bool degenerate = r.degenerate_directions > 0 && !params_.odometry.map_degenerate;
+  return !diverged && !degenerate;
+}
+
+void Odometry::record(const Slice& slice, const LocalizerResult& result,
+                      std::chrono::steady_clock::duration elapsed) {
+  counters_.imu_saturated_steps = std::uint64_t(localizer_.saturated_steps());
+  counters_.points_dropped_realtime += accumulator_.num_points(slice.t_begin, slice.t_points);
+  ++diagnostics_.slices;
+  diagnostics_.updates += result.updated;
+  diagnostics_.updates_skipped += !result.updated;
+  diagnostics_.updates_degenerate += result.degenerate_directions > 0;
+  diagnostics_.updates_unreliable += !trusted(result);
+  if (result.updated) diagnostics_.last_update = result;
+  // Bounded memory: data older than the horizon before the last mapped rotation goes.
+  accumulator_.release(t_mapped_);
+  while (!unmappable_.empty() &&
+         unmappable_.front().second < t_mapped_ - params_.mapper.rotation_period) {
+    unmappable_.pop_front();
+  }
+  const double seconds = std::chrono::duration<double>(elapsed).count() *
+                         (params_.odometry.realtime ? params_.odometry.cpu_time_scale : 1.0);
+  diagnostics_.last_slice_ms = 1e3 * seconds;
+  diagnostics_.max_slice_ms = std::max(diagnostics_.max_slice_ms, 1e3 * seconds);
+  diagnostics_.total_processing_s += seconds;
+  if (params_.odometry.realtime && seconds > slice.t_end - slice.t_points) {
+    // Real-time rule (seed §5.1.1): the next update takes the latest (t - Δt, t], the
+    // points in between are dropped (counted when that slice is processed).
+    realtime_next_ = slice.t_end + seconds;
+    ++diagnostics_.slices_realtime_late;
+  }
 }
 
 std::optional<State> Odometry::latest_state() const {

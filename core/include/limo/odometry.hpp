@@ -3,6 +3,7 @@
 // ("localize intensively") and maps each rotation once it has ended ("map offline").
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -89,6 +90,9 @@ class Odometry {
   std::vector<Eigen::Vector3d> downsample(const std::vector<Eigen::Vector3d>& points) const;
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
+  bool trusted(const LocalizerResult& result) const;
+  void record(const Slice& slice, const LocalizerResult& result,
+              std::chrono::steady_clock::duration elapsed);
   void map_ended_rotations();
   void map_interval(double t1, double t2);
   bool mappable(double t1, double t2) const;
