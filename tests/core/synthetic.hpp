@@ -244,10 +244,14 @@ inline Trajectory racing_trajectory(double t_static = 1.0, double peak_speed = 2
     const Jet th = Jet(w) * ramp_integral(t, t_static, 3.0) - Jet(M_PI / 2);
     p[0] = Jet(a) * cos(th);
     p[1] = Jet(b) * sin(th) + Jet(b);
-    const double moving = t.v > t_static ? 1.0 : 0.0;
-    p[2] = Jet(1.0) + Jet(0.05 * moving) * sin(Jet(3.0) * (t - Jet(t_static)));
-    e[0] = Jet(0.03 * moving) * sin(Jet(2.1) * (t - Jet(t_static)));
-    e[1] = Jet(0.02 * moving) * sin(Jet(1.7) * (t - Jet(t_static)));
+    // Heave, roll and pitch start from rest: 1 - cos has zero value and rate at t_static
+    // (a rate jump would be an impulse the IMU cannot see).
+    const auto onset = [&](double amp, double w) {
+      return t.v > t_static ? Jet(amp) * (Jet(1.0) - cos(Jet(w) * (t - Jet(t_static)))) : Jet(0.0);
+    };
+    p[2] = Jet(1.0) + onset(0.05, 3.0);
+    e[0] = onset(0.03, 2.1);
+    e[1] = onset(0.02, 1.7);
     e[2] = th + Jet(M_PI / 2) + spin_burst(t, t_static + 5.0, burst_T, 2 * M_PI) -
            spin_burst(t, t_static + 8.0, burst_T, 2 * M_PI);
   }};
