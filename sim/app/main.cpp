@@ -7,6 +7,9 @@ int main(int argc, char** argv) {
   CLI::App app{"limo-velo-sim: LiDAR-inertial odometry in a simulation-in-the-loop harness"};
   app.require_subcommand(1);
   limo::sim::app::register_eval(app);
+  limo::sim::app::register_run(app);
+  limo::sim::app::register_export(app);
+  limo::sim::app::register_summary(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

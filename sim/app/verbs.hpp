@@ -12,5 +12,11 @@ inline constexpr int kExitBadInput = 2;
 
 /// `limo eval`: trajectory metrics of an estimate against ground truth, JSON on stdout.
 void register_eval(CLI::App& app);
+/// `limo run`: a scenario in the loop, its run folder, exit 0 pass / 1 fail / 2 bad input.
+void register_run(CLI::App& app);
+/// `limo export`: a scenario's sensor streams in a KITTI-like layout.
+void register_export(CLI::App& app);
+/// `limo summary`: the table of a results folder's runs.
+void register_summary(CLI::App& app);
 
 }  // namespace limo::sim::app

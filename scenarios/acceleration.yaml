@@ -1,0 +1,18 @@
+# FS acceleration event (rules D5): 75 m flat out from a standing start, then braking.
+name: acceleration
+description: "FS acceleration: 75 m at full throttle to > 20 m/s, then braking to a stop"
+seed: 1
+duration: 16.0
+track:
+  source: acceleration
+  acceleration: {length: 75.0, braking_length: 100.0}
+driver:
+  max_speed: 40.0
+sensors:
+  lidar: {model: HDL-32E}
+criteria:
+  - {metric: gt.peak_speed_mps, min: 20.0}
+  - {metric: error.seed_relative_pct, max: 1.0}
+  - {metric: error.max_pos_err_m, max: 0.3}
+  - {metric: error.max_yaw_err_deg, max: 1.0}
+  - {metric: map.p95_to_surface_m, max: 0.03}

@@ -1,0 +1,13 @@
+# The aggressive run: >= 20 m/s and >= 500 deg/s (from ground truth) in one run.
+base: base/spin.yaml
+name: aggressive
+description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
+sensors:
+  lidar: {model: HDL-32E}
+criteria:
+  - {metric: gt.peak_speed_mps, min: 20.0}
+  - {metric: gt.peak_yaw_rate_dps, min: 500.0}
+  - {metric: error.seed_relative_pct, max: 2.0}
+  - {metric: error.max_pos_err_m, max: 0.5}
+  - {metric: error.max_yaw_err_deg, max: 3.0}
+  - {metric: map.p95_to_surface_m, max: 0.03}

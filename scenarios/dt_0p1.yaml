@@ -1,0 +1,9 @@
+# Variant of base/lap.yaml: Δt = 0.1 s slices (one per rotation).
+base: base/lap.yaml
+name: dt_0p1
+description: "Δt = 0.1 s slices (one per rotation)"
+core: {odometry: {dt_schedule: [], final_dt: 0.1}}
+criteria:
+  - {metric: error.seed_relative_pct, max: 1.0}
+  - {metric: error.max_pos_err_m, max: 0.3}
+  - {metric: map.p95_to_surface_m, max: 0.03}

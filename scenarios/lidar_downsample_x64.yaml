@@ -1,0 +1,9 @@
+# Variant of base/lap.yaml: LiDAR stream downsampled x64 (every 64th point).
+base: base/lap.yaml
+name: lidar_downsample_x64
+description: "LiDAR stream downsampled x64 (every 64th point)"
+faults: {lidar_keep_every: 64}
+criteria:
+  - {metric: error.seed_relative_pct, max: 2.0}
+  - {metric: error.max_pos_err_m, max: 0.5}
+  - {metric: map.p95_to_surface_m, max: 0.03}

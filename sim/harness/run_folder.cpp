@@ -1,0 +1,108 @@
+#include "harness/run_folder.hpp"
+
+#include <bit>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "limo/sim/metrics/trajectory_io.hpp"
+
+namespace limo::sim::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::ofstream open_out(const fs::path& path, std::ios::openmode mode = std::ios::out) {
+  std::ofstream out(path, mode);
+  if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
+  return out;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out = open_out(path);
+  out << text;
+  if (!out) throw std::runtime_error(path.string() + ": write failed");
+}
+
+void write_timeseries(const fs::path& path, const std::vector<TimeseriesRow>& rows) {
+  std::ofstream out = open_out(path);
+  out << "t,speed_mps,yaw_rate_dps,pos_err_m,yaw_err_deg,err_x_m,err_y_m,err_z_m,"
+         "err_roll_deg,err_pitch_deg,lateral_err_m\n";
+  char line[512];
+  for (const TimeseriesRow& r : rows) {
+    std::snprintf(line, sizeof line, "%.4f,%.4f,%.3f,%.5f,%.4f,%.5f,%.5f,%.5f,%.4f,%.4f,%.5f\n",
+                  r.t, r.speed_mps, r.yaw_rate_dps, r.pos_err_m, r.yaw_err_deg, r.err_x_m,
+                  r.err_y_m, r.err_z_m, r.err_roll_deg, r.err_pitch_deg, r.lateral_err_m);
+    out << line;
+  }
+}
+
+void write_updates(const fs::path& path, const std::vector<SliceRecord>& slices) {
+  std::ofstream out = open_out(path);
+  out << "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points\n";
+  char line[256];
+  for (const SliceRecord& s : slices) {
+    std::snprintf(line, sizeof line, "%.5f,%.4f,%d,%d,%d,%.6f,%d\n", s.t, s.latency_ms,
+                  s.iterations, s.matches, s.degenerate_dirs, s.residual_m, s.points);
+    out << line;
+  }
+}
+
+}  // namespace
+
+void write_ply(const fs::path& path, const std::vector<Eigen::Vector3f>& points) {
+  static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
+  std::ofstream out = open_out(path, std::ios::out | std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\ncomment limo-velo-sim map, world frame, m\n"
+      << "element vertex " << points.size() << "\nproperty float x\nproperty float y\n"
+      << "property float z\nend_header\n";
+  for (const Eigen::Vector3f& p : points) out.write(reinterpret_cast<const char*>(p.data()), 12);
+  if (!out) throw std::runtime_error(path.string() + ": write failed");
+}
+
+RunOutcome run_scenario(const ScenarioSpec& spec, const fs::path& out_dir,
+                        const RunnerOptions& options) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir)) {
+    throw std::runtime_error(out_dir.string() + ": cannot create the run folder");
+  }
+  Runner runner(spec, options);
+  RunRecord record = runner.run();
+
+  // Score: trajectories in the world, every figure, the pass criteria.
+  const AlignedTrajectories tr = align_trajectories(record);
+  Scores scores = score_run(spec, record, tr, runner.scene(), runner.track(),
+                            runner.world().options().car);
+  RunOutcome outcome;
+  outcome.failures = check_criteria(spec.criteria, scores.metrics);
+  if (record.aborted) outcome.failures.insert(outcome.failures.begin(), *record.aborted);
+  if (!record.T_world_coreworld) outcome.failures.push_back("the core never initialised");
+  outcome.pass = outcome.failures.empty();
+  outcome.metrics = std::move(scores.metrics);
+  outcome.metrics["pass"] = outcome.pass;
+  outcome.metrics["failures"] = outcome.failures;
+
+  // Write the run folder.
+  write_text(out_dir / "metrics.json", outcome.metrics.dump(2) + "\n");
+  metrics::write_tum((out_dir / "gt.tum").string(), tr.truth);
+  metrics::write_tum((out_dir / "est.tum").string(), tr.estimate);
+  std::vector<Eigen::Vector3f> map_world;
+  if (record.T_world_coreworld) {
+    const Eigen::Isometry3f T = record.T_world_coreworld->cast<float>();
+    map_world.reserve(record.map_points.size());
+    for (const Eigen::Vector3f& p : record.map_points) map_world.push_back(T * p);
+  }
+  write_ply(out_dir / "map.ply", map_world);
+  write_timeseries(out_dir / "timeseries.csv", scores.timeseries);
+  write_updates(out_dir / "updates.csv", record.slices);
+  write_text(out_dir / "scenario.yaml", dump_scenario(spec));
+  std::string log;
+  for (const std::string& line : record.log) log += line + "\n";
+  log += std::string("result: ") + (outcome.pass ? "PASS" : "FAIL") + "\n";
+  for (const std::string& f : outcome.failures) log += "  failed: " + f + "\n";
+  write_text(out_dir / "run.log", log);
+  return outcome;
+}
+
+}  // namespace limo::sim::harness

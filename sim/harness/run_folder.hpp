@@ -1,0 +1,35 @@
+// A whole run: the Runner, the scoring, the pass criteria and the run folder
+// (DESIGN.md "Command line and results"):
+//   metrics.json   every figure, pass, failures
+//   gt.tum est.tum TUM trajectories of the IMU frame in the world (estimate origin-aligned)
+//   map.ply        the core's final map in the world, binary little-endian PLY
+//   run.log        what happened
+//   scenario.yaml  the resolved scenario (every field; reruns it exactly)
+//   timeseries.csv, updates.csv   the report's time series (scripts/report/runio.py)
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "harness/run_metrics.hpp"
+#include "harness/runner.hpp"
+#include "harness/scenario.hpp"
+
+namespace limo::sim::harness {
+
+struct RunOutcome {
+  Json metrics;                       ///< as written to metrics.json
+  bool pass = false;                  ///< every criterion held and the run was not aborted
+  std::vector<std::string> failures;  ///< one line per failed criterion
+};
+
+/// Runs, scores and writes the run folder (created if needed). Throws on bad input
+/// (before anything runs) and std::runtime_error naming a file that cannot be written.
+RunOutcome run_scenario(const ScenarioSpec& spec, const std::filesystem::path& out_dir,
+                        const RunnerOptions& options = {});
+
+/// Binary little-endian PLY with float x, y, z.
+void write_ply(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
+
+}  // namespace limo::sim::harness

@@ -1,0 +1,276 @@
+#include "harness/run_metrics.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "limo/sim/metrics/evaluation.hpp"
+#include "limo/sim/metrics/polyline.hpp"
+#include "limo/sim/metrics/statistics.hpp"
+
+namespace limo::sim::harness {
+namespace {
+
+namespace m = limo::sim::metrics;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDeg = 180.0 / M_PI;
+
+/// JSON number, or null when not finite (a figure with nothing to measure).
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Eigen::Isometry3d mount_pose(const world::Mount& mount) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(mount.rpy.z(), Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(mount.rpy.y(), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(mount.rpy.x(), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = mount.xyz;
+  return T;
+}
+
+/// The four tyre contact points (FL, FR, RL, RR) in the chassis frame.
+std::array<Eigen::Vector3d, 4> contact_points(const world::CarParams& car) {
+  return {Eigen::Vector3d(car.wheelbase, car.track_front / 2, 0.0),
+          Eigen::Vector3d(car.wheelbase, -car.track_front / 2, 0.0),
+          Eigen::Vector3d(0.0, car.track_rear / 2, 0.0),
+          Eigen::Vector3d(0.0, -car.track_rear / 2, 0.0)};
+}
+
+/// A boundary as a metrics polyline (repeated vertices dropped), if it has one.
+std::optional<m::Polyline> boundary(const world::Polyline& line) {
+  std::vector<Eigen::Vector2d> v;
+  for (const Eigen::Vector2d& p : line.points()) {
+    if (v.empty() || (p - v.back()).norm() > 1e-6) v.push_back(p);
+  }
+  if (line.closed() && v.size() > 2 && (v.front() - v.back()).norm() < 1e-6) v.pop_back();
+  if (v.size() < 2) return std::nullopt;
+  return m::Polyline(std::move(v), line.closed());
+}
+
+struct TrackLimits {
+  std::vector<double> lateral_errors;  ///< m, |d_est - d_true| per wheel and sample
+  std::vector<double> worst_signed;    ///< m, per sample: the wheel with the largest error
+  std::size_t crossings_gt = 0, crossings_detected = 0, crossings_false = 0;
+};
+
+TrackLimits track_limits(const AlignedTrajectories& tr, const std::vector<std::size_t>& samples,
+                         const world::Track& track, const world::CarParams& car) {
+  TrackLimits out;
+  const Eigen::Isometry3d T_imu_chassis = mount_pose(car.imu_mount).inverse();
+  const auto contacts = contact_points(car);
+  std::vector<double> stamps;
+  std::array<std::vector<Eigen::Vector2d>, 4> true_xy, est_xy;
+  for (std::size_t i : samples) {
+    const double t = tr.truth.stamps[i];
+    const Eigen::Isometry3d T_true = tr.truth.poses[i] * T_imu_chassis;
+    const Eigen::Isometry3d T_est = m::pose_at(tr.estimate, t) * T_imu_chassis;
+    stamps.push_back(t);
+    double worst = 0.0;
+    for (std::size_t w = 0; w < 4; ++w) {
+      const Eigen::Vector2d a = (T_true * contacts[w]).head<2>();
+      const Eigen::Vector2d b = (T_est * contacts[w]).head<2>();
+      true_xy[w].push_back(a);
+      est_xy[w].push_back(b);
+      const double e = track.signedDistanceToBoundary(b) - track.signedDistanceToBoundary(a);
+      out.lateral_errors.push_back(std::abs(e));
+      if (std::abs(e) > std::abs(worst)) worst = e;
+    }
+    out.worst_signed.push_back(worst);
+  }
+  if (stamps.size() < 2) return out;
+  for (const world::Polyline* line : {&track.leftBoundary(), &track.rightBoundary()}) {
+    const std::optional<m::Polyline> b = boundary(*line);
+    if (!b) continue;
+    for (std::size_t w = 0; w < 4; ++w) {
+      const m::CrossingScore s = m::match_crossings(m::detect_crossings(*b, stamps, true_xy[w]),
+                                                    m::detect_crossings(*b, stamps, est_xy[w]));
+      out.crossings_gt += s.crossings_gt;
+      out.crossings_detected += s.crossings_detected;
+      out.crossings_false += s.crossings_false;
+    }
+  }
+  return out;
+}
+
+Json error_block(const AlignedTrajectories& tr, std::vector<std::string>& notes) {
+  Json j;
+  m::Evaluation e;
+  bool ok = false;
+  if (tr.estimate.size() >= 3) {
+    try {
+      e = m::evaluate(tr.truth_at_estimate, tr.estimate);
+      ok = true;
+    } catch (const std::exception& ex) {
+      notes.push_back(std::string("evaluation failed: ") + ex.what());
+    }
+  } else {
+    notes.push_back("fewer than 3 estimated poses: no trajectory metrics");
+  }
+  j["seed_relative_pct"] = number(ok ? e.incremental.relative_pct : kNaN);
+  j["ate_rmse_m"] = number(ok ? e.ate.trans.rmse : kNaN);
+  j["rpe_1s_trans_m"] = number(ok ? e.rpe_time.trans.rmse : kNaN);
+  j["rpe_1s_rot_deg"] = number(ok ? e.rpe_time.rot.rmse : kNaN);
+  j["kitti_short_trans_pct"] = number(ok ? e.kitti_short.trans_pct : kNaN);
+  j["kitti_short_rot_deg_per_m"] = number(ok ? e.kitti_short.rot_deg_per_m : kNaN);
+  j["final_pos_err_m"] = number(ok ? e.final_pos_err_m : kNaN);
+  j["max_pos_err_m"] = number(ok ? e.max_pos_err_m : kNaN);
+  j["max_yaw_err_deg"] = number(ok ? e.max_yaw_err_deg : kNaN);
+  j["matched_poses"] = ok ? e.matched_poses : 0;
+  return j;
+}
+
+Json map_block(const RunRecord& record, const sensors::EmbreeScene& scene) {
+  std::vector<double> d;
+  if (record.T_world_coreworld) {
+    d.reserve(record.map_points.size());
+    for (const Eigen::Vector3f& p : record.map_points) {
+      d.push_back(scene.distance_to_surface(*record.T_world_coreworld * p.cast<double>()));
+    }
+  }
+  Json j;
+  j["points"] = record.map_points.size();
+  j["rms_to_surface_m"] = number(m::rms(d));
+  j["p95_to_surface_m"] = number(d.empty() ? kNaN : m::percentile(d, 95.0));
+  return j;
+}
+
+Json timing_block(const RunRecord& r) {
+  std::vector<double> latency;
+  for (const SliceRecord& s : r.slices) latency.push_back(s.latency_ms);
+  const double span = r.estimates.size() >= 2 ? r.estimates.back().t - r.estimates.front().t : 0;
+  Json j;
+  j["core_cpu_s"] = r.core_s;
+  j["core_realtime_factor"] = number(r.core_s > 0 ? r.sim_duration / r.core_s : kNaN);
+  j["run_wall_s"] = r.wall_s;
+  j["run_realtime_factor"] = number(r.wall_s > 0 ? r.sim_duration / r.wall_s : kNaN);
+  j["update_ms_p50"] = number(latency.empty() ? kNaN : m::percentile(latency, 50.0));
+  j["update_ms_p99"] = number(latency.empty() ? kNaN : m::percentile(latency, 99.0));
+  j["state_rate_hz"] = number(span > 0 ? double(r.estimates.size() - 1) / span : kNaN);
+  j["dropped_slices"] = r.dropped_slices;
+  j["peak_rss_mb"] = r.peak_rss_mb;
+  return j;
+}
+
+}  // namespace
+
+AlignedTrajectories align_trajectories(const RunRecord& record) {
+  AlignedTrajectories out;
+  for (const TruthSample& s : record.truth) {
+    if (out.truth.empty() || s.t > out.truth.stamps.back()) out.truth.push_back(s.t, s.T_world_imu);
+  }
+  if (!record.T_world_coreworld || out.truth.size() < 2) return out;
+  const double t0 = out.truth.stamps.front(), t1 = out.truth.stamps.back();
+  for (const limo::State& x : record.estimates) {
+    if (x.t < t0 || x.t > t1) continue;
+    const Eigen::Isometry3d T = *record.T_world_coreworld * x.T_world_imu();
+    if (!T.matrix().allFinite()) break;  // a diverged core: the trajectory ends here
+    if (!out.estimate.empty() && x.t <= out.estimate.stamps.back()) continue;
+    out.estimate.push_back(x.t, T);
+    out.truth_at_estimate.push_back(x.t, m::pose_at(out.truth, x.t));
+  }
+  return out;
+}
+
+Scores score_run(const ScenarioSpec& spec, const RunRecord& record,
+                 const AlignedTrajectories& tr, const sensors::EmbreeScene& scene,
+                 const world::Track& track, const world::CarParams& car) {
+  Scores out;
+  std::vector<std::string> notes;
+  Json& j = out.metrics;
+  j["scenario"] = spec.name;
+  j["seed"] = spec.seed;
+  j["mode"] = spec.mode == RunMode::kRealtime ? "realtime" : "lockstep";
+  j["sim_duration_s"] = record.sim_duration;
+  j["distance_m"] = record.distance;
+  j["gt"] = {{"peak_speed_mps", record.peak_speed},
+             {"peak_yaw_rate_dps", record.peak_yaw_rate * kDeg},
+             {"speed_at_peak_yaw_mps", record.speed_at_peak_yaw}};
+  j["error"] = error_block(tr, notes);
+  j["map"] = map_block(record, scene);
+
+  // Truth samples inside the estimate's span: the time series and the track limits.
+  std::vector<std::size_t> samples;
+  if (tr.estimate.size() >= 2) {
+    for (std::size_t i = 0; i < tr.truth.size(); ++i) {
+      const double t = tr.truth.stamps[i];
+      if (t >= tr.estimate.stamps.front() && t <= tr.estimate.stamps.back()) samples.push_back(i);
+    }
+  }
+  const TrackLimits limits = track_limits(tr, samples, track, car);
+  j["track_limits"] = {
+      {"lateral_err_p95_m",
+       number(limits.lateral_errors.empty() ? kNaN : m::percentile(limits.lateral_errors, 95.0))},
+      {"crossings_gt", limits.crossings_gt},
+      {"crossings_detected", limits.crossings_detected},
+      {"crossings_false", limits.crossings_false}};
+  j["timing"] = timing_block(record);
+  j["inputs"] = {{"lidar_points", record.lidar_points},
+                 {"lidar_points_used", record.lidar_points_used},
+                 {"imu_samples", record.imu_samples},
+                 {"lidar_lost_s", record.lidar_lost_s},
+                 {"imu_lost_s", record.imu_lost_s}};
+
+  // Extrinsics: the core's final estimate against the true mount.
+  const Eigen::Isometry3d T_est = record.final_state.T_imu_lidar();
+  const Eigen::Isometry3d& T_true = record.T_imu_lidar_true;
+  j["extrinsics"] = {
+      {"final_rot_err_deg",
+       number(m::rotation_angle(T_true.linear().transpose() * T_est.linear()) * kDeg)},
+      {"final_trans_err_m", number((T_est.translation() - T_true.translation()).norm())}};
+  j["notes"] = notes;
+
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const std::size_t i = samples[k];
+    const TruthSample& g = record.truth[i];
+    const Eigen::Isometry3d& T_true_imu = tr.truth.poses[i];
+    const Eigen::Isometry3d T_est_imu = m::pose_at(tr.estimate, g.t);
+    const Eigen::Vector3d e = T_est_imu.translation() - T_true_imu.translation();
+    const Eigen::Vector3d r = Eigen::AngleAxisd(T_true_imu.linear().transpose() *
+                                                T_est_imu.linear())
+                                  .angle() *
+                              Eigen::AngleAxisd(T_true_imu.linear().transpose() *
+                                                T_est_imu.linear())
+                                  .axis();
+    const double yaw_err =
+        m::wrap_angle(m::yaw_of(T_est_imu.linear()) - m::yaw_of(T_true_imu.linear()));
+    out.timeseries.push_back({g.t, g.speed, g.yaw_rate * kDeg, e.norm(), yaw_err * kDeg, e.x(),
+                              e.y(), e.z(), r.x() * kDeg, r.y() * kDeg,
+                              k < limits.worst_signed.size() ? limits.worst_signed[k] : 0.0});
+  }
+  return out;
+}
+
+double metric_at(const Json& metrics, const std::string& path) {
+  const Json* node = &metrics;
+  std::istringstream in(path);
+  std::string key;
+  while (std::getline(in, key, '.')) {
+    if (!node->is_object() || !node->contains(key)) return kNaN;
+    node = &(*node)[key];
+  }
+  return node->is_number() ? node->get<double>() : kNaN;
+}
+
+std::vector<std::string> check_criteria(const std::vector<CriterionSpec>& criteria,
+                                        const Json& metrics) {
+  std::vector<std::string> failures;
+  for (const CriterionSpec& c : criteria) {
+    const double v = metric_at(metrics, c.metric);
+    std::ostringstream os;
+    os.precision(4);
+    if (!std::isfinite(v)) {
+      os << c.metric << " has no value (nothing measured)";
+    } else if (c.max && v > *c.max) {
+      os << c.metric << " = " << v << " > max " << *c.max;
+    } else if (c.min && v < *c.min) {
+      os << c.metric << " = " << v << " < min " << *c.min;
+    } else {
+      continue;
+    }
+    failures.push_back(os.str());
+  }
+  return failures;
+}
+
+}  // namespace limo::sim::harness

@@ -1,0 +1,55 @@
+// Scoring a run: the metrics.json of DESIGN.md "Command line and results", from the record,
+// the true scene (map quality) and the track (track limits); and the pass criteria.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "harness/run_record.hpp"
+#include "harness/scenario.hpp"
+#include "limo/sim/metrics/trajectory.hpp"
+#include "limo/sim/sensors/embree_scene.hpp"
+#include "limo/sim/world/car_params.hpp"
+#include "limo/sim/world/track.hpp"
+
+namespace limo::sim::harness {
+
+using Json = nlohmann::ordered_json;
+
+/// Ground truth and estimate as trajectories of the IMU frame in the true world: the estimate
+/// placed by the record's origin alignment, the ground truth interpolated at its stamps.
+struct AlignedTrajectories {
+  metrics::Trajectory truth;      ///< every recorded ground-truth sample
+  metrics::Trajectory estimate;   ///< the core's states in the true world
+  metrics::Trajectory truth_at_estimate;  ///< truth interpolated at the estimate's stamps
+};
+AlignedTrajectories align_trajectories(const RunRecord& record);
+
+/// One row of timeseries.csv (the report's contract, scripts/report/runio.py).
+struct TimeseriesRow {
+  double t, speed_mps, yaw_rate_dps, pos_err_m, yaw_err_deg, err_x_m, err_y_m, err_z_m,
+      err_roll_deg, err_pitch_deg, lateral_err_m;
+};
+
+struct Scores {
+  Json metrics;                      ///< everything but pass/failures
+  std::vector<TimeseriesRow> timeseries;  ///< at the truth rate, inside the estimate's span
+};
+
+/// Every metrics.json figure. Map points are scored against `scene` after the alignment;
+/// the track limits use the four tyre contact points of `car` from true and estimated poses.
+Scores score_run(const ScenarioSpec& spec, const RunRecord& record,
+                 const AlignedTrajectories& trajectories, const sensors::EmbreeScene& scene,
+                 const world::Track& track, const world::CarParams& car);
+
+/// Checks the criteria against the metrics; returns one message per failed criterion
+/// (a missing or non-finite metric fails its criterion).
+std::vector<std::string> check_criteria(const std::vector<CriterionSpec>& criteria,
+                                        const Json& metrics);
+
+/// The value at a dotted path ("error.ate_rmse_m"), NaN if absent or not a number.
+double metric_at(const Json& metrics, const std::string& path);
+
+}  // namespace limo::sim::harness

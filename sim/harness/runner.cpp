@@ -1,0 +1,253 @@
+#include "harness/runner.hpp"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace limo::sim::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// MB, the process' peak resident set (VmHWM in /proc/self/status, else getrusage).
+double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream in(line.substr(6));
+      double kb = 0.0;
+      in >> kb;
+      return kb / 1024.0;
+    }
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+Runner::Runner(const ScenarioSpec& spec, RunnerOptions options)
+    : spec_(spec), options_(options) {
+  world_ = std::make_unique<world::World>(make_track(spec_), make_world_options(spec_));
+  driver_ = std::make_unique<world::Driver>(world_->track(), world_->options().car, spec_.driver,
+                                            make_maneuvers(spec_));
+  scene_ = std::make_unique<sensors::EmbreeScene>(world_->model());
+  sensors::SpinningLidarConfig lidar_config;
+  lidar_config.seed = sensors::splitmix64(spec_.seed ^ 0x4C49444152ull);  // "LIDAR"
+  lidar_ = std::make_unique<sensors::SpinningLidar>(*scene_, make_lidar_model(spec_), lidar_config);
+  imu_ = std::make_unique<sensors::ImuModel>(make_imu_config(spec_));
+  faults_ = std::make_unique<sensors::FaultInjector>(make_fault_config(spec_));
+  rec_.T_imu_lidar_true = world_->T_imu_lidar();
+  if (options_.run_core) {
+    core_ = std::make_unique<limo::Odometry>(make_core_params(spec_, rec_.T_imu_lidar_true));
+    core_->set_logger([this](const std::string& line) { rec_.log.push_back("core: " + line); });
+  }
+
+  t_sensors_ = spec_.start.settle;
+  t_drive_ = spec_.start.settle + spec_.start.hold;
+  next_truth_ = t_sensors_;
+}
+
+Runner::~Runner() = default;
+
+RunRecord Runner::run() {
+  wall_start_ = last_progress_ = Clock::now();
+  rec_.log.push_back("scenario " + spec_.name + " (" + spec_.source.string() + "), seed " +
+                     std::to_string(spec_.seed));
+  try {
+    while (!finished()) physicsStep();
+  } catch (const std::exception& e) {
+    // A diverging physics or core ends the run; it is scored as it stands and fails.
+    rec_.aborted = std::string("run stopped at t = ") + std::to_string(world_->time()) +
+                   " s: " + e.what();
+    rec_.log.push_back(*rec_.aborted);
+  }
+  finish();
+  return std::move(rec_);
+}
+
+// One physics step of the loop (DESIGN.md "Data flow").
+void Runner::physicsStep() {
+  const world::GroundTruthSample before = world_->groundTruth();
+  // 1. Driver: stands still until the core has had its static start-up, then drives.
+  drive();
+  // 2. World: one 1 kHz MuJoCo step; ground truth at the step's time.
+  world_->step();
+  const world::GroundTruthSample& now = world_->groundTruth();
+  if (before.t < t_sensors_) return;  // settle phase: the world only
+  // 3. LiDAR: the rays fired in (before.t, now.t], each from the pose at its own time.
+  senseLidar(before, now);
+  // 4. IMU: this step's specific force and angular rate, decimated and corrupted.
+  senseImu(now);
+  // 5. Ground truth, then the core gets what the faults left (and maybe starts).
+  record(now);
+  if (options_.on_sensor_step) options_.on_sensor_step({now, points_, imu_out_});
+  if (core_) feedCore();
+  if (options_.progress) showProgress(false);
+}
+
+void Runner::drive() {
+  const double t = world_->time();
+  if (t + 1e-9 < t_drive_) {
+    world::CarCommand hold;
+    hold.brake = 1.0;
+    world_->setCommand(hold);
+    return;
+  }
+  if (t + 1e-9 >= next_control_) {
+    world_->setCommand(driver_->update(*world_));
+    next_control_ = t + 1.0 / options_.control_rate;
+  }
+}
+
+void Runner::senseLidar(const world::GroundTruthSample& before,
+                        const world::GroundTruthSample& now) {
+  points_.clear();
+  lidar_->scan(before.T_world_lidar, before.t, now.T_world_lidar, now.t, points_);
+  const std::size_t produced = points_.size();
+  rec_.lidar_points += produced;
+  // Faults between the sensor and the core: loss windows, sectors, downsampling, offsets.
+  faults_->filter_lidar(points_);
+  rec_.lidar_points_fed += points_.size();
+  if (produced > 0 && points_.empty()) rec_.lidar_lost_s += now.t - before.t;
+}
+
+void Runner::senseImu(const world::GroundTruthSample& now) {
+  imu_out_.clear();
+  const std::optional<limo::ImuSample> sample =
+      imu_->push(now.t, now.specific_force_imu, now.gyro_imu);
+  if (!sample) return;
+  const std::optional<limo::ImuSample> passed = faults_->filter_imu(*sample);
+  if (!passed) return;
+  const double rate = spec_.faults.imu_rate > 0.0 ? spec_.faults.imu_rate : spec_.sensors.imu.rate;
+  if (last_imu_t_ >= 0.0 && passed->t - last_imu_t_ > 1.5 / rate) {
+    rec_.imu_lost_s += passed->t - last_imu_t_ - 1.0 / rate;
+  }
+  last_imu_t_ = passed->t;
+  imu_out_.push_back(*passed);
+}
+
+void Runner::feedCore() {
+  const Clock::time_point t0 = Clock::now();
+  const bool was_initialized = core_->initialized();
+  for (const limo::ImuSample& s : imu_out_) core_->add(s);
+  rec_.imu_samples += imu_out_.size();
+  if (!was_initialized && core_->initialized()) anchorCoreWorld();
+  if (!points_.empty()) core_->add(points_);
+  std::vector<limo::State> states = core_->step();
+  rec_.core_s += seconds_since(t0);
+
+  // Per-slice figures: the core reports its last slice; several slices in one call share
+  // the processing time evenly (only with a Δt below the IMU period).
+  const limo::OdometryDiagnostics& d = core_->diagnostics();
+  const std::uint64_t n = d.slices - slices_seen_;
+  if (n > 0) {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      SliceRecord s;
+      s.t = states.size() >= n ? states[states.size() - n + i].t : world_->groundTruth().t;
+      s.latency_ms = n == 1 ? d.last_slice_ms : 1e3 * (d.total_processing_s - total_processing_s_) / double(n);
+      if (i + 1 == n && d.updates > updates_seen_) {
+        const limo::LocalizerResult& u = d.last_update;
+        s.iterations = u.iterations;
+        s.matches = u.matches;
+        s.degenerate_dirs = u.degenerate_directions;
+        s.residual_m = u.residual_rms;
+        s.points = u.points;
+      }
+      rec_.slices.push_back(s);
+    }
+    slices_seen_ = d.slices;
+    updates_seen_ = d.updates;
+    total_processing_s_ = d.total_processing_s;
+  }
+  for (limo::State& x : states) {
+    if (!rec_.estimates.empty() && x.t <= rec_.estimates.back().t) continue;
+    rec_.estimates.push_back(std::move(x));
+  }
+}
+
+void Runner::anchorCoreWorld() {
+  // The core's world frame: gravity-aligned, at the IMU's start. It is placed in the true
+  // world so that its initial pose coincides with the true one (origin alignment); the car
+  // stands still during the start-up, so the current true pose is the pose at its start.
+  const std::optional<limo::State> x0 = core_->latest_state();
+  if (!x0) return;
+  rec_.T_world_coreworld = world_->groundTruth().T_world_imu * x0->T_world_imu().inverse();
+  rec_.log.push_back("core initialised at t = " + std::to_string(x0->t) + " s");
+}
+
+void Runner::record(const world::GroundTruthSample& now) {
+  rec_.peak_speed = std::max(rec_.peak_speed, now.speed);
+  if (std::abs(now.yaw_rate) > rec_.peak_yaw_rate) {
+    rec_.peak_yaw_rate = std::abs(now.yaw_rate);
+    rec_.speed_at_peak_yaw = now.speed;
+  }
+  rec_.distance += now.speed * world_->timestep();
+  moved_ = moved_ || now.speed > 2.0;
+  rec_.sim_duration = now.t - t_sensors_;
+  if (now.t + 1e-9 >= next_truth_) {
+    rec_.truth.push_back({now.t, now.T_world_imu, now.speed, now.yaw_rate});
+    next_truth_ += 1.0 / options_.truth_rate;
+  }
+}
+
+bool Runner::finished() const {
+  const double t = world_->time();
+  if (t >= spec_.duration) return true;
+  if (!spec_.stop_when_done || t < t_drive_) return false;
+  const world::GroundTruthSample& g = world_->groundTruth();
+  if (track().closed && driver_->diagnostics().laps >= spec_.track.laps) return true;
+  return moved_ && g.speed < 0.05 && std::abs(g.yaw_rate) < 0.05;
+}
+
+void Runner::finish() {
+  if (options_.progress) showProgress(true);
+  if (last_imu_t_ >= 0.0 && !rec_.truth.empty()) {
+    const double rate = spec_.faults.imu_rate > 0.0 ? spec_.faults.imu_rate : spec_.sensors.imu.rate;
+    const double tail = rec_.truth.back().t - last_imu_t_;
+    if (tail > 1.5 / rate) rec_.imu_lost_s += tail - 1.0 / rate;
+  }
+  rec_.wall_s = seconds_since(wall_start_);
+  rec_.peak_rss_mb = peak_rss_mb();
+  if (!core_) return;
+  rec_.lidar_points_used = core_->counters().points_accepted;
+  rec_.dropped_slices = core_->diagnostics().slices_realtime_late;
+  if (const std::optional<limo::State> x = core_->latest_state()) rec_.final_state = *x;
+  rec_.map_points = core_->map().points();
+  const limo::InputCounters& c = core_->counters();
+  const limo::OdometryDiagnostics& d = core_->diagnostics();
+  std::ostringstream os;
+  os << "core: slices " << d.slices << ", updates " << d.updates << ", skipped "
+     << d.updates_skipped << ", degenerate " << d.updates_degenerate << ", unreliable "
+     << d.updates_unreliable << ", late (realtime) " << d.slices_realtime_late
+     << ", rotations mapped " << d.rotations_mapped;
+  rec_.log.push_back(os.str());
+  os.str("");
+  os << "core inputs: imu accepted " << c.imu_accepted << ", points accepted "
+     << c.points_accepted << ", before start " << c.points_before_start << ", out of range "
+     << c.points_out_of_range << ", dropped (realtime) " << c.points_dropped_realtime;
+  rec_.log.push_back(os.str());
+}
+
+void Runner::showProgress(bool last) {
+  if (!last && seconds_since(last_progress_) < 0.5) return;
+  last_progress_ = Clock::now();
+  const double wall = seconds_since(wall_start_);
+  const double t = world_->time();
+  std::fprintf(stderr, "\r%s: t = %6.2f / %.1f s, v = %5.1f m/s, real-time factor %.2fx   %s",
+               spec_.name.c_str(), t, spec_.duration, world_->groundTruth().speed,
+               wall > 0 ? t / wall : 0.0, last ? "\n" : "");
+  std::fflush(stderr);
+}
+
+}  // namespace limo::sim::harness

@@ -1,0 +1,467 @@
+#include "harness/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "limo/sim/world/track_io.hpp"
+#include "limo/so3.hpp"
+
+// The YAML binding of every struct a scenario holds. Each `describe` lives in its struct's
+// namespace (found by argument-dependent lookup) and names each field once; units are in the
+// key names where they are not SI base units (`_deg`, `_hz`).
+
+namespace limo {
+namespace cfg = limo::sim::config;
+using cfg::Binder;
+using cfg::Range;
+
+void describe(Binder& b, AccumulatorParams& s) {
+  b.field("horizon", s.horizon, Range::above(0), "s, data kept before release");
+}
+void describe(Binder& b, ImuParams& s) {
+  b.field("gyr_noise_density", s.gyr_noise_density, Range::above(0), "rad/s/sqrt(Hz)");
+  b.field("acc_noise_density", s.acc_noise_density, Range::above(0), "m/s^2/sqrt(Hz)");
+  b.field("gyr_random_walk", s.gyr_random_walk, Range::above(0), "rad/s^2/sqrt(Hz)");
+  b.field("acc_random_walk", s.acc_random_walk, Range::above(0), "m/s^3/sqrt(Hz)");
+  b.field("gyr_range", s.gyr_range, Range::above(0), "rad/s, full scale");
+  b.field("acc_range", s.acc_range, Range::above(0), "m/s^2, full scale");
+  b.field("saturation_margin", s.saturation_margin, Range{0.5, 1.0}, "share of the range");
+  b.field("gyr_saturated_density", s.gyr_saturated_density, Range::above(0), "rad/s/sqrt(Hz)");
+  b.field("acc_saturated_density", s.acc_saturated_density, Range::above(0), "m/s^2/sqrt(Hz)");
+  b.field("init_duration", s.init_duration, Range::above(0), "s, static start-up");
+  b.field("max_gap", s.max_gap, Range::above(0), "s, longest IMU gap bridged");
+}
+void describe(Binder& b, LocalizerParams& s) {
+  b.field("num_neighbours", s.num_neighbours, Range{3, 50}, "map points per plane");
+  b.field("max_neighbour_distance", s.max_neighbour_distance, Range::above(0), "m");
+  b.field("plane_threshold", s.plane_threshold, Range::above(0), "m");
+  b.field("max_residual", s.max_residual, Range::above(0), "m");
+  b.field("lidar_noise", s.lidar_noise, Range::above(0), "m^2");
+  b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
+  b.field("convergence", s.convergence, Range::above(0), "error-state step norm");
+  b.field("downsample_voxel", s.downsample_voxel, Range::at_least(0), "m (0 = off)");
+  b.field("min_matches", s.min_matches, Range::at_least(1), "fewer: no update");
+  b.field("degeneracy_threshold", s.degeneracy_threshold, Range::at_least(0), "seed §5.1.1");
+  b.field("estimate_extrinsics", s.estimate_extrinsics, "online LiDAR-IMU extrinsics");
+  b.field("init_rot_std", s.init_rot_std, Range::above(0), "rad");
+  b.field("init_pos_std", s.init_pos_std, Range::above(0), "m");
+  b.field("init_vel_std", s.init_vel_std, Range::above(0), "m/s");
+  b.field("init_bias_gyr_std", s.init_bias_gyr_std, Range::above(0), "rad/s");
+  b.field("init_bias_acc_std", s.init_bias_acc_std, Range::above(0), "m/s^2");
+  b.field("init_gravity_std", s.init_gravity_std, Range::above(0), "m/s^2");
+  b.field("init_ext_rot_std", s.init_ext_rot_std, Range::above(0), "rad");
+  b.field("init_ext_pos_std", s.init_ext_pos_std, Range::above(0), "m");
+  b.field("max_rms_reliable", s.max_rms_reliable, Range::above(0), "m");
+}
+void describe(Binder& b, MapperParams& s) {
+  b.field("voxel", s.voxel, Range::above(0), "m, one map point per voxel");
+  b.field("local_map_half_size", s.local_map_half_size, Range::above(0), "m");
+  b.field("box_move_margin", s.box_move_margin, Range::above(0), "m");
+  b.field("offline", s.offline, "map a rotation once it ended (seed §5.1.2)");
+  b.field("min_range", s.min_range, Range::at_least(0), "m");
+  b.field("max_range", s.max_range, Range::above(0), "m");
+  b.require(s.min_range < s.max_range, "min_range must be below max_range");
+  // rotation_period follows the LiDAR model (make_core_params).
+}
+void describe(Binder& b, OdometryParams& s) {
+  // The schedule is stored as pairs in the core; YAML shows [[until_s, dt_s], ...].
+  std::vector<std::array<double, 2>> schedule;
+  for (const auto& [until, dt] : s.dt_schedule) schedule.push_back({until, dt});
+  b.field("dt_schedule", schedule, Range::above(0), "[[until_s, dt_s], ...] since start");
+  s.dt_schedule.clear();
+  for (const auto& e : schedule) s.dt_schedule.emplace_back(e[0], e[1]);
+  b.field("final_dt", s.final_dt, Range::above(0), "s, slice length after the schedule");
+  b.field("cpu_time_scale", s.cpu_time_scale, Range::above(0), "realtime: slower CPU");
+  b.field("output_imu_rate", s.output_imu_rate, "also output IMU-rate states");
+  b.field("max_wait", s.max_wait, Range::above(0), "s, a stream this late counts as lost");
+  b.field("map_degenerate", s.map_degenerate, "map the points of degenerate updates");
+  // realtime follows the scenario's mode; the extrinsic prior follows the mount.
+}
+void describe(Binder& b, Params& s) {
+  b.field("accumulator", s.accumulator);
+  b.field("imu", s.imu);
+  b.field("localizer", s.localizer);
+  b.field("mapper", s.mapper);
+  b.field("odometry", s.odometry);
+}
+}  // namespace limo
+
+namespace limo::sim::world {
+using config::Binder;
+using config::Range;
+
+constexpr auto enum_names(Maneuver::Trigger) {
+  return std::array<std::pair<Maneuver::Trigger, std::string_view>, 2>{{
+      {Maneuver::Trigger::kTime, "time"},
+      {Maneuver::Trigger::kDistance, "distance"},
+  }};
+}
+constexpr auto enum_names(Maneuver::Kind) {
+  return std::array<std::pair<Maneuver::Kind, std::string_view>, 6>{{
+      {Maneuver::Kind::kTargetSpeed, "target_speed"},
+      {Maneuver::Kind::kSteer, "steer"},
+      {Maneuver::Kind::kThrottle, "throttle"},
+      {Maneuver::Kind::kBrake, "brake"},
+      {Maneuver::Kind::kYawImpulse, "yaw_impulse"},
+      {Maneuver::Kind::kCoast, "coast"},
+  }};
+}
+
+void describe(Binder& b, AccelerationParams& s) {
+  b.field("length", s.length, Range::above(0), "m, start to finish");
+  b.field("braking_length", s.braking_length, Range::above(0), "m, after the finish");
+  b.field("track_width", s.track_width, Range::above(0), "m");
+  b.field("cone_spacing", s.cone_spacing, Range::above(0), "m");
+  b.field("start_offset", s.start_offset, Range::at_least(0), "m, behind the start line");
+}
+void describe(Binder& b, SkidpadParams& s) {
+  b.field("centre_distance", s.centre_distance, Range::above(0), "m");
+  b.field("inner_diameter", s.inner_diameter, Range::above(0), "m");
+  b.field("track_width", s.track_width, Range::above(0), "m");
+  b.field("cone_spacing", s.cone_spacing, Range::above(0), "m");
+  b.field("lead_in", s.lead_in, Range::above(0), "m");
+}
+void describe(Binder& b, TrackdriveParams& s) {
+  b.field("mean_radius", s.mean_radius, Range::above(5), "m");
+  b.field("radius_variation", s.radius_variation, Range{0, 0.6}, "relative");
+  b.field("harmonics", s.harmonics, Range{1, 12}, "random harmonics");
+  b.field("track_width", s.track_width, Range::above(0), "m");
+  b.field("cone_spacing", s.cone_spacing, Range::above(0), "m");
+  b.field("min_radius", s.min_radius, Range::above(0), "m");
+  b.field("seed", s.seed, "layout RNG seed");
+}
+void describe(Binder& b, SurroundingsOptions& s) {
+  b.field("enabled", s.enabled, "barriers, tyre walls, buildings");
+  b.field("barriers", s.barriers);
+  b.field("tyre_walls", s.tyre_walls);
+  b.field("buildings", s.buildings);
+  b.field("margin", s.margin, Range::above(0), "m, outside the cones' bounding box");
+  b.field("seed", s.seed, "building placement seed");
+}
+void describe(Binder& b, DriverParams& s) {
+  b.field("lookahead_min", s.lookahead_min, Range::above(0), "m");
+  b.field("lookahead_gain", s.lookahead_gain, Range::at_least(0), "s");
+  b.field("max_speed", s.max_speed, Range::above(0), "m/s");
+  b.field("max_lateral_acc", s.max_lateral_acc, Range::above(0), "m/s^2");
+  b.field("max_long_acc", s.max_long_acc, Range::above(0), "m/s^2");
+  b.field("max_long_dec", s.max_long_dec, Range::above(0), "m/s^2");
+  b.field("speed_kp", s.speed_kp, Range::at_least(0), "1/(m/s)");
+  b.field("speed_ki", s.speed_ki, Range::at_least(0), "1/m");
+  b.field("brake_at_end", s.brake_at_end, "open tracks: stop after the end");
+}
+}  // namespace limo::sim::world
+
+namespace limo::sim::sensors {
+using config::Binder;
+using config::Range;
+
+void describe(Binder& b, ImuNoise& s) {
+  b.field("accelerometer_noise_density", s.accelerometer_noise_density, Range::at_least(0),
+          "m/s^2/sqrt(Hz)");
+  b.field("accelerometer_random_walk", s.accelerometer_random_walk, Range::at_least(0),
+          "m/s^3/sqrt(Hz)");
+  b.field("gyroscope_noise_density", s.gyroscope_noise_density, Range::at_least(0),
+          "rad/s/sqrt(Hz)");
+  b.field("gyroscope_random_walk", s.gyroscope_random_walk, Range::at_least(0),
+          "rad/s^2/sqrt(Hz)");
+  b.field("accelerometer_turn_on_bias", s.accelerometer_turn_on_bias, Range::at_least(0),
+          "m/s^2, 1-sigma");
+  b.field("gyroscope_turn_on_bias", s.gyroscope_turn_on_bias, Range::at_least(0),
+          "rad/s, 1-sigma");
+}
+void describe(Binder& b, ImuConfig& s) {
+  b.field("rate", s.rate, Range{1, 1000}, "Hz, output rate (<= the 1 kHz physics)");
+  b.field("noise", s.noise);
+  b.field("accelerometer_range", s.accelerometer_range, Range::above(0), "m/s^2, saturation");
+  b.field("gyroscope_range", s.gyroscope_range, Range::above(0), "rad/s, saturation");
+  b.field("accelerometer_resolution", s.accelerometer_resolution, Range::at_least(0), "m/s^2");
+  b.field("gyroscope_resolution", s.gyroscope_resolution, Range::at_least(0), "rad/s");
+  b.field("timestamp_jitter", s.timestamp_jitter, Range::at_least(0), "s, 1-sigma");
+  // seed and stream derive from the scenario seed.
+}
+}  // namespace limo::sim::sensors
+
+namespace limo::sim::harness {
+using config::Binder;
+using config::Check;
+using config::Range;
+namespace fs = std::filesystem;
+
+constexpr auto enum_names(RunMode) {
+  return std::array<std::pair<RunMode, std::string_view>, 2>{{
+      {RunMode::kLockstep, "lockstep"},
+      {RunMode::kRealtime, "realtime"},
+  }};
+}
+constexpr auto enum_names(TrackSource) {
+  return std::array<std::pair<TrackSource, std::string_view>, 4>{{
+      {TrackSource::kFile, "file"},
+      {TrackSource::kAcceleration, "acceleration"},
+      {TrackSource::kSkidpad, "skidpad"},
+      {TrackSource::kTrackdrive, "trackdrive"},
+  }};
+}
+
+namespace {
+const std::string_view kMetrics[] = {
+    "sim_duration_s", "distance_m",
+    "gt.peak_speed_mps", "gt.peak_yaw_rate_dps", "gt.speed_at_peak_yaw_mps",
+    "error.seed_relative_pct", "error.ate_rmse_m", "error.rpe_1s_trans_m",
+    "error.rpe_1s_rot_deg", "error.kitti_short_trans_pct", "error.kitti_short_rot_deg_per_m",
+    "error.final_pos_err_m", "error.max_pos_err_m", "error.max_yaw_err_deg",
+    "map.points", "map.rms_to_surface_m", "map.p95_to_surface_m",
+    "track_limits.lateral_err_p95_m", "track_limits.crossings_gt",
+    "track_limits.crossings_detected", "track_limits.crossings_false",
+    "timing.core_cpu_s", "timing.core_realtime_factor", "timing.run_wall_s",
+    "timing.run_realtime_factor", "timing.update_ms_p50", "timing.update_ms_p99",
+    "timing.state_rate_hz", "timing.dropped_slices", "timing.peak_rss_mb",
+    "inputs.lidar_points", "inputs.lidar_points_used", "inputs.imu_samples",
+    "inputs.lidar_lost_s", "inputs.imu_lost_s",
+    "extrinsics.final_rot_err_deg", "extrinsics.final_trans_err_m",
+};
+
+bool is_known_metric(const std::string& name) {
+  return std::find(std::begin(kMetrics), std::end(kMetrics), name) != std::end(kMetrics);
+}
+
+const auto kFileExists = Check{
+    [](const fs::path& p) { return p.empty() || fs::is_regular_file(p); }, "file not found"};
+}  // namespace
+
+std::span<const std::string_view> known_metrics() { return kMetrics; }
+
+void describe(Binder& b, TrackSpec& s) {
+  b.field("source", s.source, "file or a generated layout");
+  b.field("file", s.file, kFileExists, "FSSIM .yaml or EUFS .csv, relative to this file");
+  b.field("laps", s.laps, Range::above(0), "closed tracks: laps to drive");
+  b.field("acceleration", s.acceleration);
+  b.field("skidpad", s.skidpad);
+  b.field("trackdrive", s.trackdrive);
+  b.require(s.source != TrackSource::kFile || !s.file.empty(),
+            "source: file needs a 'file' path");
+}
+void describe(Binder& b, FrictionPatchSpec& s) {
+  b.field("min_xy", s.min_xy, "m, rectangle corner");
+  b.field("max_xy", s.max_xy, "m, opposite corner");
+  b.field("mu", s.mu, Range::above(0), "friction inside");
+  b.require((s.max_xy.array() > s.min_xy.array()).all(), "max_xy must exceed min_xy");
+}
+void describe(Binder& b, GroundSpec& s) {
+  b.field("mu", s.mu, Range::above(0), "friction outside the patches");
+  b.field("patches", s.patches, "low-grip rectangles");
+}
+void describe(Binder& b, MountSpec& s) {
+  b.field("xyz", s.xyz, "m, chassis frame");
+  b.angle_deg("rpy_deg", s.rpy, Range{-180, 180}, "roll, pitch, yaw, deg");
+}
+void describe(Binder& b, CarSpec& s) {
+  b.field("chassis_mass", s.chassis_mass, Range::above(0), "kg");
+  b.field("max_wheel_torque", s.max_wheel_torque, Range::above(0), "N m per wheel");
+  b.field("max_power", s.max_power, Range::above(0), "W");
+  b.angle_deg("max_steer_deg", s.max_steer, Range{1, 60}, "deg");
+  b.field("traction_control", s.traction_control);
+  b.field("abs", s.abs);
+  b.field("imu_mount", s.imu_mount, "IMU on the chassis");
+  b.field("lidar_mount", s.lidar_mount, "LiDAR on the chassis");
+}
+void describe(Binder& b, ManoeuvreSpec& s) {
+  b.field("trigger", s.trigger, "time (s of sim time) or distance (m driven)");
+  b.field("at", s.at, Range::at_least(0), "s or m");
+  b.field("duration", s.duration, Range::above(0), "s");
+  b.field("kind", s.kind, "target_speed, steer, throttle, brake, yaw_impulse, coast");
+  b.field("value", s.value, "m/s, rad, 0..1 or N m");
+}
+void describe(Binder& b, LidarSpec& s) {
+  b.field("model", s.model,
+          Check{[](const std::string& n) {
+                  try {
+                    sensors::lidar_model(n);
+                    return true;
+                  } catch (const std::invalid_argument&) {
+                    return false;
+                  }
+                },
+                "must be a known LiDAR (VLP-16, HDL-32E, HDL-64E, OS1-64, OS1-128)"},
+          "built-in model name");
+  b.field("rotation_rate", s.rotation_rate, Range{1, 40}, "Hz");
+  b.field("columns", s.columns, Range{16, 8192}, "firing sequences per revolution");
+  b.field("max_range", s.max_range, Range::above(1), "m");
+  b.field("range_noise_sigma", s.range_noise_sigma, Range::at_least(0), "m");
+  b.field("dropout_probability", s.dropout_probability, Range{0, 1}, "-");
+}
+void describe(Binder& b, SensorsSpec& s) {
+  b.field("lidar", s.lidar);
+  b.field("imu", s.imu);
+}
+void describe(Binder& b, FaultsSpec& s) {
+  const auto window_ok = Check{[](const std::vector<std::array<double, 2>>& w) {
+                                 return std::all_of(w.begin(), w.end(),
+                                                    [](const auto& e) { return e[1] >= e[0]; });
+                               },
+                               "each window must be [t0, t1] with t1 >= t0"};
+  b.field("lidar_loss", s.lidar_loss, Range::at_least(0), window_ok, "s, [[t0, t1], ...]");
+  b.field("imu_loss", s.imu_loss, Range::at_least(0), window_ok, "s, [[t0, t1], ...]");
+  b.field("lidar_keep_every", s.lidar_keep_every, Range{1, 256}, "keep every n-th point");
+  b.field("imu_rate", s.imu_rate,
+          Check{[](double v) { return v == 0.0 || v >= 12.5; }, "must be 0 or >= 12.5 Hz"},
+          "Hz, 0 = unchanged");
+  b.field("lidar_time_offset", s.lidar_time_offset, Range{-0.5, 0.5}, "s");
+  b.angle_deg("lost_sectors_deg", s.lost_sectors, Range{-180, 180}, "[[from, to], ...] deg");
+  b.field("drop_point_time", s.drop_point_time, "points stamped with the sweep start");
+}
+void describe(Binder& b, ExtrinsicErrorSpec& s) {
+  b.angle_deg("rotation_deg", s.rotation, Range{0, 45}, "deg, about 'axis'");
+  b.field("axis", s.axis, "rotation axis (normalised)");
+  b.field("translation", s.translation, Range{0, 1}, "m, along 'direction'");
+  b.field("direction", s.direction, "translation direction (normalised)");
+  b.require(s.axis.norm() > 0 && s.direction.norm() > 0, "axis and direction must be non-zero");
+}
+void describe(Binder& b, CriterionSpec& s) {
+  b.field("metric", s.metric,
+          Check{[](const std::string& m) { return is_known_metric(m); },
+                "must name a numeric metrics.json field (e.g. error.seed_relative_pct)"},
+          "dotted metrics.json path");
+  b.field("max", s.max, "the metric must be <= max");
+  b.field("min", s.min, "the metric must be >= min");
+  b.require(s.max.has_value() || s.min.has_value(), "a criterion needs 'max' or 'min'");
+}
+void describe(Binder& b, StartSpec& s) {
+  b.field("settle", s.settle, Range::at_least(0), "s, world only");
+  b.field("hold", s.hold, Range::at_least(0), "s, standing with the sensors on");
+}
+void describe(Binder& b, ScenarioSpec& s) {
+  b.field("name", s.name,
+          Check{[](const std::string& n) {
+                  return !n.empty() && n.find_first_of("/\\ ") == std::string::npos;
+                },
+                "must be a non-empty folder name (no spaces or slashes)"},
+          "run folder name");
+  b.field("description", s.description, "one line");
+  b.field("seed", s.seed, "noise seed");
+  b.field("duration", s.duration, Range{0.1, 3600}, "s, simulated time limit");
+  b.field("mode", s.mode, "lockstep or realtime");
+  b.field("stop_when_done", s.stop_when_done, "end after the laps / when the car stopped");
+  b.field("start", s.start);
+  b.field("track", s.track);
+  b.field("surroundings", s.surroundings);
+  b.field("ground", s.ground);
+  b.field("car", s.car);
+  b.field("driver", s.driver);
+  b.field("manoeuvres", s.manoeuvres);
+  b.field("sensors", s.sensors);
+  b.field("faults", s.faults);
+  b.field("extrinsic_error", s.extrinsic_error);
+  b.field("core", s.core);
+  b.field("criteria", s.criteria);
+  b.require(s.start.hold >= s.core.imu.init_duration,
+            "start.hold must cover the core's static start-up (core.imu.init_duration)");
+}
+
+ScenarioSpec load_scenario(const fs::path& file, std::span<const std::string> overrides,
+                           std::optional<std::uint64_t> seed) {
+  if (!fs::is_regular_file(file)) {
+    throw config::ConfigError(file.string(), 0, 0, "", "scenario file not found");
+  }
+  ScenarioSpec spec;
+  config::load_file(file, spec);
+  config::apply_overrides(spec, overrides);
+  if (seed) spec.seed = *seed;
+  config::validate(spec, file.string());
+  spec.source = file;
+  return spec;
+}
+
+std::string dump_scenario(const ScenarioSpec& spec) { return config::dump(spec); }
+
+world::Track make_track(const ScenarioSpec& spec) {
+  switch (spec.track.source) {
+    case TrackSource::kFile: return world::loadTrack(spec.track.file.string());
+    case TrackSource::kAcceleration: return world::makeAcceleration(spec.track.acceleration);
+    case TrackSource::kSkidpad: return world::makeSkidpad(spec.track.skidpad);
+    case TrackSource::kTrackdrive: return world::makeTrackdrive(spec.track.trackdrive);
+  }
+  throw std::logic_error("unknown track source");
+}
+
+world::WorldOptions make_world_options(const ScenarioSpec& spec) {
+  world::WorldOptions o;
+  world::CarParams& car = o.car;
+  car.chassis_mass = spec.car.chassis_mass;
+  car.max_wheel_torque = spec.car.max_wheel_torque;
+  car.max_power = spec.car.max_power;
+  car.max_steer = spec.car.max_steer;
+  car.traction_control = spec.car.traction_control;
+  car.abs = spec.car.abs;
+  car.imu_mount = {spec.car.imu_mount.xyz, spec.car.imu_mount.rpy};
+  car.lidar_mount = {spec.car.lidar_mount.xyz, spec.car.lidar_mount.rpy};
+  o.scene.ground.mu_default = spec.ground.mu;
+  for (const FrictionPatchSpec& p : spec.ground.patches) {
+    o.scene.ground.patches.push_back(world::FrictionPatch::rectangle(p.min_xy, p.max_xy, p.mu));
+  }
+  o.scene.surroundings = spec.surroundings;
+  return o;
+}
+
+std::vector<world::Maneuver> make_maneuvers(const ScenarioSpec& spec) {
+  std::vector<world::Maneuver> out;
+  for (const ManoeuvreSpec& m : spec.manoeuvres) {
+    world::Maneuver w;
+    w.trigger = m.trigger;
+    w.at = m.at;
+    w.duration = m.duration;
+    w.kind = m.kind;
+    w.value = m.value;
+    out.push_back(w);
+  }
+  return out;
+}
+
+sensors::LidarModel make_lidar_model(const ScenarioSpec& spec) {
+  const LidarSpec& l = spec.sensors.lidar;
+  sensors::LidarModel m = sensors::lidar_model(l.model);
+  if (l.rotation_rate) m.rotation_rate = *l.rotation_rate;
+  if (l.columns) m.columns = *l.columns;
+  if (l.max_range) m.max_range = *l.max_range;
+  if (l.range_noise_sigma) m.range_noise_sigma = *l.range_noise_sigma;
+  if (l.dropout_probability) m.dropout_probability = *l.dropout_probability;
+  m.validate();
+  return m;
+}
+
+sensors::ImuConfig make_imu_config(const ScenarioSpec& spec) {
+  sensors::ImuConfig c = spec.sensors.imu;
+  c.seed = spec.seed;
+  c.stream = 1;
+  c.validate();
+  return c;
+}
+
+sensors::FaultConfig make_fault_config(const ScenarioSpec& spec) {
+  const FaultsSpec& f = spec.faults;
+  const sensors::LidarModel lidar = make_lidar_model(spec);
+  sensors::FaultConfig c;
+  for (const auto& w : f.lidar_loss) c.lidar_loss.push_back({w[0], w[1]});
+  for (const auto& w : f.imu_loss) c.imu_loss.push_back({w[0], w[1]});
+  c.lidar_keep_every = f.lidar_keep_every;
+  c.imu_rate = f.imu_rate;
+  c.lidar_time_offset = f.lidar_time_offset;
+  for (const auto& s : f.lost_sectors) c.lost_sectors.push_back({s[0], s[1]});
+  c.drop_point_time = f.drop_point_time;
+  c.sweep_period = lidar.sweep_period();
+  c.sweep_phase = lidar.phase;
+  c.validate();
+  return c;
+}
+
+limo::Params make_core_params(const ScenarioSpec& spec, const Eigen::Isometry3d& T_imu_lidar) {
+  limo::Params p = spec.core;
+  const ExtrinsicErrorSpec& e = spec.extrinsic_error;
+  const Eigen::Matrix3d R_err = so3::exp(e.rotation * e.axis.normalized());
+  p.odometry.rotvec_imu_lidar = so3::log(R_err * T_imu_lidar.linear());
+  p.odometry.p_imu_lidar = T_imu_lidar.translation() + e.translation * e.direction.normalized();
+  p.odometry.realtime = spec.mode == RunMode::kRealtime;
+  p.mapper.rotation_period = make_lidar_model(spec).sweep_period();
+  return p;
+}
+
+}  // namespace limo::sim::harness

@@ -1,0 +1,13 @@
+// The suite's summary: one row per run folder (scenario, pass, key metrics), as Markdown.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace limo::sim::harness {
+
+/// Reads `<dir>/*/metrics.json` (sorted by folder name) and returns a Markdown table.
+/// Throws std::runtime_error naming a metrics.json that cannot be parsed.
+std::string summarize_runs(const std::filesystem::path& dir);
+
+}  // namespace limo::sim::harness

@@ -1,0 +1,5 @@
+limo_add_gtest(harness_config_test SOURCES config_test.cpp LIBS limo_harness)
+limo_add_gtest(harness_scenario_test SOURCES scenario_test.cpp LIBS limo_harness)
+target_compile_definitions(harness_scenario_test PRIVATE LIMO_BIN="$<TARGET_FILE:limo>")
+add_dependencies(harness_scenario_test limo)
+limo_add_gtest(harness_run_test SOURCES run_test.cpp LIBS limo_harness TIMEOUT 600)

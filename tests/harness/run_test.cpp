@@ -1,0 +1,158 @@
+// The run loop end to end on a short scenario: the run folder holds every DESIGN.md file and
+// metrics.json field; the same scenario and seed give identical figures; the origin alignment
+// of the estimate is checked against a closed-form case.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "harness/run_folder.hpp"
+#include "harness/run_metrics.hpp"
+#include "harness/scenario.hpp"
+
+namespace fs = std::filesystem;
+namespace h = limo::sim::harness;
+
+namespace {
+
+const fs::path kRepo = LIMO_SOURCE_DIR;
+
+/// A short straight-line run: 1.3 s start-up, then ~3 s of acceleration, VLP-16.
+h::ScenarioSpec short_scenario() {
+  return h::load_scenario(kRepo / "scenarios/acceleration.yaml",
+                          std::vector<std::string>{"duration=4.5", "sensors.lidar.model=VLP-16"});
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+class ShortRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "limo_run_test");
+    fs::remove_all(*dir_);
+    first_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "a"));
+    second_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "b"));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete first_;
+    delete second_;
+    delete dir_;
+  }
+  static fs::path* dir_;
+  static h::RunOutcome* first_;
+  static h::RunOutcome* second_;
+};
+fs::path* ShortRun::dir_ = nullptr;
+h::RunOutcome* ShortRun::first_ = nullptr;
+h::RunOutcome* ShortRun::second_ = nullptr;
+
+TEST_F(ShortRun, RunFolderHoldsEveryFile) {
+  for (const char* f : {"metrics.json", "gt.tum", "est.tum", "map.ply", "run.log",
+                        "scenario.yaml", "timeseries.csv", "updates.csv"}) {
+    EXPECT_TRUE(fs::is_regular_file(*dir_ / "a" / f)) << f;
+  }
+}
+
+TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
+  // The list of DESIGN.md "Command line and results", written out independently here.
+  const h::Json m = h::Json::parse(read(*dir_ / "a/metrics.json"));
+  for (const char* k : {"scenario", "seed", "sim_duration_s", "distance_m", "pass", "failures"}) {
+    EXPECT_TRUE(m.contains(k)) << k;
+  }
+  const std::map<std::string, std::vector<std::string>> blocks = {
+      {"gt", {"peak_speed_mps", "peak_yaw_rate_dps", "speed_at_peak_yaw_mps"}},
+      {"error", {"seed_relative_pct", "ate_rmse_m", "rpe_1s_trans_m", "rpe_1s_rot_deg",
+                 "kitti_short_trans_pct", "kitti_short_rot_deg_per_m", "final_pos_err_m",
+                 "max_pos_err_m", "max_yaw_err_deg"}},
+      {"map", {"points", "rms_to_surface_m", "p95_to_surface_m"}},
+      {"track_limits", {"lateral_err_p95_m", "crossings_gt", "crossings_detected",
+                        "crossings_false"}},
+      {"timing", {"core_cpu_s", "core_realtime_factor", "run_wall_s", "run_realtime_factor",
+                  "update_ms_p50", "update_ms_p99", "state_rate_hz", "dropped_slices",
+                  "peak_rss_mb"}},
+      {"inputs", {"lidar_points", "lidar_points_used", "imu_samples", "lidar_lost_s",
+                  "imu_lost_s"}}};
+  for (const auto& [block, keys] : blocks) {
+    ASSERT_TRUE(m.contains(block)) << block;
+    for (const std::string& k : keys) EXPECT_TRUE(m[block].contains(k)) << block << "." << k;
+  }
+  EXPECT_EQ(m["scenario"], "acceleration");
+  EXPECT_GT(m["distance_m"].get<double>(), 10.0);
+  EXPECT_GT(m["map"]["points"].get<double>(), 1000.0);
+  EXPECT_GT(m["inputs"]["imu_samples"].get<double>(), 0.9 * 400 * (4.5 - 0.3));
+}
+
+TEST_F(ShortRun, SameScenarioAndSeedGiveIdenticalFigures) {
+  const h::Json& a = first_->metrics;
+  const h::Json& b = second_->metrics;
+  for (const char* block : {"gt", "error", "map", "track_limits", "inputs"}) {
+    EXPECT_EQ(a[block].dump(), b[block].dump()) << block;
+  }
+  EXPECT_EQ(read(*dir_ / "a/est.tum"), read(*dir_ / "b/est.tum"));
+  EXPECT_EQ(read(*dir_ / "a/map.ply"), read(*dir_ / "b/map.ply"));
+}
+
+TEST_F(ShortRun, MapPlyIsBinaryLittleEndianWithTheCountedVertices) {
+  const std::string ply = read(*dir_ / "a/map.ply");
+  const std::size_t end = ply.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  const std::size_t at = ply.find("element vertex ");
+  const std::size_t n = std::stoul(ply.substr(at + 15));
+  EXPECT_EQ(n, first_->metrics["map"]["points"].get<std::size_t>());
+  EXPECT_EQ(ply.size() - (end + 11), n * 12);
+}
+
+TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
+  std::ifstream in(*dir_ / "a/timeseries.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "t,speed_mps,yaw_rate_dps,pos_err_m,yaw_err_deg,err_x_m,err_y_m,err_z_m,"
+            "err_roll_deg,err_pitch_deg,lateral_err_m");
+  std::ifstream up(*dir_ / "a/updates.csv");
+  std::getline(up, header);
+  EXPECT_EQ(header, "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points");
+}
+
+TEST(Alignment, EstimateInARotatedFrameIsPlacedOnTheTruth) {
+  // Truth: a quarter circle of radius 10 m at 1 m/s. The core's world is the truth rotated
+  // by 30 deg about z and shifted; the estimate is exactly the truth in that frame.
+  h::RunRecord r;
+  Eigen::Isometry3d T_world_core = Eigen::Isometry3d::Identity();
+  T_world_core.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T_world_core.translation() = Eigen::Vector3d(3, -2, 0.5);
+  r.T_world_coreworld = T_world_core;
+  for (int i = 0; i <= 150; ++i) {
+    const double t = 0.1 * i, a = t / 10.0;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(10 * std::cos(a), 10 * std::sin(a), 0.3);
+    r.truth.push_back({t, T, 1.0, 0.1});
+    if (i % 2 == 0) {
+      limo::State x;
+      x.t = t;
+      const Eigen::Isometry3d Tc = T_world_core.inverse() * T;
+      x.q_world_imu = Eigen::Quaterniond(Tc.linear());
+      x.p_world_imu = Tc.translation();
+      r.estimates.push_back(x);
+    }
+  }
+  const h::AlignedTrajectories tr = h::align_trajectories(r);
+  ASSERT_EQ(tr.estimate.size(), 76u);
+  for (std::size_t i = 0; i < tr.estimate.size(); ++i) {
+    EXPECT_LT((tr.estimate.poses[i].translation() - r.truth[2 * i].T_world_imu.translation()).norm(), 1e-9);
+    EXPECT_LT((tr.truth_at_estimate.poses[i].translation() -
+               r.truth[2 * i].T_world_imu.translation()).norm(), 1e-9);
+  }
+}
+
+}  // namespace

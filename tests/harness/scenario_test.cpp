@@ -1,0 +1,201 @@
+// Scenario files: every suite scenario loads; mistakes are reported with file, line and field,
+// and `limo run` exits 2 on them; pass criteria are checked as written.
+#include "harness/scenario.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "harness/run_metrics.hpp"
+
+namespace fs = std::filesystem;
+namespace h = limo::sim::harness;
+using limo::sim::config::ConfigError;
+
+namespace {
+
+const fs::path kRepo = LIMO_SOURCE_DIR;
+
+/// A scratch folder with one scenario file.
+class ScenarioFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("limo_scenario_test_" + std::string(::testing::UnitTest::GetInstance()
+                                                    ->current_test_info()
+                                                    ->name()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path write(const std::string& text, const std::string& name = "s.yaml") {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  /// The ConfigError load_scenario throws (fails the test if none).
+  ConfigError error_of(const fs::path& file, std::vector<std::string> sets = {}) {
+    try {
+      h::load_scenario(file, sets);
+    } catch (const ConfigError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "no error for " << file;
+    return ConfigError("", 0, 0, "", "");
+  }
+  fs::path dir_;
+};
+
+TEST(SuiteScenarios, EveryFileLoadsAndHasCriteria) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(kRepo / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const h::ScenarioSpec s = h::load_scenario(entry.path());
+    EXPECT_EQ(s.name, entry.path().stem().string()) << "name must match the file name";
+    EXPECT_FALSE(s.criteria.empty());
+    ++files;
+  }
+  EXPECT_GE(files, 16);
+}
+
+TEST_F(ScenarioFile, DefaultsFillWhatTheFileLeavesOut) {
+  const h::ScenarioSpec s = h::load_scenario(write("name: x\nduration: 5\n"));
+  EXPECT_EQ(s.name, "x");
+  EXPECT_DOUBLE_EQ(s.duration, 5.0);
+  EXPECT_EQ(s.sensors.lidar.model, "HDL-32E");
+  EXPECT_EQ(s.core.localizer.num_neighbours, limo::LocalizerParams{}.num_neighbours);
+}
+
+TEST_F(ScenarioFile, UnknownKeyNamesFileAndLine) {
+  const fs::path f = write("name: x\nsensors:\n  lidar:\n    modle: VLP-16\n");
+  const ConfigError e = error_of(f);
+  EXPECT_EQ(e.source(), f.string());
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_NE(std::string(e.what()).find("modle"), std::string::npos) << e.what();
+}
+
+TEST_F(ScenarioFile, WrongTypeNamesFileAndLine) {
+  const ConfigError e = error_of(write("name: x\nduration: fast\n"));
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.field(), "duration");
+}
+
+TEST_F(ScenarioFile, OutOfRangeNamesFileAndLine) {
+  const ConfigError e = error_of(write("name: x\nfaults:\n  lidar_keep_every: 0\n"));
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.field(), "faults.lidar_keep_every");
+}
+
+TEST_F(ScenarioFile, UnknownLidarModelIsRejected) {
+  const ConfigError e = error_of(write("name: x\nsensors: {lidar: {model: VLP-17}}\n"));
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.field(), "sensors.lidar.model");
+}
+
+TEST_F(ScenarioFile, MissingTrackFileNamesFileAndLine) {
+  const ConfigError e =
+      error_of(write("name: x\ntrack:\n  source: file\n  file: nowhere/track.yaml\n"));
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_EQ(e.field(), "track.file");
+  EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos) << e.what();
+}
+
+TEST_F(ScenarioFile, TrackPathResolvesAgainstTheScenarioFile) {
+  fs::copy_file(kRepo / "scenes/tracks/fssim_FSG.yaml", dir_ / "fsg.yaml");
+  fs::create_directories(dir_ / "sub");
+  const h::ScenarioSpec s =
+      h::load_scenario(write("name: x\ntrack: {source: file, file: ../fsg.yaml}\n", "sub/s.yaml"));
+  EXPECT_TRUE(fs::equivalent(s.track.file, dir_ / "fsg.yaml"));
+}
+
+TEST_F(ScenarioFile, UnknownCriterionMetricIsRejected) {
+  const ConfigError e =
+      error_of(write("name: x\ncriteria:\n  - {metric: error.ate_m, max: 1}\n"));
+  EXPECT_EQ(e.line(), 3);
+}
+
+TEST_F(ScenarioFile, HoldShorterThanCoreStartUpIsRejected) {
+  error_of(write("name: x\nstart: {hold: 0.2}\n"));
+}
+
+TEST_F(ScenarioFile, SetOverridesAndBadSetIsRejected) {
+  const fs::path f = write("name: x\n");
+  const h::ScenarioSpec s = h::load_scenario(f, std::vector<std::string>{"faults.lidar_keep_every=64"}, 7);
+  EXPECT_EQ(s.faults.lidar_keep_every, 64);
+  EXPECT_EQ(s.seed, 7u);
+  const ConfigError unknown = error_of(f, {"faults.keep_every=64"});
+  EXPECT_NE(std::string(unknown.what()).find("keep_every"), std::string::npos);
+  const ConfigError range = error_of(f, {"faults.lidar_keep_every=1000"});
+  EXPECT_EQ(range.field(), "faults.lidar_keep_every");
+  error_of(f, {"duration"});  // no '='
+}
+
+TEST_F(ScenarioFile, DumpLoadsBackToTheSameScenario) {
+  const h::ScenarioSpec a = h::load_scenario(kRepo / "scenarios/aggressive.yaml");
+  const fs::path f = write(h::dump_scenario(a));
+  const h::ScenarioSpec b = h::load_scenario(f);
+  EXPECT_EQ(h::dump_scenario(a), h::dump_scenario(b));
+}
+
+// --- limo run's exit codes on bad input --------------------------------------------------------
+
+/// Exit status of `limo run ARGS`, stderr captured into `err`.
+int run_limo(const std::string& args, std::string& err, const fs::path& dir) {
+  const fs::path log = dir / "stderr.txt";
+  const std::string cmd = std::string(LIMO_BIN) + " run " + args + " --quiet --out " +
+                          (dir / "out").string() + " 2> " + log.string() + " > /dev/null";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  err.assign(std::istreambuf_iterator<char>(in), {});
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST_F(ScenarioFile, LimoRunExitsTwoOnBadFilesNamingFileAndLine) {
+  struct Case {
+    std::string yaml, expect;
+  };
+  const Case cases[] = {
+      {"name: x\ncar:\n  masss: 3\n", "s.yaml:3"},                       // unknown key
+      {"name: x\nseed: [1, 2]\n", "s.yaml:2"},                           // wrong type
+      {"name: x\nduration: -1\n", "s.yaml:2"},                           // out of range
+      {"name: x\ntrack: {source: file, file: no.csv}\n", "s.yaml:2"},   // missing track
+      {"name: x\nsensors: {lidar: {model: [1}}\n", "s.yaml"},            // malformed YAML
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    std::string err;
+    EXPECT_EQ(run_limo(write(c.yaml).string(), err, dir_), 2);
+    EXPECT_NE(err.find(c.expect), std::string::npos) << err;
+  }
+  std::string err;
+  EXPECT_EQ(run_limo(write("name: x\n").string() + " --set sensors.lidar.rate=3", err, dir_), 2);
+  EXPECT_NE(err.find("sensors.lidar.rate"), std::string::npos) << err;
+  EXPECT_EQ(run_limo((dir_ / "absent.yaml").string(), err, dir_), 2);
+  EXPECT_NE(err.find("absent.yaml"), std::string::npos) << err;
+}
+
+// --- pass criteria ------------------------------------------------------------------------------
+
+TEST(Criteria, MaxAndMinAreCheckedAndMissingValuesFail) {
+  const h::Json m = {{"error", {{"ate_rmse_m", 0.2}, {"max_pos_err_m", nullptr}}},
+                     {"gt", {{"peak_speed_mps", 21.0}}}};
+  EXPECT_DOUBLE_EQ(h::metric_at(m, "error.ate_rmse_m"), 0.2);
+  EXPECT_TRUE(std::isnan(h::metric_at(m, "error.max_pos_err_m")));
+  EXPECT_TRUE(std::isnan(h::metric_at(m, "error.nothing")));
+  std::vector<h::CriterionSpec> c(1);
+  c[0] = {"error.ate_rmse_m", 0.25, std::nullopt};
+  EXPECT_TRUE(h::check_criteria(c, m).empty());
+  c[0] = {"error.ate_rmse_m", 0.15, std::nullopt};
+  EXPECT_EQ(h::check_criteria(c, m).size(), 1u);
+  c[0] = {"gt.peak_speed_mps", std::nullopt, 20.0};
+  EXPECT_TRUE(h::check_criteria(c, m).empty());
+  c[0] = {"gt.peak_speed_mps", std::nullopt, 22.0};
+  EXPECT_EQ(h::check_criteria(c, m).size(), 1u);
+  c[0] = {"error.max_pos_err_m", 1.0, std::nullopt};
+  EXPECT_EQ(h::check_criteria(c, m).size(), 1u) << "a metric with no value must fail";
+}
+
+}  // namespace
