@@ -86,8 +86,7 @@ void register_run(CLI::App& app) {
   cmd->add_flag("--help-config", *help_config, "list every scenario key and exit");
   cmd->callback([args, help_config] {
     if (*help_config) {
-      const auto keys = config::list_keys<h::ScenarioSpec>();
-      std::cout << config::format_keys(keys);
+      std::cout << h::scenario_keys_help();
       return;
     }
     if (args->scenario.empty()) {

@@ -60,18 +60,20 @@ TrackLimits track_limits(const AlignedTrajectories& tr, const std::vector<std::s
   const Eigen::Isometry3d T_imu_chassis = mount_pose(car.imu_mount).inverse();
   const auto contacts = contact_points(car);
   std::vector<double> stamps;
-  std::array<std::vector<Eigen::Vector2d>, 4> true_xy, est_xy;
+  std::vector<std::vector<Eigen::Vector2d>> true_xy, est_xy;  // [sample][wheel]
   for (std::size_t i : samples) {
     const double t = tr.truth.stamps[i];
     const Eigen::Isometry3d T_true = tr.truth.poses[i] * T_imu_chassis;
     const Eigen::Isometry3d T_est = m::pose_at(tr.estimate, t) * T_imu_chassis;
     stamps.push_back(t);
+    true_xy.emplace_back();
+    est_xy.emplace_back();
     double worst = 0.0;
     for (std::size_t w = 0; w < 4; ++w) {
       const Eigen::Vector2d a = (T_true * contacts[w]).head<2>();
       const Eigen::Vector2d b = (T_est * contacts[w]).head<2>();
-      true_xy[w].push_back(a);
-      est_xy[w].push_back(b);
+      true_xy.back().push_back(a);
+      est_xy.back().push_back(b);
       const double e = track.signedDistanceToBoundary(b) - track.signedDistanceToBoundary(a);
       out.lateral_errors.push_back(std::abs(e));
       if (std::abs(e) > std::abs(worst)) worst = e;
@@ -79,16 +81,16 @@ TrackLimits track_limits(const AlignedTrajectories& tr, const std::vector<std::s
     out.worst_signed.push_back(worst);
   }
   if (stamps.size() < 2) return out;
+  // Crossing events of the footprint (a wheel passing a boundary line), true vs estimated.
   for (const world::Polyline* line : {&track.leftBoundary(), &track.rightBoundary()}) {
     const std::optional<m::Polyline> b = boundary(*line);
     if (!b) continue;
-    for (std::size_t w = 0; w < 4; ++w) {
-      const m::CrossingScore s = m::match_crossings(m::detect_crossings(*b, stamps, true_xy[w]),
-                                                    m::detect_crossings(*b, stamps, est_xy[w]));
-      out.crossings_gt += s.crossings_gt;
-      out.crossings_detected += s.crossings_detected;
-      out.crossings_false += s.crossings_false;
-    }
+    const m::CrossingScore s =
+        m::match_crossings(m::detect_footprint_crossings(*b, stamps, true_xy),
+                           m::detect_footprint_crossings(*b, stamps, est_xy));
+    out.crossings_gt += s.crossings_gt;
+    out.crossings_detected += s.crossings_detected;
+    out.crossings_false += s.crossings_false;
   }
   return out;
 }

@@ -41,7 +41,12 @@ Runner::Runner(const ScenarioSpec& spec, RunnerOptions options)
   world_ = std::make_unique<world::World>(make_track(spec_), make_world_options(spec_));
   driver_ = std::make_unique<world::Driver>(world_->track(), world_->options().car, spec_.driver,
                                             make_maneuvers(spec_));
-  scene_ = std::make_unique<sensors::EmbreeScene>(world_->model());
+  // The LiDAR sees the static scene: ground, cones (visual-only geoms: the car drives
+  // through them), decals and surroundings; never the car itself (group 2).
+  sensors::EmbreeSceneConfig scene_config;
+  scene_config.include_visual_only = true;
+  scene_config.excluded_groups = {world::kGroupCar};
+  scene_ = std::make_unique<sensors::EmbreeScene>(world_->model(), scene_config);
   sensors::SpinningLidarConfig lidar_config;
   lidar_config.seed = sensors::splitmix64(spec_.seed ^ 0x4C49444152ull);  // "LIDAR"
   lidar_ = std::make_unique<sensors::SpinningLidar>(*scene_, make_lidar_model(spec_), lidar_config);

@@ -373,6 +373,11 @@ ScenarioSpec load_scenario(const fs::path& file, std::span<const std::string> ov
 
 std::string dump_scenario(const ScenarioSpec& spec) { return config::dump(spec); }
 
+std::string scenario_keys_help() {
+  const std::vector<config::KeyInfo> keys = config::list_keys<ScenarioSpec>();
+  return config::format_keys(keys);
+}
+
 world::Track make_track(const ScenarioSpec& spec) {
   switch (spec.track.source) {
     case TrackSource::kFile: return world::loadTrack(spec.track.file.string());

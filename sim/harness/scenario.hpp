@@ -164,6 +164,9 @@ ScenarioSpec load_scenario(const std::filesystem::path& file,
 /// The resolved scenario as YAML (every field), for the run folder.
 std::string dump_scenario(const ScenarioSpec& spec);
 
+/// Every scenario key with its type, default, unit and range (`limo run --help-config`).
+std::string scenario_keys_help();
+
 // --- What the spec means for each part (the run loop and `limo export` share these) ---------
 
 world::Track make_track(const ScenarioSpec& spec);

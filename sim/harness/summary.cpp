@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
+#include <utility>
 #include <stdexcept>
 #include <vector>
 
@@ -45,24 +47,29 @@ std::string summarize_runs(const std::filesystem::path& dir) {
     }
     const bool pass = m.value("pass", false);
     passed += pass;
-    std::string failures;
+    std::ostringstream row;
+    row << "| " << m.value("scenario", run.filename().string()) << " | "
+        << (pass ? "pass" : "**FAIL**");
+    const std::pair<const char*, const char*> columns[] = {
+        {"sim_duration_s", "%.1f"},          {"distance_m", "%.0f"},
+        {"gt.peak_speed_mps", "%.1f"},       {"gt.peak_yaw_rate_dps", "%.0f"},
+        {"error.seed_relative_pct", "%.3f"}, {"error.ate_rmse_m", "%.3f"},
+        {"error.max_pos_err_m", "%.3f"},     {"error.max_yaw_err_deg", "%.2f"},
+        {"map.p95_to_surface_m", "%.3f"},    {"track_limits.lateral_err_p95_m", "%.3f"},
+        {"timing.run_realtime_factor", "%.2f"}};
+    for (const auto& [metric, format] : columns) row << " | " << fmt(metric_at(m, metric), format);
+    row << " |";
+    const char* sep = " ";
     for (const auto& f : m.value("failures", Json::array())) {
-      failures += (failures.empty() ? "" : "; ") + f.get<std::string>();
+      row << sep << f.get<std::string>();
+      sep = "; ";
     }
-    out += "| " + m.value("scenario", run.filename().string()) + " | " +
-           (pass ? "pass" : "**FAIL**") + " | " + fmt(metric_at(m, "sim_duration_s"), "%.1f") +
-           " | " + fmt(metric_at(m, "distance_m"), "%.0f") + " | " +
-           fmt(metric_at(m, "gt.peak_speed_mps"), "%.1f") + " | " +
-           fmt(metric_at(m, "gt.peak_yaw_rate_dps"), "%.0f") + " | " +
-           fmt(metric_at(m, "error.seed_relative_pct"), "%.3f") + " | " +
-           fmt(metric_at(m, "error.ate_rmse_m"), "%.3f") + " | " +
-           fmt(metric_at(m, "error.max_pos_err_m"), "%.3f") + " | " +
-           fmt(metric_at(m, "error.max_yaw_err_deg"), "%.2f") + " | " +
-           fmt(metric_at(m, "map.p95_to_surface_m"), "%.3f") + " | " +
-           fmt(metric_at(m, "track_limits.lateral_err_p95_m"), "%.3f") + " | " +
-           fmt(metric_at(m, "timing.run_realtime_factor"), "%.2f") + " | " + failures + " |\n";
+    row << " |\n";
+    out += row.str();
   }
-  out += "\n" + std::to_string(passed) + " of " + std::to_string(runs.size()) + " passed\n";
+  std::ostringstream tail;
+  tail << "\n" << passed << " of " << runs.size() << " passed\n";
+  out += tail.str();
   return out;
 }
 
