@@ -34,19 +34,10 @@ void set_ftz_daz() {
 #endif
 }
 
-}  // namespace
-
-Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
-                                   const Eigen::Isometry3d& T_b, double t_b, double t) {
-  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
-  const Eigen::Quaterniond q_a(T_a.linear()), q_b(T_b.linear());
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
-  T.translation() = (1.0 - s) * T_a.translation() + s * T_b.translation();
-  return T;
-}
-
-Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
+// Slerp of the rotation and lerp of the translation at fraction s of (t_a, t_b] (clamped).
+Eigen::Isometry3d slerp_lerp(const Eigen::Quaterniond& q_a, const Eigen::Vector3d& p_a,
+                             const Eigen::Quaterniond& q_b, const Eigen::Vector3d& p_b, double t_a,
+                             double t_b, double t) {
   const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
@@ -54,9 +45,23 @@ Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
   return T;
 }
 
+}  // namespace
+
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
+                                   const Eigen::Isometry3d& T_b, double t_b, double t) {
+  return slerp_lerp(Eigen::Quaterniond(T_a.linear()), T_a.translation(),
+                    Eigen::Quaterniond(T_b.linear()), T_b.translation(), t_a, t_b, t);
+}
+
+Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
+  return slerp_lerp(q_a, p_a, q_b, p_b, t_a, t_b, t);
+}
+
 SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
     : scene_(scene), model_(std::move(model)), config_(config) {
   model_.validate();
+  if (config_.parallel_min_columns < 0)
+    throw std::invalid_argument("SpinningLidarConfig.parallel_min_columns must be >= 0");
   if (!(config_.intensity_range_ref > 0))
     throw std::invalid_argument("SpinningLidarConfig.intensity_range_ref must be > 0");
   // A beam's azimuth is spin * (head angle + rotation during its firing offset) + its azimuth
@@ -117,8 +122,7 @@ void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
   // containing t_b (firing offsets are in [0, column_period)).
   const std::int64_t g_first = column_index(t_a) - 1, g_last = column_index(t_b);
   const std::int64_t n = g_last - g_first + 1;
-  constexpr std::int64_t kParallelColumns = 256;
-  if (n < kParallelColumns) {
+  if (config_.parallel_min_columns <= 0 || n < config_.parallel_min_columns) {
     for (std::int64_t g = g_first; g <= g_last; ++g) cast_column(g, motion, out, tags);
     return;
   }
@@ -239,7 +243,9 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       const double falloff = std::min(1.0, r_ratio * r_ratio);
       const SurfaceInfo& surface = surfaces[packet.hit.geomID[i]];
       const double intensity =
-          std::clamp(255.0 * surface.reflectivity * cos_incidence * falloff, 0.0, 255.0);
+          std::clamp(255.0 * surface.reflectivity_at(packet.ray.org_z[i] + range * d_w.z()) *
+                         cos_incidence * falloff,
+                     0.0, 255.0);
 
       limo::Point p;
       // Scalar on purpose: an Eigen temporary here costs a store-forwarding stall (perf).
