@@ -1,16 +1,23 @@
 // Incremental kd-tree (ikd-Tree paper, Cai, Xu, Zhang 2021). See ikd_tree.hpp.
 //
 // Invariants kept by every update:
-//  * each node stores size/invalid counts and the bounding box of the *valid* points
-//    of its subtree; all queries prune on that box only, so correctness never depends
-//    on the split planes (which only matter for balance);
+//  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
+//    point and its right subtree >= it (build splits at the median with nth_element,
+//    insert sends equal values right). kNN and box queries prune on these planes and
+//    read only the compact `Node` array;
+//  * `Meta` holds each subtree's size, deleted count and the bounding box of its
+//    *valid* points; the deletes classify subtrees with that box (whole subtree
+//    inside a deleted region: one lazy label instead of a walk);
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
-//    update calls push_down() before descending and pull_up() on the way back;
-//  * after each update the nodes it touched are checked top-down by rebalance(), and
-//    the topmost one that breaks the balance or delete criterion is rebuilt (paper
-//    §III-D "re-building"), so one update rebuilds every subtree at most once.
+//    update calls push_down() before descending and pull_up() (or, for an insert, the
+//    incremental equivalent) on the way back;
+//  * re-building (paper §III-D): an insert checks the balance (eq. 1) and delete
+//    (eq. 2) criteria on the way down for the sizes after the insertion and rebuilds
+//    the topmost violating subtree together with the new point; a delete marks the
+//    nodes it touched and rebalance() checks them top-down afterwards, rebuilding the
+//    topmost violator. Either way one update rebuilds each subtree at most once.
 #include "limo/ikd_tree.hpp"
 
 #include <algorithm>
@@ -21,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <utility>
 
 namespace limo {
 namespace {
@@ -36,17 +44,6 @@ float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   const float dy = a.y() - b.y();
   const float dz = a.z() - b.z();
   return dx * dx + dy * dy + dz * dz;
-}
-
-/// Squared distance from q to the box [lo, hi]; +inf for an empty box (lo > hi).
-float box_squared_distance(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
-                           const Eigen::Vector3f& hi) {
-  float sum = 0.f;
-  for (int i = 0; i < 3; ++i) {
-    const float d = std::max({lo[i] - q[i], 0.f, q[i] - hi[i]});
-    sum += d * d;
-  }
-  return sum;
 }
 
 bool inside(const Eigen::Vector3f& p, const AlignedBox& b) {
@@ -91,6 +88,18 @@ double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, d
   return sum;
 }
 
+/// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
+/// batch in this order keeps consecutive tree paths in cache.
+std::uint64_t morton(const VoxelKey& k) {
+  std::uint64_t code = 0;
+  for (int bit = 0; bit < 21; ++bit)
+    for (int a = 0; a < 3; ++a) code |= ((std::uint64_t(k[a]) >> bit) & 1u) << (3 * bit + a);
+  return code;
+}
+
+/// Cell edge used only to order a batch that is inserted without downsampling.
+constexpr double kOrderCell = 0.5;  // m
+
 struct VoxelHash {
   std::size_t operator()(const VoxelKey& k) const {
     // Large primes (Teschner et al. 2003 spatial hashing).
@@ -114,6 +123,7 @@ IkdTree::IkdTree(IkdTreeParams params) : params_(params) {
 
 void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   nodes_.clear();
+  meta_.clear();
   free_.clear();
   stats_ = {};
   std::vector<Eigen::Vector3f> pts;
@@ -126,16 +136,52 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
     }
   }
   nodes_.reserve(pts.size());
+  meta_.reserve(pts.size());
   root_ = build_rec(pts, 0, pts.size());
 }
 
 std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
   if (downsample && params_.downsample_voxel > 0.0) return insert_downsampled(points);
-  std::size_t added = 0;
+  std::vector<Eigen::Vector3f> batch;
+  batch.reserve(points.size());
   for (const auto& p : points) {
-    if (add_point(p)) ++added;
+    if (is_finite(p)) {
+      batch.push_back(p);
+    } else {
+      ++stats_.rejected_nonfinite;
+    }
   }
+  const std::size_t added = batch.size();
+  add_batch(batch);
   return added;
+}
+
+/// Adds finite points. A batch at least as large as half the tree's valid points is
+/// merged by one rebuild of the whole tree (cheaper than the several root rebuilds
+/// the point-wise inserts would trigger); otherwise the points go in one by one, in
+/// Z-order so that consecutive tree paths stay in cache.
+void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
+  if (batch.empty()) return;
+  if (2 * batch.size() >= size()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t nodes = node_count();
+    collect_valid(root_, batch);
+    free_subtree(root_);
+    root_ = build_rec(batch, 0, batch.size());
+    ++stats_.rebuilds;
+    stats_.rebuilt_nodes += nodes;
+    stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats_.rebuild_seconds += dt;
+    if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+    return;
+  }
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    order.emplace_back(morton(voxel_of(batch[i], kOrderCell)), i);
+  std::sort(order.begin(), order.end());  // ties keep input order
+  for (const auto& [code, i] : order) root_ = insert_rec(root_, batch[i]);
 }
 
 std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
@@ -186,9 +232,13 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   out.reserve(std::size_t(k));
   if (root_ == kNone) return;
   float worst = max_distance * max_distance;  // +inf stays +inf
-  const Node& r = nodes_[root_];
-  if (!r.tree_deleted && box_squared_distance(q, r.box_min, r.box_max) <= worst)
-    knn_rec(root_, q, std::size_t(k), worst, out);
+  // Start from the distance to the valid-point box of the whole tree.
+  Eigen::Vector3f offset;
+  for (int a = 0; a < 3; ++a)
+    offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
+                std::max(q[a] - meta_[root_].box_max[a], 0.f);
+  const float cell_d2 = offset.squaredNorm();
+  if (cell_d2 <= worst) knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -212,11 +262,11 @@ void IkdTree::box_search(const AlignedBox& box, std::vector<Eigen::Vector3f>& ou
 }
 
 std::size_t IkdTree::size() const {
-  return root_ == kNone ? 0 : nodes_[root_].size - nodes_[root_].invalid;
+  return root_ == kNone ? 0 : meta_[root_].size - meta_[root_].invalid;
 }
 
 std::size_t IkdTree::node_count() const {
-  return root_ == kNone ? 0 : nodes_[root_].size;
+  return root_ == kNone ? 0 : meta_[root_].size;
 }
 
 int IkdTree::depth() const {
@@ -242,19 +292,21 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
       throw std::length_error("IkdTree: too many nodes");
     idx = std::int32_t(nodes_.size());
     nodes_.emplace_back();
+    meta_.emplace_back();
   }
   Node& n = nodes_[idx];
   n.left = kNone;
   n.right = kNone;
-  n.size = 1;
-  n.invalid = 0;
   n.axis = 0;
   n.deleted = false;
   n.tree_deleted = false;
   n.touched = false;
   n.point = p;
-  n.box_min = p;
-  n.box_max = p;
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = 0;
+  m.box_min = p;
+  m.box_max = p;
   return idx;
 }
 
@@ -299,16 +351,17 @@ void IkdTree::free_subtree(std::int32_t idx) {
   free_.push_back(idx);
 }
 
-/// Replaces the subtree at idx by a balanced one over its valid points.
-std::int32_t IkdTree::rebuild(std::int32_t idx) {
+/// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
+std::int32_t IkdTree::rebuild(std::int32_t idx, const Eigen::Vector3f* extra) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nodes = nodes_[idx].size;
+  const std::size_t nodes = meta_[idx].size;
   std::vector<Eigen::Vector3f> pts;
-  pts.reserve(nodes_[idx].size - nodes_[idx].invalid);
+  pts.reserve(meta_[idx].size - meta_[idx].invalid + 1);
   collect_valid(idx, pts);
+  if (extra != nullptr) pts.push_back(*extra);
   ++stats_.rebuilds;
-  stats_.rebuilt_nodes += nodes_[idx].size;
-  stats_.largest_rebuild = std::max<std::size_t>(stats_.largest_rebuild, nodes_[idx].size);
+  stats_.rebuilt_nodes += nodes;
+  stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
   free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size());
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -318,27 +371,37 @@ std::int32_t IkdTree::rebuild(std::int32_t idx) {
 }
 
 /// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated.
-bool IkdTree::needs_rebuild(const Node& n) const {
-  if (n.size < params_.min_rebuild_size) return false;
-  const double left = n.left == kNone ? 0.0 : double(nodes_[n.left].size);
-  const double right = n.right == kNone ? 0.0 : double(nodes_[n.right].size);
-  const double children = double(n.size) - 1.0;
+bool IkdTree::needs_rebuild(std::int32_t idx) const {
+  const Node& n = nodes_[idx];
+  const Meta& m = meta_[idx];
+  if (m.size < params_.min_rebuild_size) return false;
+  const double left = n.left == kNone ? 0.0 : double(meta_[n.left].size);
+  const double right = n.right == kNone ? 0.0 : double(meta_[n.right].size);
+  const double children = double(m.size) - 1.0;
   const bool unbalanced = std::max(left, right) > params_.alpha_balance * children;
-  const bool too_deleted = double(n.invalid) > params_.alpha_delete * double(n.size);
+  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
   return unbalanced || too_deleted;
 }
 
 /// Top-down over the nodes touched by the last update; rebuilds the topmost violator.
-std::int32_t IkdTree::rebalance(std::int32_t idx) {
+/// `changed` is set when a subtree below was rebuilt (its counts changed).
+std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(nodes_[idx])) return rebuild(idx);
+  if (needs_rebuild(idx)) {
+    changed = true;
+    return rebuild(idx, nullptr);
+  }
   if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
-  const std::int32_t left = rebalance(nodes_[idx].left);
+  bool below = false;
+  const std::int32_t left = rebalance(nodes_[idx].left, below);
   nodes_[idx].left = left;
-  const std::int32_t right = rebalance(nodes_[idx].right);
+  const std::int32_t right = rebalance(nodes_[idx].right, below);
   nodes_[idx].right = right;
-  pull_up(idx);
+  if (below) {
+    pull_up(idx);
+    changed = true;
+  }
   return idx;
 }
 
@@ -354,65 +417,78 @@ void IkdTree::push_down(std::int32_t idx) {
 /// Recomputes a node's counts, valid-point box and label from its children ("pull up").
 void IkdTree::pull_up(std::int32_t idx) {
   Node& n = nodes_[idx];
-  n.size = 1;
-  n.invalid = n.deleted ? 1 : 0;
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = n.deleted ? 1 : 0;
   if (n.deleted) {
-    n.box_min.setConstant(kInf);
-    n.box_max.setConstant(-kInf);
+    m.box_min.setConstant(kInf);
+    m.box_max.setConstant(-kInf);
   } else {
-    n.box_min = n.point;
-    n.box_max = n.point;
+    m.box_min = n.point;
+    m.box_max = n.point;
   }
   for (const std::int32_t c : {n.left, n.right}) {
     if (c == kNone) continue;
-    const Node& child = nodes_[c];
-    n.size += child.size;
-    n.invalid += child.invalid;
-    n.box_min = n.box_min.cwiseMin(child.box_min);
-    n.box_max = n.box_max.cwiseMax(child.box_max);
+    const Meta& child = meta_[c];
+    m.size += child.size;
+    m.invalid += child.invalid;
+    m.box_min = m.box_min.cwiseMin(child.box_min);
+    m.box_max = m.box_max.cwiseMax(child.box_max);
   }
-  n.tree_deleted = n.invalid == n.size;
+  n.tree_deleted = m.invalid == m.size;
 }
 
 void IkdTree::mark_subtree_deleted(std::int32_t idx) {
   Node& n = nodes_[idx];
   n.deleted = true;
   n.tree_deleted = true;
-  n.invalid = n.size;
-  n.box_min.setConstant(kInf);
-  n.box_max.setConstant(-kInf);
+  Meta& m = meta_[idx];
+  m.invalid = m.size;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
 }
 
 // ---------------------------------------------------------------- updates
 
-bool IkdTree::add_point(const Eigen::Vector3f& p) {
-  if (!is_finite(p)) {
-    ++stats_.rejected_nonfinite;
-    return false;
-  }
-  root_ = insert_rec(root_, p);
-  root_ = rebalance(root_);
-  return true;
-}
-
+/// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
+/// subtree will have after the insertion, so the topmost node that would break them
+/// is rebuilt (with p) at once and nothing below it is touched; on the way back the
+/// counts and box are updated incrementally (a valid point only adds to them).
 std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
   if (idx == kNone) return new_node(p);
   push_down(idx);
-  nodes_[idx].touched = true;
-  const int axis = nodes_[idx].axis;
-  const bool go_left = p[axis] < nodes_[idx].point[axis];
-  const std::int32_t child = go_left ? nodes_[idx].left : nodes_[idx].right;
+  const Node& n = nodes_[idx];
+  const int axis = n.axis;
+  const bool go_left = p[axis] < n.point[axis];
+  const std::int32_t child = go_left ? n.left : n.right;
+  const std::int32_t other = go_left ? n.right : n.left;
+  const double size_after = double(meta_[idx].size) + 1.0;
+  if (size_after >= double(params_.min_rebuild_size)) {
+    const double child_after = (child == kNone ? 0.0 : double(meta_[child].size)) + 1.0;
+    const double other_size = other == kNone ? 0.0 : double(meta_[other].size);
+    const bool unbalanced =
+        std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
+    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
+    if (unbalanced || too_deleted) return rebuild(idx, &p);
+  }
   const std::int32_t updated = insert_rec(child, p);
   if (child == kNone) nodes_[updated].axis = std::uint8_t((axis + 1) % 3);
   (go_left ? nodes_[idx].left : nodes_[idx].right) = updated;
-  pull_up(idx);
+  Meta& m = meta_[idx];
+  m.size += 1;
+  m.box_min = m.box_min.cwiseMin(p);
+  m.box_max = m.box_max.cwiseMax(p);
+  nodes_[idx].tree_deleted = false;
   return idx;
 }
 
 template <class Classify, class Match>
 std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
   const std::size_t removed = erase_rec(root_, classify, match);
-  if (removed > 0) root_ = rebalance(root_);
+  if (removed > 0) {
+    bool changed = false;
+    root_ = rebalance(root_, changed);
+  }
   return removed;
 }
 
@@ -421,10 +497,10 @@ std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
 template <class Classify, class Match>
 std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match) {
   if (idx == kNone || nodes_[idx].tree_deleted) return 0;
-  const Overlap overlap = classify(nodes_[idx].box_min, nodes_[idx].box_max);
+  const Overlap overlap = classify(meta_[idx].box_min, meta_[idx].box_max);
   if (overlap == Overlap::kNone) return 0;
   if (overlap == Overlap::kAll) {
-    const std::size_t removed = nodes_[idx].size - nodes_[idx].invalid;
+    const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
     mark_subtree_deleted(idx);
     nodes_[idx].touched = true;
     return removed;
@@ -453,6 +529,7 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     VoxelKey key;
     std::size_t index;
     double d2;
+    std::uint64_t code = 0;  // Z-order of the voxel
   };
   std::vector<Candidate> winners;
   std::unordered_map<VoxelKey, std::size_t, VoxelHash> slot;
@@ -466,16 +543,22 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     const double d2 = squared_distance_to_centre(points[i], key, voxel);
     const auto [it, fresh] = slot.try_emplace(key, winners.size());
     if (fresh) {
-      winners.push_back({key, i, d2});
+      winners.push_back({key, i, d2, 0});
     } else if (d2 < winners[it->second].d2) {
       winners[it->second].index = i;
       winners[it->second].d2 = d2;
     }
   }
 
+  // Voxels are independent of each other: handle them in Z-order for cache locality.
+  for (Candidate& c : winners) c.code = morton(c.key);
+  std::sort(winners.begin(), winners.end(), [](const Candidate& a, const Candidate& b) {
+    return a.code != b.code ? a.code < b.code : a.key < b.key;
+  });
+
   // 2. Against the tree: the nearest of the voxel's current points and the candidate stays.
   std::size_t added = 0;
-  std::vector<Eigen::Vector3f> in_voxel;
+  std::vector<Eigen::Vector3f> in_voxel, adds;
   for (const Candidate& c : winners) {
     // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
     AlignedBox cell;
@@ -508,69 +591,69 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
           [&](const Eigen::Vector3f& p) { return voxel_of(p, voxel) == c.key; });
     }
     if (candidate_wins) {
-      add_point(points[c.index]);
+      adds.push_back(points[c.index]);
       ++added;
     } else {
-      add_point(in_voxel[best]);  // several points shared the voxel: keep only the best
+      adds.push_back(in_voxel[best]);  // several points shared the voxel: keep only the best
     }
   }
+  // Voxels are disjoint, so the additions can wait until all voxels are decided.
+  add_batch(adds);
   return added;
 }
 
 // ---------------------------------------------------------------- queries
 
-/// kNN descent; `out` is kept sorted, `worst` is the current admission distance^2.
+/// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
+/// distance from q to the cell of the subtree, built from the per-axis offsets
+/// `offset` to the split planes crossed so far (left subtree <= split <= right
+/// subtree on the node's axis, kept by build and insert). A far child is entered
+/// only if its cell can still hold a point nearer than `worst`, so it is not even
+/// loaded from memory otherwise. `out` is kept sorted.
 void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                      std::vector<Neighbor>& out) const {
+                      float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
   const Node& n = nodes_[idx];
+  if (n.tree_deleted) return;
   if (!n.deleted) {
     const float d2 = squared_distance(n.point, q);
-    const bool admit = out.size() < k ? d2 <= worst : d2 < worst;
-    if (admit) {
+    if (out.size() < k ? d2 <= worst : d2 < worst) {
       if (out.size() == k) out.pop_back();
-      auto pos = std::upper_bound(out.begin(), out.end(), d2, [](float d, const Neighbor& nb) {
-        return d < nb.squared_distance;
-      });
+      auto pos = out.end();
+      while (pos != out.begin() && (pos - 1)->squared_distance > d2) --pos;
       out.insert(pos, Neighbor{n.point, d2});
       if (out.size() == k) worst = out.back().squared_distance;
     }
   }
-  // Children: nearer box first; each child box is tested against the updated bound.
-  float dl = kInf, dr = kInf;
-  if (n.left != kNone && !nodes_[n.left].tree_deleted)
-    dl = box_squared_distance(q, nodes_[n.left].box_min, nodes_[n.left].box_max);
-  if (n.right != kNone && !nodes_[n.right].tree_deleted)
-    dr = box_squared_distance(q, nodes_[n.right].box_min, nodes_[n.right].box_max);
-  const bool left_first = dl <= dr;
-  const std::int32_t first = left_first ? n.left : n.right;
-  const std::int32_t second = left_first ? n.right : n.left;
-  const float d_first = left_first ? dl : dr;
-  const float d_second = left_first ? dr : dl;
-  if (first != kNone && d_first <= worst) knn_rec(first, q, k, worst, out);
-  if (second != kNone && d_second <= worst) knn_rec(second, q, k, worst, out);
+  const int axis = n.axis;
+  const float diff = q[axis] - n.point[axis];
+  const std::int32_t near = diff < 0.f ? n.left : n.right;
+  const std::int32_t far = diff < 0.f ? n.right : n.left;
+  const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
+  // The far child is likely needed after the near one: start loading it now.
+  if (far != kNone && far_d2 <= worst) __builtin_prefetch(&nodes_[far]);
+  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
+  if (far != kNone && far_d2 <= worst) {
+    const float saved = offset[axis];
+    offset[axis] = diff;
+    knn_rec(far, q, k, worst, far_d2, offset, out);
+    offset[axis] = saved;
+  }
 }
 
+/// Calls fn on every valid point inside `box`. Descends by the split planes only
+/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes.
 template <class Fn>
 void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
-  if (idx == kNone) return;
-  const Node& n = nodes_[idx];
-  if (n.tree_deleted || box_disjoint(n.box_min, n.box_max, box)) return;
-  if (box_inside(n.box_min, n.box_max, box)) {
-    // Whole subtree inside: no further tests.
-    std::vector<std::int32_t> stack{idx};
-    while (!stack.empty()) {
-      const Node& m = nodes_[stack.back()];
-      stack.pop_back();
-      if (m.tree_deleted) continue;
-      if (!m.deleted) fn(m.point);
-      if (m.left != kNone) stack.push_back(m.left);
-      if (m.right != kNone) stack.push_back(m.right);
-    }
-    return;
+  while (idx != kNone) {
+    const Node& n = nodes_[idx];
+    if (n.tree_deleted) return;
+    if (!n.deleted && inside(n.point, box)) fn(n.point);
+    const float split = n.point[n.axis];
+    const bool go_left = n.left != kNone && box.min[n.axis] <= split;
+    const bool go_right = n.right != kNone && box.max[n.axis] >= split;
+    if (go_left && go_right) box_visit(n.left, box, fn);  // recurse on one, loop on the other
+    idx = go_right ? n.right : (go_left ? n.left : kNone);
   }
-  if (!n.deleted && inside(n.point, box)) fn(n.point);
-  box_visit(n.left, box, fn);
-  box_visit(n.right, box, fn);
 }
 
 int IkdTree::depth_rec(std::int32_t idx) const {

@@ -5,12 +5,13 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
-// Design choice (measured, see bench/core/bench_ikd_tree.cpp and the report): the
-// paper rebuilds subtrees of >= 1500 points in a second thread. Here every rebuild
-// runs synchronously in the calling thread. The pipeline is single-threaded and
-// lockstep-deterministic, the machine has few cores, and the measured amortised
-// rebuild cost per rotation is small next to the insert itself; the synchronous
-// tree needs no operation log, no locks and has no data races by construction.
+// Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
+// subtrees of >= 1500 points in a second thread. Here every rebuild runs
+// synchronously in the calling thread: the pipeline is single-threaded and
+// lockstep-deterministic, the machine has few cores, and a synchronous tree needs no
+// operation log, no locks and has no data races by construction; the cost is the
+// occasional large rebuild inside one update (reported by the benchmark as the
+// per-update p99/max and IkdTreeStats::large_rebuild_seconds).
 #pragma once
 
 #include <cstddef>
@@ -102,18 +103,22 @@ class IkdTree {
  private:
   static constexpr std::int32_t kNone = -1;
 
-  struct Node {
+  // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
+  // cache line) and what the updates and range queries need besides.
+  struct alignas(32) Node {
     Eigen::Vector3f point;
-    Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
-    Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
     std::int32_t left = kNone;
     std::int32_t right = kNone;
-    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
-    std::uint32_t invalid = 0;  // deleted nodes in the subtree
-    std::uint8_t axis = 0;
+    std::uint8_t axis = 0;      // split axis; left subtree <= point[axis] <= right subtree
     bool deleted = false;       // this node's point is deleted
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
+  };
+  struct Meta {
+    Eigen::Vector3f box_min;    // bounding box of the subtree's valid points
+    Eigen::Vector3f box_max;    // (empty: min = +inf, max = -inf)
+    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
+    std::uint32_t invalid = 0;  // deleted nodes in the subtree
   };
 
   // Region test used by the erase traversal.
@@ -124,15 +129,15 @@ class IkdTree {
   std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi);
   void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx);
-  std::int32_t rebalance(std::int32_t idx);
-  bool needs_rebuild(const Node& n) const;
+  std::int32_t rebuild(std::int32_t idx, const Eigen::Vector3f* extra);
+  std::int32_t rebalance(std::int32_t idx, bool& changed);
+  bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
   void pull_up(std::int32_t idx);
   void mark_subtree_deleted(std::int32_t idx);
 
   // Updates.
-  bool add_point(const Eigen::Vector3f& p);
+  void add_batch(std::vector<Eigen::Vector3f>& batch);
   std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
@@ -142,13 +147,14 @@ class IkdTree {
 
   // Queries.
   void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-               std::vector<Neighbor>& out) const;
+               float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
 
   IkdTreeParams params_;
-  std::vector<Node> nodes_;
+  std::vector<Node> nodes_;  // indexed like meta_
+  std::vector<Meta> meta_;
   std::vector<std::int32_t> free_;
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
