@@ -35,6 +35,7 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("num_neighbours", s.num_neighbours, Range{3, 50}, "map points per plane");
   b.field("max_neighbour_distance", s.max_neighbour_distance, Range::above(0), "m");
   b.field("plane_threshold", s.plane_threshold, Range::above(0), "m");
+  b.field("min_plane_spread", s.min_plane_spread, Range::at_least(0), "m, across the main line");
   b.field("max_residual", s.max_residual, Range::above(0), "m");
   b.field("lidar_noise", s.lidar_noise, Range::above(0), "m^2");
   b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
@@ -364,7 +365,7 @@ ScenarioSpec load_scenario(const fs::path& file, std::span<const std::string> ov
   }
   ScenarioSpec spec;
   config::load_file(file, spec);
-  config::apply_overrides(spec, overrides);
+  config::apply_overrides(spec, std::vector<std::string>(overrides.begin(), overrides.end()));
   if (seed) spec.seed = *seed;
   config::validate(spec, file.string());
   spec.source = file;
