@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "harness/exporter.hpp"
 #include "harness/run_folder.hpp"
 #include "harness/run_metrics.hpp"
 #include "harness/scenario.hpp"
@@ -121,6 +122,31 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
   std::ifstream up(*dir_ / "a/updates.csv");
   std::getline(up, header);
   EXPECT_EQ(header, "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points");
+}
+
+TEST(Export, WritesOneScanPerRevolutionAndEveryImuSample) {
+  const fs::path dir = fs::temp_directory_path() / "limo_export_test";
+  fs::remove_all(dir);
+  const h::ScenarioSpec spec = h::load_scenario(
+      kRepo / "scenarios/acceleration.yaml",
+      std::vector<std::string>{"duration=2.3", "sensors.lidar.model=VLP-16"});
+  const h::ExportSummary s = h::export_scenario(spec, dir);
+  // 2.0 s of sensors at 10 Hz: 20 revolutions (the last one flushed when the run ends).
+  EXPECT_NEAR(double(s.sweeps), 20.0, 1.0);
+  std::size_t files = 0, bytes = 0;
+  for (const auto& e : fs::directory_iterator(dir / "velodyne")) {
+    ++files;
+    bytes += fs::file_size(e.path());
+    EXPECT_EQ(fs::file_size(e.path()), fs::file_size(dir / "velodyne_t" / e.path().filename()));
+  }
+  EXPECT_EQ(files, s.sweeps);
+  EXPECT_EQ(bytes, 16 * s.points);  // float32 x, y, z, reflectance
+  std::ifstream imu(dir / "imu.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(imu, line);) ++lines;
+  EXPECT_EQ(lines, s.imu_samples + 1);  // + header
+  EXPECT_NEAR(double(s.imu_samples), 400.0 * 2.0, 2.0);
+  fs::remove_all(dir);
 }
 
 TEST(Alignment, EstimateInARotatedFrameIsPlacedOnTheTruth) {
