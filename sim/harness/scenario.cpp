@@ -41,6 +41,7 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
   b.field("convergence", s.convergence, Range::above(0), "error-state step norm");
   b.field("downsample_voxel", s.downsample_voxel, Range::at_least(0), "m (0 = off)");
+  b.field("max_points", s.max_points, Range::at_least(0), "per slice after the voxel filter (0 = all)");
   b.field("min_matches", s.min_matches, Range::at_least(1), "fewer: no update");
   b.field("degeneracy_threshold", s.degeneracy_threshold, Range::at_least(0), "seed §5.1.1");
   b.field("estimate_extrinsics", s.estimate_extrinsics, "online LiDAR-IMU extrinsics");
