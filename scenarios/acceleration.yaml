@@ -2,6 +2,9 @@
 name: acceleration
 description: "FS acceleration: 75 m at full throttle to > 20 m/s, then braking to a stop"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 16.0
 track:
   source: acceleration

@@ -2,6 +2,9 @@
 name: dt_1em4
 description: "Δt = 1e-4 s (10 kHz updates), short acceleration run"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 5.0
 track:
   source: acceleration

@@ -2,6 +2,9 @@
 name: skidpad
 description: "FS skidpad: 2 laps per circle at the lateral-grip limit"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 60.0
 track:
   source: skidpad

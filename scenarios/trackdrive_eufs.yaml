@@ -2,6 +2,9 @@
 name: trackdrive_eufs
 description: "EUFS small track (CSV track file), one lap, HDL-32E"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 90.0
 track:
   source: file

@@ -2,6 +2,9 @@
 name: trackdrive_fsg
 description: "FSG trackdrive (FSSIM track file), two laps, HDL-32E"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 150.0
 track:
   source: file

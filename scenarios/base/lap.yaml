@@ -4,6 +4,9 @@
 name: lap
 description: "one lap of a generated trackdrive layout"
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 40.0
 track:
   source: trackdrive

@@ -3,6 +3,9 @@
 # at > 500 deg/s while still moving at ~20 m/s, then slides to a stop.
 name: spin
 seed: 1
+# FS venues have barriers, tyre walls and buildings around the cones; the core needs them
+# (on cones and ground alone it diverges: see lap_cones_only.yaml).
+surroundings: {enabled: true}
 duration: 14.0
 track:
   source: acceleration

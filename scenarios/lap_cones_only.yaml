@@ -1,0 +1,11 @@
+# Variant of base/lap.yaml with nothing but cones and the ground plane around the track (no
+# barriers or buildings): in-plane motion is then constrained by small cones only. Kept with
+# the nominal criteria to show where the core stands on such a scene.
+base: base/lap.yaml
+name: lap_cones_only
+description: "nominal lap, cones and ground only (no surroundings)"
+surroundings: {enabled: false}
+criteria:
+  - {metric: error.seed_relative_pct, max: 1.0}
+  - {metric: error.max_pos_err_m, max: 0.3}
+  - {metric: map.p95_to_surface_m, max: 0.03}
