@@ -37,7 +37,9 @@ void BM_AccelerationVlp16(benchmark::State& state) {
 void BM_AccelerationHdl32(benchmark::State& state) {
   run(state, "scenarios/acceleration.yaml", {"duration=6"});
 }
-void BM_DemoSpin(benchmark::State& state) { run(state, "scenarios/demo.yaml", {}); }
+void BM_DemoSpin(benchmark::State& state) {
+  run(state, "scenarios/demo.yaml", {});
+}
 
 BENCHMARK(BM_AccelerationVlp16)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_AccelerationHdl32)->Unit(benchmark::kSecond)->Iterations(1);

@@ -11,10 +11,10 @@
 namespace limo::sim::harness {
 
 struct ExportSummary {
-  std::size_t sweeps = 0;        ///< LiDAR revolutions written
-  std::size_t points = 0;        ///< points written
-  std::size_t imu_samples = 0;   ///< IMU samples written
-  double sim_duration = 0.0;     ///< s, from the sensors' start
+  std::size_t sweeps = 0;       ///< LiDAR revolutions written
+  std::size_t points = 0;       ///< points written
+  std::size_t imu_samples = 0;  ///< IMU samples written
+  double sim_duration = 0.0;    ///< s, from the sensors' start
 };
 
 /// Runs world, driver, sensors and faults as `limo run` does, and writes what would reach the

@@ -72,8 +72,8 @@ RunOutcome run_scenario(const ScenarioSpec& spec, const fs::path& out_dir,
 
   // Score: trajectories in the world, every figure, the pass criteria.
   const AlignedTrajectories tr = align_trajectories(record);
-  Scores scores = score_run(spec, record, tr, runner.scene(), runner.track(),
-                            runner.world().options().car);
+  Scores scores =
+      score_run(spec, record, tr, runner.scene(), runner.track(), runner.world().options().car);
   RunOutcome outcome;
   outcome.failures = check_criteria(spec.criteria, scores.metrics);
   if (record.aborted) outcome.failures.insert(outcome.failures.begin(), *record.aborted);

@@ -17,7 +17,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = 180.0 / M_PI;
 
 /// JSON number, or null when not finite (a figure with nothing to measure).
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json number(double v) {
+  return std::isfinite(v) ? Json(v) : Json(nullptr);
+}
 
 Eigen::Isometry3d mount_pose(const world::Mount& mount) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -174,9 +176,9 @@ AlignedTrajectories align_trajectories(const RunRecord& record) {
   return out;
 }
 
-Scores score_run(const ScenarioSpec& spec, const RunRecord& record,
-                 const AlignedTrajectories& tr, const sensors::EmbreeScene& scene,
-                 const world::Track& track, const world::CarParams& car) {
+Scores score_run(const ScenarioSpec& spec, const RunRecord& record, const AlignedTrajectories& tr,
+                 const sensors::EmbreeScene& scene, const world::Track& track,
+                 const world::CarParams& car) {
   Scores out;
   std::vector<std::string> notes;
   Json& j = out.metrics;
@@ -228,12 +230,9 @@ Scores score_run(const ScenarioSpec& spec, const RunRecord& record,
     const Eigen::Isometry3d& T_true_imu = tr.truth.poses[i];
     const Eigen::Isometry3d T_est_imu = m::pose_at(tr.estimate, g.t);
     const Eigen::Vector3d e = T_est_imu.translation() - T_true_imu.translation();
-    const Eigen::Vector3d r = Eigen::AngleAxisd(T_true_imu.linear().transpose() *
-                                                T_est_imu.linear())
-                                  .angle() *
-                              Eigen::AngleAxisd(T_true_imu.linear().transpose() *
-                                                T_est_imu.linear())
-                                  .axis();
+    const Eigen::Vector3d r =
+        Eigen::AngleAxisd(T_true_imu.linear().transpose() * T_est_imu.linear()).angle() *
+        Eigen::AngleAxisd(T_true_imu.linear().transpose() * T_est_imu.linear()).axis();
     const double yaw_err =
         m::wrap_angle(m::yaw_of(T_est_imu.linear()) - m::yaw_of(T_true_imu.linear()));
     out.timeseries.push_back({g.t, g.speed, g.yaw_rate * kDeg, e.norm(), yaw_err * kDeg, e.x(),

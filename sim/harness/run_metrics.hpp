@@ -21,8 +21,8 @@ using Json = nlohmann::ordered_json;
 /// Ground truth and estimate as trajectories of the IMU frame in the true world: the estimate
 /// placed by the record's origin alignment, the ground truth interpolated at its stamps.
 struct AlignedTrajectories {
-  metrics::Trajectory truth;      ///< every recorded ground-truth sample
-  metrics::Trajectory estimate;   ///< the core's states in the true world
+  metrics::Trajectory truth;              ///< every recorded ground-truth sample
+  metrics::Trajectory estimate;           ///< the core's states in the true world
   metrics::Trajectory truth_at_estimate;  ///< truth interpolated at the estimate's stamps
 };
 AlignedTrajectories align_trajectories(const RunRecord& record);
@@ -34,7 +34,7 @@ struct TimeseriesRow {
 };
 
 struct Scores {
-  Json metrics;                      ///< everything but pass/failures
+  Json metrics;                           ///< everything but pass/failures
   std::vector<TimeseriesRow> timeseries;  ///< at the truth rate, inside the estimate's span
 };
 

@@ -15,27 +15,27 @@ namespace limo::sim::harness {
 
 /// Ground truth of the IMU (body) frame at one instant.
 struct TruthSample {
-  double t = 0.0;                                       ///< s
+  double t = 0.0;                                                 ///< s
   Eigen::Isometry3d T_world_imu = Eigen::Isometry3d::Identity();  ///< pose of B in W
-  double speed = 0.0;     ///< m/s, horizontal chassis speed
-  double yaw_rate = 0.0;  ///< rad/s, world z
+  double speed = 0.0;                                             ///< m/s, horizontal chassis speed
+  double yaw_rate = 0.0;                                          ///< rad/s, world z
 };
 
 /// One processed slice of the core (one Localizer update or a skipped one).
 struct SliceRecord {
-  double t = 0.0;            ///< s, slice end
-  double latency_ms = 0.0;   ///< ms, the core's processing time for it
-  int iterations = 0;        ///< IEKF iterations (0: no update)
-  int matches = 0;           ///< point-to-plane matches
-  int degenerate_dirs = 0;   ///< degenerate pose directions
-  double residual_m = 0.0;   ///< m, residual RMS at the last iteration
-  int points = 0;            ///< points offered to the update
+  double t = 0.0;           ///< s, slice end
+  double latency_ms = 0.0;  ///< ms, the core's processing time for it
+  int iterations = 0;       ///< IEKF iterations (0: no update)
+  int matches = 0;          ///< point-to-plane matches
+  int degenerate_dirs = 0;  ///< degenerate pose directions
+  double residual_m = 0.0;  ///< m, residual RMS at the last iteration
+  int points = 0;           ///< points offered to the update
 };
 
 struct RunRecord {
-  std::vector<TruthSample> truth;          ///< at the recording rate (every few physics steps)
-  std::vector<limo::State> estimates;      ///< the core's states, world frame of the core
-  std::vector<SliceRecord> slices;         ///< one per processed slice
+  std::vector<TruthSample> truth;      ///< at the recording rate (every few physics steps)
+  std::vector<limo::State> estimates;  ///< the core's states, world frame of the core
+  std::vector<SliceRecord> slices;     ///< one per processed slice
   /// Pose of the core's world frame in the true world: set when the core initialises, from
   /// the true IMU pose at its start and its own initial state (origin alignment).
   std::optional<Eigen::Isometry3d> T_world_coreworld;
@@ -44,27 +44,27 @@ struct RunRecord {
   Eigen::Isometry3d T_imu_lidar_true = Eigen::Isometry3d::Identity();  ///< the true mount
 
   // Ground-truth extremes, every physics step.
-  double peak_speed = 0.0;          ///< m/s
-  double peak_yaw_rate = 0.0;       ///< rad/s, |yaw rate|
-  double speed_at_peak_yaw = 0.0;   ///< m/s
-  double distance = 0.0;            ///< m, driven (integrated speed)
+  double peak_speed = 0.0;         ///< m/s
+  double peak_yaw_rate = 0.0;      ///< rad/s, |yaw rate|
+  double speed_at_peak_yaw = 0.0;  ///< m/s
+  double distance = 0.0;           ///< m, driven (integrated speed)
 
   // Inputs.
   std::uint64_t lidar_points = 0;       ///< produced by the LiDAR
   std::uint64_t lidar_points_fed = 0;   ///< passed the faults and fed to the core
   std::uint64_t lidar_points_used = 0;  ///< accepted by the core
   std::uint64_t imu_samples = 0;        ///< fed to the core
-  double lidar_lost_s = 0.0;  ///< s, time with LiDAR output but nothing reaching the core
-  double imu_lost_s = 0.0;    ///< s, time without IMU samples beyond the nominal period
+  double lidar_lost_s = 0.0;            ///< s, time with LiDAR output but nothing reaching the core
+  double imu_lost_s = 0.0;              ///< s, time without IMU samples beyond the nominal period
 
   // Timing.
-  double sim_duration = 0.0;  ///< s, simulated time of the run (from the sensors' start)
-  double core_s = 0.0;        ///< s, wall time spent inside the core's calls
-  double wall_s = 0.0;        ///< s, the whole run
+  double sim_duration = 0.0;         ///< s, simulated time of the run (from the sensors' start)
+  double core_s = 0.0;               ///< s, wall time spent inside the core's calls
+  double wall_s = 0.0;               ///< s, the whole run
   std::uint64_t dropped_slices = 0;  ///< realtime: slices that started late (data skipped)
-  double peak_rss_mb = 0.0;   ///< MB, process peak resident set
+  double peak_rss_mb = 0.0;          ///< MB, process peak resident set
 
-  std::vector<std::string> log;  ///< run.log lines
+  std::vector<std::string> log;        ///< run.log lines
   std::optional<std::string> aborted;  ///< why the run stopped early (an exception)
 };
 

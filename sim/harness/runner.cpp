@@ -36,8 +36,7 @@ double peak_rss_mb() {
 
 }  // namespace
 
-Runner::Runner(const ScenarioSpec& spec, RunnerOptions options)
-    : spec_(spec), options_(options) {
+Runner::Runner(const ScenarioSpec& spec, RunnerOptions options) : spec_(spec), options_(options) {
   world_ = std::make_unique<world::World>(make_track(spec_), make_world_options(spec_));
   driver_ = std::make_unique<world::Driver>(world_->track(), world_->options().car, spec_.driver,
                                             make_maneuvers(spec_));
@@ -73,8 +72,8 @@ RunRecord Runner::run() {
     while (!finished()) physicsStep();
   } catch (const std::exception& e) {
     // A diverging physics or core ends the run; it is scored as it stands and fails.
-    rec_.aborted = std::string("run stopped at t = ") + std::to_string(world_->time()) +
-                   " s: " + e.what();
+    rec_.aborted =
+        std::string("run stopped at t = ") + std::to_string(world_->time()) + " s: " + e.what();
     rec_.log.push_back(*rec_.aborted);
   }
   finish();
@@ -160,7 +159,8 @@ void Runner::feedCore() {
     for (std::uint64_t i = 0; i < n; ++i) {
       SliceRecord s;
       s.t = states.size() >= n ? states[states.size() - n + i].t : world_->groundTruth().t;
-      s.latency_ms = n == 1 ? d.last_slice_ms : 1e3 * (d.total_processing_s - total_processing_s_) / double(n);
+      s.latency_ms =
+          n == 1 ? d.last_slice_ms : 1e3 * (d.total_processing_s - total_processing_s_) / double(n);
       if (i + 1 == n && d.updates > updates_seen_) {
         const limo::LocalizerResult& u = d.last_update;
         s.iterations = u.iterations;
@@ -218,7 +218,8 @@ bool Runner::finished() const {
 void Runner::finish() {
   if (options_.progress) showProgress(true);
   if (last_imu_t_ >= 0.0 && !rec_.truth.empty()) {
-    const double rate = spec_.faults.imu_rate > 0.0 ? spec_.faults.imu_rate : spec_.sensors.imu.rate;
+    const double rate =
+        spec_.faults.imu_rate > 0.0 ? spec_.faults.imu_rate : spec_.sensors.imu.rate;
     const double tail = rec_.truth.back().t - last_imu_t_;
     if (tail > 1.5 / rate) rec_.imu_lost_s += tail - 1.0 / rate;
   }
@@ -238,9 +239,9 @@ void Runner::finish() {
      << ", rotations mapped " << d.rotations_mapped;
   rec_.log.push_back(os.str());
   os.str("");
-  os << "core inputs: imu accepted " << c.imu_accepted << ", points accepted "
-     << c.points_accepted << ", before start " << c.points_before_start << ", out of range "
-     << c.points_out_of_range << ", dropped (realtime) " << c.points_dropped_realtime;
+  os << "core inputs: imu accepted " << c.imu_accepted << ", points accepted " << c.points_accepted
+     << ", before start " << c.points_before_start << ", out of range " << c.points_out_of_range
+     << ", dropped (realtime) " << c.points_dropped_realtime;
   rec_.log.push_back(os.str());
 }
 

@@ -24,16 +24,16 @@ namespace limo::sim::harness {
 
 /// What reached the core in one physics step (after the faults), for observers.
 struct SensorStep {
-  const world::GroundTruthSample& truth;       ///< ground truth at the step's time
-  const std::vector<limo::Point>& points;      ///< LiDAR points of the step
-  const std::vector<limo::ImuSample>& imu;     ///< IMU samples of the step (0 or 1)
+  const world::GroundTruthSample& truth;    ///< ground truth at the step's time
+  const std::vector<limo::Point>& points;   ///< LiDAR points of the step
+  const std::vector<limo::ImuSample>& imu;  ///< IMU samples of the step (0 or 1)
 };
 
 struct RunnerOptions {
-  bool progress = false;          ///< print sim time and real-time factor to stderr
-  double truth_rate = 200.0;      ///< Hz, ground-truth recording rate (<= physics rate)
-  double control_rate = 100.0;    ///< Hz, driver updates
-  bool run_core = true;           ///< false: sensors only (`limo export`)
+  bool progress = false;        ///< print sim time and real-time factor to stderr
+  double truth_rate = 200.0;    ///< Hz, ground-truth recording rate (<= physics rate)
+  double control_rate = 100.0;  ///< Hz, driver updates
+  bool run_core = true;         ///< false: sensors only (`limo export`)
   std::function<void(const SensorStep&)> on_sensor_step;  ///< called after every sensor step
 };
 
@@ -74,16 +74,16 @@ class Runner {
   std::unique_ptr<limo::Odometry> core_;
   RunRecord rec_;
 
-  std::vector<limo::Point> points_;              ///< this step's points (reused buffer)
-  std::vector<limo::ImuSample> imu_out_;         ///< this step's IMU samples for the core
-  double t_sensors_ = 0.0;       ///< s, the sensors start (end of the settle phase)
-  double t_drive_ = 0.0;         ///< s, the driver starts (end of the hold phase)
-  double next_control_ = 0.0;    ///< s
-  double next_truth_ = 0.0;      ///< s
-  double last_imu_t_ = -1.0;     ///< s, last IMU sample fed
-  bool moved_ = false;           ///< the car has driven
+  std::vector<limo::Point> points_;       ///< this step's points (reused buffer)
+  std::vector<limo::ImuSample> imu_out_;  ///< this step's IMU samples for the core
+  double t_sensors_ = 0.0;                ///< s, the sensors start (end of the settle phase)
+  double t_drive_ = 0.0;                  ///< s, the driver starts (end of the hold phase)
+  double next_control_ = 0.0;             ///< s
+  double next_truth_ = 0.0;               ///< s
+  double last_imu_t_ = -1.0;              ///< s, last IMU sample fed
+  bool moved_ = false;                    ///< the car has driven
   std::uint64_t slices_seen_ = 0, updates_seen_ = 0;  ///< core counters at the last call
-  double total_processing_s_ = 0.0;                     ///< s, core's total at the last call
+  double total_processing_s_ = 0.0;                   ///< s, core's total at the last call
   std::chrono::steady_clock::time_point wall_start_, last_progress_;
 };
 

@@ -41,7 +41,8 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
   b.field("convergence", s.convergence, Range::above(0), "error-state step norm");
   b.field("downsample_voxel", s.downsample_voxel, Range::at_least(0), "m (0 = off)");
-  b.field("max_points", s.max_points, Range::at_least(0), "per slice after the voxel filter (0 = all)");
+  b.field("max_points", s.max_points, Range::at_least(0),
+          "per slice after the voxel filter (0 = all)");
   b.field("min_matches", s.min_matches, Range::at_least(1), "fewer: no update");
   b.field("degeneracy_threshold", s.degeneracy_threshold, Range::at_least(0), "seed §5.1.1");
   b.field("estimate_extrinsics", s.estimate_extrinsics, "online LiDAR-IMU extrinsics");
@@ -164,12 +165,10 @@ void describe(Binder& b, ImuNoise& s) {
           "m/s^3/sqrt(Hz)");
   b.field("gyroscope_noise_density", s.gyroscope_noise_density, Range::at_least(0),
           "rad/s/sqrt(Hz)");
-  b.field("gyroscope_random_walk", s.gyroscope_random_walk, Range::at_least(0),
-          "rad/s^2/sqrt(Hz)");
+  b.field("gyroscope_random_walk", s.gyroscope_random_walk, Range::at_least(0), "rad/s^2/sqrt(Hz)");
   b.field("accelerometer_turn_on_bias", s.accelerometer_turn_on_bias, Range::at_least(0),
           "m/s^2, 1-sigma");
-  b.field("gyroscope_turn_on_bias", s.gyroscope_turn_on_bias, Range::at_least(0),
-          "rad/s, 1-sigma");
+  b.field("gyroscope_turn_on_bias", s.gyroscope_turn_on_bias, Range::at_least(0), "rad/s, 1-sigma");
 }
 void describe(Binder& b, ImuConfig& s) {
   b.field("rate", s.rate, Range{1, 1000}, "Hz, output rate (<= the 1 kHz physics)");
@@ -206,31 +205,56 @@ constexpr auto enum_names(TrackSource) {
 
 namespace {
 const std::string_view kMetrics[] = {
-    "sim_duration_s", "distance_m",
-    "gt.peak_speed_mps", "gt.peak_yaw_rate_dps", "gt.speed_at_peak_yaw_mps",
-    "error.seed_relative_pct", "error.ate_rmse_m", "error.rpe_1s_trans_m",
-    "error.rpe_1s_rot_deg", "error.kitti_short_trans_pct", "error.kitti_short_rot_deg_per_m",
-    "error.final_pos_err_m", "error.max_pos_err_m", "error.max_yaw_err_deg",
-    "map.points", "map.rms_to_surface_m", "map.p95_to_surface_m",
-    "track_limits.lateral_err_p95_m", "track_limits.crossings_gt",
-    "track_limits.crossings_detected", "track_limits.crossings_false",
-    "timing.core_cpu_s", "timing.core_realtime_factor", "timing.run_wall_s",
-    "timing.run_realtime_factor", "timing.update_ms_p50", "timing.update_ms_p99",
-    "timing.state_rate_hz", "timing.dropped_slices", "timing.peak_rss_mb",
-    "inputs.lidar_points", "inputs.lidar_points_used", "inputs.imu_samples",
-    "inputs.lidar_lost_s", "inputs.imu_lost_s",
-    "extrinsics.final_rot_err_deg", "extrinsics.final_trans_err_m",
+    "sim_duration_s",
+    "distance_m",
+    "gt.peak_speed_mps",
+    "gt.peak_yaw_rate_dps",
+    "gt.speed_at_peak_yaw_mps",
+    "error.seed_relative_pct",
+    "error.ate_rmse_m",
+    "error.rpe_1s_trans_m",
+    "error.rpe_1s_rot_deg",
+    "error.kitti_short_trans_pct",
+    "error.kitti_short_rot_deg_per_m",
+    "error.final_pos_err_m",
+    "error.max_pos_err_m",
+    "error.max_yaw_err_deg",
+    "map.points",
+    "map.rms_to_surface_m",
+    "map.p95_to_surface_m",
+    "track_limits.lateral_err_p95_m",
+    "track_limits.crossings_gt",
+    "track_limits.crossings_detected",
+    "track_limits.crossings_false",
+    "timing.core_cpu_s",
+    "timing.core_realtime_factor",
+    "timing.run_wall_s",
+    "timing.run_realtime_factor",
+    "timing.update_ms_p50",
+    "timing.update_ms_p99",
+    "timing.state_rate_hz",
+    "timing.dropped_slices",
+    "timing.peak_rss_mb",
+    "inputs.lidar_points",
+    "inputs.lidar_points_used",
+    "inputs.imu_samples",
+    "inputs.lidar_lost_s",
+    "inputs.imu_lost_s",
+    "extrinsics.final_rot_err_deg",
+    "extrinsics.final_trans_err_m",
 };
 
 bool is_known_metric(const std::string& name) {
   return std::find(std::begin(kMetrics), std::end(kMetrics), name) != std::end(kMetrics);
 }
 
-const auto kFileExists = Check{
-    [](const fs::path& p) { return p.empty() || fs::is_regular_file(p); }, "file not found"};
+const auto kFileExists =
+    Check{[](const fs::path& p) { return p.empty() || fs::is_regular_file(p); }, "file not found"};
 }  // namespace
 
-std::span<const std::string_view> known_metrics() { return kMetrics; }
+std::span<const std::string_view> known_metrics() {
+  return kMetrics;
+}
 
 void describe(Binder& b, TrackSpec& s) {
   b.field("source", s.source, "file or a generated layout");
@@ -239,8 +263,7 @@ void describe(Binder& b, TrackSpec& s) {
   b.field("acceleration", s.acceleration);
   b.field("skidpad", s.skidpad);
   b.field("trackdrive", s.trackdrive);
-  b.require(s.source != TrackSource::kFile || !s.file.empty(),
-            "source: file needs a 'file' path");
+  b.require(s.source != TrackSource::kFile || !s.file.empty(), "source: file needs a 'file' path");
 }
 void describe(Binder& b, FrictionPatchSpec& s) {
   b.field("min_xy", s.min_xy, "m, rectangle corner");
@@ -296,11 +319,11 @@ void describe(Binder& b, SensorsSpec& s) {
   b.field("imu", s.imu);
 }
 void describe(Binder& b, FaultsSpec& s) {
-  const auto window_ok = Check{[](const std::vector<std::array<double, 2>>& w) {
-                                 return std::all_of(w.begin(), w.end(),
-                                                    [](const auto& e) { return e[1] >= e[0]; });
-                               },
-                               "each window must be [t0, t1] with t1 >= t0"};
+  const auto window_ok =
+      Check{[](const std::vector<std::array<double, 2>>& w) {
+              return std::all_of(w.begin(), w.end(), [](const auto& e) { return e[1] >= e[0]; });
+            },
+            "each window must be [t0, t1] with t1 >= t0"};
   b.field("lidar_loss", s.lidar_loss, Range::at_least(0), window_ok, "s, [[t0, t1], ...]");
   b.field("imu_loss", s.imu_loss, Range::at_least(0), window_ok, "s, [[t0, t1], ...]");
   b.field("lidar_keep_every", s.lidar_keep_every, Range{1, 256}, "keep every n-th point");
@@ -373,7 +396,9 @@ ScenarioSpec load_scenario(const fs::path& file, std::span<const std::string> ov
   return spec;
 }
 
-std::string dump_scenario(const ScenarioSpec& spec) { return config::dump(spec); }
+std::string dump_scenario(const ScenarioSpec& spec) {
+  return config::dump(spec);
+}
 
 std::string scenario_keys_help() {
   const std::vector<config::KeyInfo> keys = config::list_keys<ScenarioSpec>();
@@ -382,10 +407,14 @@ std::string scenario_keys_help() {
 
 world::Track make_track(const ScenarioSpec& spec) {
   switch (spec.track.source) {
-    case TrackSource::kFile: return world::loadTrack(spec.track.file.string());
-    case TrackSource::kAcceleration: return world::makeAcceleration(spec.track.acceleration);
-    case TrackSource::kSkidpad: return world::makeSkidpad(spec.track.skidpad);
-    case TrackSource::kTrackdrive: return world::makeTrackdrive(spec.track.trackdrive);
+    case TrackSource::kFile:
+      return world::loadTrack(spec.track.file.string());
+    case TrackSource::kAcceleration:
+      return world::makeAcceleration(spec.track.acceleration);
+    case TrackSource::kSkidpad:
+      return world::makeSkidpad(spec.track.skidpad);
+    case TrackSource::kTrackdrive:
+      return world::makeTrackdrive(spec.track.trackdrive);
   }
   throw std::logic_error("unknown track source");
 }

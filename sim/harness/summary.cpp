@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "harness/run_metrics.hpp"
@@ -27,7 +27,8 @@ std::string summarize_runs(const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> runs;
   if (std::filesystem::is_directory(dir)) {
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-      if (std::filesystem::is_regular_file(entry.path() / "metrics.json")) runs.push_back(entry.path());
+      if (std::filesystem::is_regular_file(entry.path() / "metrics.json"))
+        runs.push_back(entry.path());
     }
   }
   std::sort(runs.begin(), runs.end());
@@ -51,11 +52,16 @@ std::string summarize_runs(const std::filesystem::path& dir) {
     row << "| " << m.value("scenario", run.filename().string()) << " | "
         << (pass ? "pass" : "**FAIL**");
     const std::pair<const char*, const char*> columns[] = {
-        {"sim_duration_s", "%.1f"},          {"distance_m", "%.0f"},
-        {"gt.peak_speed_mps", "%.1f"},       {"gt.peak_yaw_rate_dps", "%.0f"},
-        {"error.seed_relative_pct", "%.3f"}, {"error.ate_rmse_m", "%.3f"},
-        {"error.max_pos_err_m", "%.3f"},     {"error.max_yaw_err_deg", "%.2f"},
-        {"map.p95_to_surface_m", "%.3f"},    {"track_limits.lateral_err_p95_m", "%.3f"},
+        {"sim_duration_s", "%.1f"},
+        {"distance_m", "%.0f"},
+        {"gt.peak_speed_mps", "%.1f"},
+        {"gt.peak_yaw_rate_dps", "%.0f"},
+        {"error.seed_relative_pct", "%.3f"},
+        {"error.ate_rmse_m", "%.3f"},
+        {"error.max_pos_err_m", "%.3f"},
+        {"error.max_yaw_err_deg", "%.2f"},
+        {"map.p95_to_surface_m", "%.3f"},
+        {"track_limits.lateral_err_p95_m", "%.3f"},
         {"timing.run_realtime_factor", "%.2f"}};
     for (const auto& [metric, format] : columns) row << " | " << fmt(metric_at(m, metric), format);
     row << " |";

@@ -56,8 +56,8 @@ h::RunOutcome* ShortRun::first_ = nullptr;
 h::RunOutcome* ShortRun::second_ = nullptr;
 
 TEST_F(ShortRun, RunFolderHoldsEveryFile) {
-  for (const char* f : {"metrics.json", "gt.tum", "est.tum", "map.ply", "run.log",
-                        "scenario.yaml", "timeseries.csv", "updates.csv"}) {
+  for (const char* f : {"metrics.json", "gt.tum", "est.tum", "map.ply", "run.log", "scenario.yaml",
+                        "timeseries.csv", "updates.csv"}) {
     EXPECT_TRUE(fs::is_regular_file(*dir_ / "a" / f)) << f;
   }
 }
@@ -70,17 +70,18 @@ TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
   }
   const std::map<std::string, std::vector<std::string>> blocks = {
       {"gt", {"peak_speed_mps", "peak_yaw_rate_dps", "speed_at_peak_yaw_mps"}},
-      {"error", {"seed_relative_pct", "ate_rmse_m", "rpe_1s_trans_m", "rpe_1s_rot_deg",
-                 "kitti_short_trans_pct", "kitti_short_rot_deg_per_m", "final_pos_err_m",
-                 "max_pos_err_m", "max_yaw_err_deg"}},
+      {"error",
+       {"seed_relative_pct", "ate_rmse_m", "rpe_1s_trans_m", "rpe_1s_rot_deg",
+        "kitti_short_trans_pct", "kitti_short_rot_deg_per_m", "final_pos_err_m", "max_pos_err_m",
+        "max_yaw_err_deg"}},
       {"map", {"points", "rms_to_surface_m", "p95_to_surface_m"}},
-      {"track_limits", {"lateral_err_p95_m", "crossings_gt", "crossings_detected",
-                        "crossings_false"}},
-      {"timing", {"core_cpu_s", "core_realtime_factor", "run_wall_s", "run_realtime_factor",
-                  "update_ms_p50", "update_ms_p99", "state_rate_hz", "dropped_slices",
-                  "peak_rss_mb"}},
-      {"inputs", {"lidar_points", "lidar_points_used", "imu_samples", "lidar_lost_s",
-                  "imu_lost_s"}}};
+      {"track_limits",
+       {"lateral_err_p95_m", "crossings_gt", "crossings_detected", "crossings_false"}},
+      {"timing",
+       {"core_cpu_s", "core_realtime_factor", "run_wall_s", "run_realtime_factor", "update_ms_p50",
+        "update_ms_p99", "state_rate_hz", "dropped_slices", "peak_rss_mb"}},
+      {"inputs",
+       {"lidar_points", "lidar_points_used", "imu_samples", "lidar_lost_s", "imu_lost_s"}}};
   for (const auto& [block, keys] : blocks) {
     ASSERT_TRUE(m.contains(block)) << block;
     for (const std::string& k : keys) EXPECT_TRUE(m[block].contains(k)) << block << "." << k;
@@ -127,9 +128,9 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
 TEST(Export, WritesOneScanPerRevolutionAndEveryImuSample) {
   const fs::path dir = fs::temp_directory_path() / "limo_export_test";
   fs::remove_all(dir);
-  const h::ScenarioSpec spec = h::load_scenario(
-      kRepo / "scenarios/acceleration.yaml",
-      std::vector<std::string>{"duration=2.3", "sensors.lidar.model=VLP-16"});
+  const h::ScenarioSpec spec =
+      h::load_scenario(kRepo / "scenarios/acceleration.yaml",
+                       std::vector<std::string>{"duration=2.3", "sensors.lidar.model=VLP-16"});
   const h::ExportSummary s = h::export_scenario(spec, dir);
   // 2.0 s of sensors at 10 Hz: 20 revolutions (the last one flushed when the run ends).
   EXPECT_NEAR(double(s.sweeps), 20.0, 1.0);
@@ -175,9 +176,13 @@ TEST(Alignment, EstimateInARotatedFrameIsPlacedOnTheTruth) {
   const h::AlignedTrajectories tr = h::align_trajectories(r);
   ASSERT_EQ(tr.estimate.size(), 76u);
   for (std::size_t i = 0; i < tr.estimate.size(); ++i) {
-    EXPECT_LT((tr.estimate.poses[i].translation() - r.truth[2 * i].T_world_imu.translation()).norm(), 1e-9);
-    EXPECT_LT((tr.truth_at_estimate.poses[i].translation() -
-               r.truth[2 * i].T_world_imu.translation()).norm(), 1e-9);
+    EXPECT_LT(
+        (tr.estimate.poses[i].translation() - r.truth[2 * i].T_world_imu.translation()).norm(),
+        1e-9);
+    EXPECT_LT(
+        (tr.truth_at_estimate.poses[i].translation() - r.truth[2 * i].T_world_imu.translation())
+            .norm(),
+        1e-9);
   }
 }
 

@@ -25,9 +25,8 @@ class ScenarioFile : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("limo_scenario_test_" + std::string(::testing::UnitTest::GetInstance()
-                                                    ->current_test_info()
-                                                    ->name()));
+           ("limo_scenario_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -112,8 +111,7 @@ TEST_F(ScenarioFile, TrackPathResolvesAgainstTheScenarioFile) {
 }
 
 TEST_F(ScenarioFile, UnknownCriterionMetricIsRejected) {
-  const ConfigError e =
-      error_of(write("name: x\ncriteria:\n  - {metric: error.ate_m, max: 1}\n"));
+  const ConfigError e = error_of(write("name: x\ncriteria:\n  - {metric: error.ate_m, max: 1}\n"));
   EXPECT_EQ(e.line(), 3);
 }
 
@@ -123,7 +121,8 @@ TEST_F(ScenarioFile, HoldShorterThanCoreStartUpIsRejected) {
 
 TEST_F(ScenarioFile, SetOverridesAndBadSetIsRejected) {
   const fs::path f = write("name: x\n");
-  const h::ScenarioSpec s = h::load_scenario(f, std::vector<std::string>{"faults.lidar_keep_every=64"}, 7);
+  const h::ScenarioSpec s =
+      h::load_scenario(f, std::vector<std::string>{"faults.lidar_keep_every=64"}, 7);
   EXPECT_EQ(s.faults.lidar_keep_every, 64);
   EXPECT_EQ(s.seed, 7u);
   const ConfigError unknown = error_of(f, {"faults.keep_every=64"});
@@ -158,11 +157,11 @@ TEST_F(ScenarioFile, LimoRunExitsTwoOnBadFilesNamingFileAndLine) {
     std::string yaml, expect;
   };
   const Case cases[] = {
-      {"name: x\ncar:\n  masss: 3\n", "s.yaml:3"},                       // unknown key
-      {"name: x\nseed: [1, 2]\n", "s.yaml:2"},                           // wrong type
-      {"name: x\nduration: -1\n", "s.yaml:2"},                           // out of range
-      {"name: x\ntrack: {source: file, file: no.csv}\n", "s.yaml:2"},   // missing track
-      {"name: x\nsensors: {lidar: {model: [1}}\n", "s.yaml"},            // malformed YAML
+      {"name: x\ncar:\n  masss: 3\n", "s.yaml:3"},                     // unknown key
+      {"name: x\nseed: [1, 2]\n", "s.yaml:2"},                         // wrong type
+      {"name: x\nduration: -1\n", "s.yaml:2"},                         // out of range
+      {"name: x\ntrack: {source: file, file: no.csv}\n", "s.yaml:2"},  // missing track
+      {"name: x\nsensors: {lidar: {model: [1}}\n", "s.yaml"},          // malformed YAML
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.yaml);
