@@ -1,0 +1,82 @@
+#include "harness/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "harness/run_metrics.hpp"
+
+namespace limo::sim::harness {
+namespace {
+
+std::string fmt(double v, const char* format) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+}  // namespace
+
+std::string summarize_runs(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> runs;
+  if (std::filesystem::is_directory(dir)) {
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (std::filesystem::is_regular_file(entry.path() / "metrics.json"))
+        runs.push_back(entry.path());
+    }
+  }
+  std::sort(runs.begin(), runs.end());
+  std::string out =
+      "| scenario | pass | sim s | dist m | peak m/s | peak deg/s | rel % | ATE m | max err m | "
+      "max yaw ° | map p95 m | lat p95 m | RTF | failures |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int passed = 0;
+  for (const auto& run : runs) {
+    const auto path = run / "metrics.json";
+    std::ifstream in(path);
+    Json m;
+    try {
+      m = Json::parse(in);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path.string() + ": " + e.what());
+    }
+    const bool pass = m.value("pass", false);
+    passed += pass;
+    std::ostringstream row;
+    row << "| " << m.value("scenario", run.filename().string()) << " | "
+        << (pass ? "pass" : "**FAIL**");
+    const std::pair<const char*, const char*> columns[] = {
+        {"sim_duration_s", "%.1f"},
+        {"distance_m", "%.0f"},
+        {"gt.peak_speed_mps", "%.1f"},
+        {"gt.peak_yaw_rate_dps", "%.0f"},
+        {"error.seed_relative_pct", "%.3f"},
+        {"error.ate_rmse_m", "%.3f"},
+        {"error.max_pos_err_m", "%.3f"},
+        {"error.max_yaw_err_deg", "%.2f"},
+        {"map.p95_to_surface_m", "%.3f"},
+        {"track_limits.lateral_err_p95_m", "%.3f"},
+        {"timing.run_realtime_factor", "%.2f"}};
+    for (const auto& [metric, format] : columns) row << " | " << fmt(metric_at(m, metric), format);
+    row << " |";
+    const char* sep = " ";
+    for (const auto& f : m.value("failures", Json::array())) {
+      row << sep << f.get<std::string>();
+      sep = "; ";
+    }
+    row << " |\n";
+    out += row.str();
+  }
+  std::ostringstream tail;
+  tail << "\n" << passed << " of " << runs.size() << " passed\n";
+  out += tail.str();
+  return out;
+}
+
+}  // namespace limo::sim::harness
