@@ -13,6 +13,7 @@ PACKAGES=(
   libpng-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev
   xvfb xauth python3 python3-matplotlib python3-numpy
+  slurm-wlm munge
 )
 
 missing=()
