@@ -2,3 +2,9 @@
 add_executable(limo main.cpp cmd_eval.cpp)
 target_link_libraries(limo PRIVATE limo_metrics CLI11::CLI11 nlohmann_json::nlohmann_json)
 limo_set_target_properties(limo)
+
+# limo_slurm: a list of commands as one Slurm job array (jobs.tsv, sweep.sbatch, markers).
+add_library(limo_slurm STATIC slurm_array.cpp)
+target_include_directories(limo_slurm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+limo_set_target_properties(limo_slurm)
+target_link_libraries(limo PRIVATE limo_slurm)

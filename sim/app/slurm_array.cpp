@@ -1,0 +1,476 @@
+#include "slurm_array.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace limo::sim::slurm {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ProcessResult {
+  int exit_code = -1;  ///< exit status, or 128 + signal
+  bool timed_out = false;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `argv` (argv[0] an absolute path) with stdin from /dev/null and captures its stdout
+/// and stderr. Stdout is also echoed line by line when `echo_stdout`. `timeout_s` > 0 kills
+/// the child after that long.
+ProcessResult run_process(const std::vector<std::string>& argv, double timeout_s,
+                          bool echo_stdout) {
+  int out_pipe[2];
+  int err_pipe[2];
+  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) {
+    throw SlurmError(std::string("cannot create a pipe: ") + std::strerror(errno));
+  }
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) throw SlurmError(std::string("cannot fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    const int devnull = open("/dev/null", O_RDONLY);
+    dup2(devnull, STDIN_FILENO);
+    dup2(out_pipe[1], STDOUT_FILENO);
+    dup2(err_pipe[1], STDERR_FILENO);
+    close(out_pipe[0]);
+    close(err_pipe[0]);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    dprintf(STDERR_FILENO, "cannot execute %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+
+  ProcessResult result;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  std::size_t echoed = 0;
+  int open_fds = 2;
+  while (open_fds > 0) {
+    int wait_ms = -1;
+    if (timeout_s > 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        result.timed_out = true;
+        kill(pid, SIGKILL);
+        break;
+      }
+      wait_ms = static_cast<int>(left.count());
+    }
+    const int ready = poll(fds, 2, wait_ms);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready < 0) break;
+    for (pollfd& f : fds) {
+      if (f.fd < 0 || (f.revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+      char buffer[4096];
+      const ssize_t n = read(f.fd, buffer, sizeof buffer);
+      if (n <= 0) {
+        close(f.fd);
+        f.fd = -1;
+        --open_fds;
+        continue;
+      }
+      (f.fd == out_pipe[0] ? result.out : result.err).append(buffer, static_cast<std::size_t>(n));
+    }
+    if (echo_stdout) {
+      const std::size_t end = result.out.rfind('\n');
+      if (end != std::string::npos && end + 1 > echoed) {
+        std::cout << result.out.substr(echoed, end + 1 - echoed) << std::flush;
+        echoed = end + 1;
+      }
+    }
+  }
+  for (pollfd& f : fds) {
+    if (f.fd >= 0) close(f.fd);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+std::string trim(std::string s) {
+  const auto not_space = [](unsigned char c) { return !std::isspace(c); };
+  s.erase(s.begin(), std::find_if(s.begin(), s.end(), not_space));
+  s.erase(std::find_if(s.rbegin(), s.rend(), not_space).base(), s.end());
+  return s;
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::trunc);
+  out << text;
+  if (!out.flush()) throw SlurmError("cannot write " + file.string());
+}
+
+/// A point id becomes a folder and a marker file name: plain characters only.
+void check_id(const std::string& id) {
+  const bool ok = !id.empty() && id != "." && id != ".." &&
+                  std::all_of(id.begin(), id.end(), [](unsigned char c) {
+                    return std::isalnum(c) || c == '_' || c == '-' || c == '.' || c == '=' ||
+                           c == '+' || c == ',';
+                  });
+  if (!ok) {
+    throw SlurmError("point id '" + id +
+                     "' is not usable as a Slurm task name (letters, digits, _-.=+, only)");
+  }
+}
+
+/// Paths go into #SBATCH lines, which split at white space and treat '%' as a pattern.
+std::string sbatch_path(const fs::path& p) {
+  const std::string s = p.string();
+  if (std::any_of(s.begin(), s.end(), [](unsigned char c) { return std::isspace(c); })) {
+    throw SlurmError("the output folder '" + s +
+                     "' contains white space, which #SBATCH lines cannot carry");
+  }
+  std::string escaped;
+  for (char c : s) {
+    escaped += c;
+    if (c == '%') escaped += '%';
+  }
+  return escaped;
+}
+
+/// The array script. Task i looks up line i of jobs.tsv and runs exactly that command,
+/// recording when it started and how it ended in the status folder.
+std::string array_script(const ArrayLayout& layout, std::size_t n_tasks,
+                         const ArrayOptions& options) {
+  std::vector<std::size_t> all(n_tasks);
+  for (std::size_t i = 0; i < n_tasks; ++i) all[i] = i;
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "# Written by `limo sweep --slurm`. Array task i runs line i of jobs.tsv (one grid\n"
+    << "# point, one `limo run`), with its stdout and stderr in slurm/task-<i>.log.\n"
+    << "# Resubmit a subset with: sbatch --array=LIST " << layout.script().string() << "\n"
+    << "#SBATCH --job-name=" << options.job_name << "\n"
+    << "#SBATCH --array=" << array_spec(all, options.array_limit) << "\n"
+    << "#SBATCH --output=" << sbatch_path(layout.log_dir()) << "/task-%a.log\n"
+    << "#SBATCH --open-mode=append\n"
+    << "#SBATCH --cpus-per-task=" << options.cpus_per_task << "\n";
+  if (!options.partition.empty()) s << "#SBATCH --partition=" << options.partition << "\n";
+  if (!options.time_limit.empty()) s << "#SBATCH --time=" << options.time_limit << "\n";
+  s << "set -u\n"
+    << "dir=" << shell_quote(layout.dir.string()) << "\n"
+    << R"SH(jobs="$dir/jobs.tsv"
+status="$dir/slurm/status"
+task=${SLURM_ARRAY_TASK_ID:?this script runs as a Slurm array task}
+line=$(awk -F'\t' -v t="$task" '$1 == t { print; exit }' "$jobs")
+if [ -z "$line" ]; then
+  echo "task $task: no line for it in $jobs" >&2
+  exit 2
+fi
+id=$(printf '%s\n' "$line" | cut -f2)
+cmd=$(printf '%s\n' "$line" | cut -f3-)
+mkdir -p "$status" "$dir/runs/$id"
+# A rerun starts clean: an old result must not pass for this one.
+rm -f "$status/$id.exit" "$dir/runs/$id/metrics.json" "$dir/runs/$id/sweep_status.json"
+start=$(date +%s.%N)
+where="job ${SLURM_ARRAY_JOB_ID:-?}_$task on $(hostname) at $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+printf '%s\n' "$where" > "$status/$id.started"
+echo "== task $task ($id), $where"
+echo "== $cmd"
+eval "set -- $cmd"
+# Run in the background so that Slurm's SIGTERM (time limit, scancel) reaches this shell
+# at once; the code is recorded unless SIGKILL follows too soon.
+trap 'terminated=1' TERM
+"$@" &
+child=$!
+wait "$child"
+rc=$?
+if [ -n "${terminated:-}" ]; then
+  kill -TERM "$child" 2>/dev/null
+  wait "$child"
+  rc=$?
+fi
+echo "== exit $rc"
+# Marker: exit code, start and end time (s since the epoch).
+printf '%s %s %s\n' "$rc" "$start" "$(date +%s.%N)" > "$status/$id.exit.tmp"
+mv -f "$status/$id.exit.tmp" "$status/$id.exit"
+exit "$rc"
+)SH";
+  return s.str();
+}
+
+/// Job ids (without array suffix) of every accepted submission, oldest first.
+std::vector<std::string> submitted_jobs(const ArrayLayout& layout) {
+  std::vector<std::string> ids;
+  std::ifstream in(layout.submissions());
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string id;
+    if (words >> id) ids.push_back(id);
+  }
+  return ids;
+}
+
+/// Array indices that squeue lists as still pending or running, with their state.
+std::map<std::size_t, std::string> active_tasks(const ArrayLayout& layout) {
+  std::map<std::size_t, std::string> active;
+  const auto squeue = find_on_path("squeue");
+  if (!squeue) return active;
+  for (const std::string& job : submitted_jobs(layout)) {
+    // One query per job: squeue fails as a whole on an id it has already forgotten.
+    const ProcessResult r =
+        run_process({squeue->string(), "-h", "-r", "-j", job, "-o", "%K %T"}, 30.0, false);
+    if (r.exit_code != 0) continue;
+    std::istringstream lines(r.out);
+    std::string index;
+    std::string state;
+    while (lines >> index >> state) {
+      char* end = nullptr;
+      const unsigned long i = std::strtoul(index.c_str(), &end, 10);
+      if (end != index.c_str() && *end == '\0') active[i] = state + " in job " + job;
+    }
+  }
+  return active;
+}
+
+std::string describe_exit(int code) {
+  if (code == 2) return "bad input (exit 2)";
+  if (code > 128) return "killed by signal " + std::to_string(code - 128);
+  return "exit " + std::to_string(code);
+}
+
+}  // namespace
+
+fs::path ArrayLayout::log(std::size_t index) const {
+  return log_dir() / ("task-" + std::to_string(index) + ".log");
+}
+
+std::string shell_quote(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](unsigned char c) {
+    return std::isalnum(c) || std::strchr("_-./=:,+@%", c) != nullptr;
+  });
+  if (plain) return word;
+  std::string q = "'";
+  for (char c : word) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+std::vector<std::string> shell_split(const std::string& line) {
+  std::vector<std::string> words;
+  std::string word;
+  bool in_word = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (c == ' ') {
+      if (in_word) words.push_back(word);
+      word.clear();
+      in_word = false;
+    } else if (c == '\'') {
+      const std::size_t end = line.find('\'', i + 1);
+      if (end == std::string::npos) throw SlurmError("unbalanced quote in: " + line);
+      word += line.substr(i + 1, end - i - 1);
+      i = end;
+      in_word = true;
+    } else if (c == '\\' && i + 1 < line.size()) {
+      word += line[++i];
+      in_word = true;
+    } else {
+      word += c;
+      in_word = true;
+    }
+  }
+  if (in_word) words.push_back(word);
+  return words;
+}
+
+std::optional<fs::path> find_on_path(const std::string& name) {
+  if (name.find('/') != std::string::npos) {
+    if (access(name.c_str(), X_OK) == 0) return fs::absolute(name);
+    return std::nullopt;
+  }
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const fs::path candidate = fs::path(dir) / name;
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && access(candidate.c_str(), X_OK) == 0) {
+      return fs::absolute(candidate);
+    }
+  }
+  return std::nullopt;
+}
+
+std::string array_spec(std::vector<std::size_t> indices, int limit) {
+  std::sort(indices.begin(), indices.end());
+  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+  std::string spec;
+  for (std::size_t i = 0; i < indices.size();) {
+    std::size_t j = i;
+    while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
+    if (!spec.empty()) spec += ',';
+    spec += std::to_string(indices[i]);
+    if (j > i) spec += '-' + std::to_string(indices[j]);
+    i = j + 1;
+  }
+  if (limit > 0) spec += '%' + std::to_string(limit);
+  return spec;
+}
+
+void write_array(const ArrayLayout& layout, const std::vector<ArrayTask>& tasks,
+                 const ArrayOptions& options) {
+  if (tasks.empty()) throw SlurmError("the sweep has no points to submit");
+  if (options.array_limit < 0) throw SlurmError("--array-limit must be >= 1");
+  std::set<std::string> seen;
+  std::ostringstream tsv;
+  tsv << "# task\tid\tcommand (shell words; sweep.sbatch runs line SLURM_ARRAY_TASK_ID)\n";
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const ArrayTask& t = tasks[i];
+    check_id(t.id);
+    if (!seen.insert(t.id).second) throw SlurmError("two points share the id '" + t.id + "'");
+    if (t.argv.empty() || !fs::path(t.argv.front()).is_absolute()) {
+      throw SlurmError("task " + t.id + ": the command must start with an absolute path");
+    }
+    tsv << i << '\t' << t.id << '\t';
+    for (std::size_t k = 0; k < t.argv.size(); ++k) {
+      const std::string& a = t.argv[k];
+      if (a.find_first_of("\t\n\r") != std::string::npos) {
+        throw SlurmError("task " + t.id + ": argument '" + a +
+                         "' contains a tab or newline, which jobs.tsv cannot hold");
+      }
+      tsv << (k ? " " : "") << shell_quote(a);
+    }
+    tsv << '\n';
+  }
+  fs::create_directories(layout.status_dir());
+  write_text(layout.jobs_tsv(), tsv.str());
+  write_text(layout.script(), array_script(layout, tasks.size(), options));
+  fs::permissions(layout.script(), fs::perms::owner_exec | fs::perms::group_exec,
+                  fs::perm_options::add);
+}
+
+std::vector<ArrayTask> read_jobs(const ArrayLayout& layout) {
+  std::ifstream in(layout.jobs_tsv());
+  if (!in) {
+    throw SlurmError(layout.jobs_tsv().string() +
+                     ": not found (was this folder written by `limo sweep --slurm`?)");
+  }
+  std::vector<ArrayTask> tasks;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t a = line.find('\t');
+    const std::size_t b = a == std::string::npos ? a : line.find('\t', a + 1);
+    const std::string where = layout.jobs_tsv().string() + ":" + std::to_string(line_no);
+    if (b == std::string::npos) throw SlurmError(where + ": expected task<TAB>id<TAB>command");
+    if (line.substr(0, a) != std::to_string(tasks.size())) {
+      throw SlurmError(where + ": task index '" + line.substr(0, a) + "', expected " +
+                       std::to_string(tasks.size()));
+    }
+    tasks.push_back({line.substr(a + 1, b - a - 1), shell_split(line.substr(b + 1))});
+  }
+  return tasks;
+}
+
+std::string submit(const ArrayLayout& layout, const std::vector<std::size_t>& indices,
+                   int array_limit, bool wait) {
+  const auto sbatch = find_on_path("sbatch");
+  if (!sbatch) {
+    const char* path = std::getenv("PATH");
+    throw SlurmError(
+        "sbatch not found on PATH (" + std::string(path ? path : "") +
+        "): Slurm isn't installed here, or its bin folder isn't on PATH; run on a login node "
+        "of the cluster or add Slurm to PATH");
+  }
+  if (indices.empty()) throw SlurmError("nothing to submit");
+  const std::string spec = array_spec(indices, array_limit);
+  std::vector<std::string> argv = {sbatch->string(), "--parsable", "--array=" + spec};
+  if (wait) argv.push_back("--wait");
+  argv.push_back(layout.script().string());
+
+  // Without --wait sbatch returns once the controller answered; bound it anyway.
+  const ProcessResult r = run_process(argv, wait ? 0.0 : 120.0, true);
+  const std::string job = trim(r.out.substr(0, r.out.find_first_of(";\n")));
+  if (r.timed_out) throw SlurmError("sbatch did not return within 120 s (controller down?)");
+  if (job.empty() || job.find_first_not_of("0123456789") != std::string::npos) {
+    std::string message = "sbatch refused the job array (exit " + std::to_string(r.exit_code) + ")";
+    if (!trim(r.err).empty()) message += ":\n" + trim(r.err);
+    throw SlurmError(message);
+  }
+  std::ofstream log(layout.submissions(), std::ios::app);
+  log << job << " --array=" << spec << "\n";
+  // With --wait, a nonzero exit only says that some task failed; task_status tells which.
+  if (!trim(r.err).empty() && r.exit_code != 0 && !wait) std::cerr << trim(r.err) << "\n";
+  return job;
+}
+
+std::vector<TaskStatus> task_status(const ArrayLayout& layout) {
+  const std::vector<ArrayTask> tasks = read_jobs(layout);
+  const std::map<std::size_t, std::string> active = active_tasks(layout);
+  std::vector<TaskStatus> status;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    TaskStatus t;
+    t.index = i;
+    t.id = tasks[i].id;
+    t.log = layout.log(i);
+    const fs::path exit_marker = layout.status_dir() / (t.id + ".exit");
+    const fs::path started_marker = layout.status_dir() / (t.id + ".started");
+    const bool has_metrics = fs::exists(layout.run_dir(t.id) / "metrics.json");
+    if (fs::exists(exit_marker)) {
+      const std::string text = trim(read_text(exit_marker));
+      char* end = nullptr;
+      const long code = std::strtol(text.c_str(), &end, 10);
+      if (end != text.c_str()) t.exit_code = static_cast<int>(code);
+    }
+    if (const auto a = active.find(i); a != active.end()) {
+      t.state = TaskStatus::State::kQueued;
+      t.detail = a->second;
+    } else if (has_metrics && (!t.exit_code || *t.exit_code == 0 || *t.exit_code == 1)) {
+      t.state = TaskStatus::State::kDone;
+      t.detail = t.exit_code && *t.exit_code == 1 ? "done (scenario criteria failed)" : "done";
+    } else if (t.exit_code) {
+      t.state = TaskStatus::State::kFailed;
+      t.detail = describe_exit(*t.exit_code) + ", no metrics.json";
+    } else if (fs::exists(started_marker)) {
+      t.state = TaskStatus::State::kKilled;
+      t.detail = "started (" + trim(read_text(started_marker)) +
+                 ") but never finished: time limit, scancel or node failure";
+    } else {
+      t.state = TaskStatus::State::kMissing;
+      t.detail = "never started";
+    }
+    status.push_back(t);
+  }
+  return status;
+}
+
+}  // namespace limo::sim::slurm
