@@ -167,7 +167,7 @@ std::string array_script(const ArrayLayout& layout, std::size_t n_tasks,
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# Written by `limo sweep --slurm`. Array task i runs line i of jobs.tsv (one grid\n"
-    << "# point, one `limo run`), with its stdout and stderr in slurm/task-<i>.log.\n"
+    << "# point, one `limo run`). Its output: runs/<id>/sweep_run.log; this script's: slurm/task-<i>.log.\n"
     << "# Resubmit a subset with: sbatch --array=LIST " << layout.script().string() << "\n"
     << "#SBATCH --job-name=" << options.job_name << "\n"
     << "#SBATCH --array=" << array_spec(all, options.array_limit) << "\n"
@@ -200,7 +200,10 @@ eval "set -- $cmd"
 # Run in the background so that Slurm's SIGTERM (time limit, scancel) reaches this shell
 # at once; the code is recorded unless SIGKILL follows too soon.
 trap 'terminated=1' TERM
-"$@" &
+# The command's own output goes to the run folder (as in a local sweep); its tail is
+# repeated below, in this task's Slurm log.
+run_log="$dir/runs/$id/sweep_run.log"
+"$@" > "$run_log" 2>&1 &
 child=$!
 wait "$child"
 rc=$?
@@ -209,6 +212,8 @@ if [ -n "${terminated:-}" ]; then
   wait "$child"
   rc=$?
 fi
+echo "== last lines of $run_log:"
+tail -n 20 "$run_log"
 echo "== exit $rc"
 # Marker: exit code, start and end time (s since the epoch).
 printf '%s %s %s\n' "$rc" "$start" "$(date +%s.%N)" > "$status/$id.exit.tmp"
@@ -442,14 +447,18 @@ std::vector<TaskStatus> task_status(const ArrayLayout& layout) {
     t.index = i;
     t.id = tasks[i].id;
     t.log = layout.log(i);
+    t.run_log = layout.run_dir(t.id) / "sweep_run.log";
     const fs::path exit_marker = layout.status_dir() / (t.id + ".exit");
     const fs::path started_marker = layout.status_dir() / (t.id + ".started");
     const bool has_metrics = fs::exists(layout.run_dir(t.id) / "metrics.json");
     if (fs::exists(exit_marker)) {
-      const std::string text = trim(read_text(exit_marker));
-      char* end = nullptr;
-      const long code = std::strtol(text.c_str(), &end, 10);
-      if (end != text.c_str()) t.exit_code = static_cast<int>(code);
+      // "<exit code> <start> <end>", times in s since the epoch.
+      std::istringstream marker(read_text(exit_marker));
+      int code = 0;
+      double start = 0.0;
+      double end = 0.0;
+      if (marker >> code) t.exit_code = code;
+      if (marker >> start >> end) t.wall_s = end - start;
     }
     if (const auto a = active.find(i); a != active.end()) {
       t.state = TaskStatus::State::kQueued;

@@ -4,7 +4,9 @@
 // this file knows nothing about scenarios. An array folder DIR holds:
 //   DIR/jobs.tsv             task index, point id, shell-quoted argv (the source of truth)
 //   DIR/sweep.sbatch         the array script: task i runs line i of jobs.tsv, nothing else
-//   DIR/slurm/task-<i>.out   stdout / stderr of task i (appended on resubmission)
+//   DIR/slurm/task-<i>.log   Slurm's log of task i: where it ran, exit code, the command's
+//                            last lines (appended on resubmission)
+//   DIR/runs/<id>/sweep_run.log  the command's full stdout and stderr, as in a local sweep
 //   DIR/slurm/status/<id>.started, <id>.exit   markers written by the script around the run
 //   DIR/slurm/submissions    one line per accepted submission: job id and its --array list
 // Everything Slurm needs is on the paths written here, so DIR, the `limo` binary and the
@@ -59,8 +61,10 @@ struct TaskStatus {
   std::string id;                 ///< point id
   State state = State::kMissing;  ///< see State
   std::optional<int> exit_code;   ///< from the .exit marker, when there is one
+  double wall_s = 0.0;            ///< s, the command's wall time (from the .exit marker)
   std::string detail;             ///< one line for the user: why, where
-  std::filesystem::path log;      ///< the task's stdout/stderr file
+  std::filesystem::path log;      ///< the task's Slurm log (slurm/task-<i>.log)
+  std::filesystem::path run_log;  ///< the command's stdout and stderr (runs/<id>/sweep_run.log)
 
   bool needs_resubmit() const { return state != State::kDone && state != State::kQueued; }
 };

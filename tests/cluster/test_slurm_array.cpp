@@ -218,6 +218,8 @@ TEST(ArrayScript, MarkersTellDoneFailedKilledAndMissingApart) {
   EXPECT_EQ(st[3].state, S::kFailed);
   EXPECT_EQ(st[3].exit_code, 139);
   EXPECT_NE(st[3].detail.find("signal 11"), std::string::npos) << st[3].detail;
+  EXPECT_GE(st[0].wall_s, 0.0);
+  EXPECT_LT(st[0].wall_s, 60.0);
   EXPECT_EQ(st[4].state, S::kKilled);
   EXPECT_EQ(st[5].state, S::kMissing);
   for (std::size_t i = 0; i < st.size(); ++i) {
@@ -226,7 +228,9 @@ TEST(ArrayScript, MarkersTellDoneFailedKilledAndMissingApart) {
     EXPECT_EQ(st[i].needs_resubmit(), i >= 2) << st[i].id;
     EXPECT_EQ(st[i].log, dir / "slurm" / ("task-" + std::to_string(i) + ".log"));
   }
-  // The task's stderr lands in its log, with the command it ran.
+  // The command's stderr lands in the run folder's log, its tail in the Slurm task log.
+  const std::string run_log2 = read_file(st[2].run_log);
+  EXPECT_EQ(run_log2, "scenario.yaml:3: unknown key\n");
   const std::string log2 = read_file(layout.log(2));
   EXPECT_NE(log2.find("scenario.yaml:3: unknown key"), std::string::npos) << log2;
   EXPECT_NE(log2.find("== exit 2"), std::string::npos) << log2;
