@@ -1,0 +1,664 @@
+// Incremental kd-tree (ikd-Tree paper, Cai, Xu, Zhang 2021). See ikd_tree.hpp.
+//
+// Invariants kept by every update:
+//  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
+//    point and its right subtree >= it (build splits at the median with nth_element,
+//    insert sends equal values right). kNN and box queries prune on these planes and
+//    read only the compact `Node` array;
+//  * `Meta` holds each subtree's size, deleted count and the bounding box of its
+//    *valid* points; the deletes classify subtrees with that box (whole subtree
+//    inside a deleted region: one lazy label instead of a walk);
+//  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
+//    the node's own fields are up to date but its descendants may be stale until
+//    push_down() hands the label to the children. Queries stop at such nodes; every
+//    update calls push_down() before descending and pull_up() (or, for an insert, the
+//    incremental equivalent) on the way back;
+//  * re-building (paper §III-D): an insert checks the balance (eq. 1) and delete
+//    (eq. 2) criteria on the way down for the sizes after the insertion and rebuilds
+//    the topmost violating subtree together with the new point; a delete marks the
+//    nodes it touched and rebalance() checks them top-down afterwards, rebuilding the
+//    topmost violator. Either way one update rebuilds each subtree at most once.
+#include "limo/ikd_tree.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+namespace limo {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+bool is_finite(const Eigen::Vector3f& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+}
+
+float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float dx = a.x() - b.x();
+  const float dy = a.y() - b.y();
+  const float dz = a.z() - b.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+bool inside(const Eigen::Vector3f& p, const AlignedBox& b) {
+  return (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
+}
+
+bool box_inside(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const AlignedBox& b) {
+  return (lo.array() >= b.min.array()).all() && (hi.array() <= b.max.array()).all();
+}
+
+bool box_disjoint(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const AlignedBox& b) {
+  return (lo.array() > b.max.array()).any() || (hi.array() < b.min.array()).any();
+}
+
+void check_query_point(const Eigen::Vector3f& q, const char* fn) {
+  if (!is_finite(q))
+    throw std::invalid_argument(std::string("IkdTree::") + fn + ": non-finite query point");
+}
+
+void check_box(const AlignedBox& b, const char* fn) {
+  if (!is_finite(b.min) || !is_finite(b.max))
+    throw std::invalid_argument(std::string("IkdTree::") + fn + ": non-finite box corner");
+  if ((b.min.array() > b.max.array()).any())
+    throw std::invalid_argument(std::string("IkdTree::") + fn + ": box min > max");
+}
+
+/// Voxel index of p: the grid is aligned at integer multiples of the voxel edge.
+using VoxelKey = std::array<std::int64_t, 3>;
+
+VoxelKey voxel_of(const Eigen::Vector3f& p, double voxel) {
+  return {static_cast<std::int64_t>(std::floor(double(p.x()) / voxel)),
+          static_cast<std::int64_t>(std::floor(double(p.y()) / voxel)),
+          static_cast<std::int64_t>(std::floor(double(p.z()) / voxel))};
+}
+
+double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, double voxel) {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = double(p[i]) - (double(k[i]) + 0.5) * voxel;
+    sum += d * d;
+  }
+  return sum;
+}
+
+/// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
+/// batch in this order keeps consecutive tree paths in cache.
+std::uint64_t morton(const VoxelKey& k) {
+  std::uint64_t code = 0;
+  for (int bit = 0; bit < 21; ++bit)
+    for (int a = 0; a < 3; ++a) code |= ((std::uint64_t(k[a]) >> bit) & 1u) << (3 * bit + a);
+  return code;
+}
+
+/// Cell edge used only to order a batch that is inserted without downsampling.
+constexpr double kOrderCell = 0.5;  // m
+
+struct VoxelHash {
+  std::size_t operator()(const VoxelKey& k) const {
+    // Large primes (Teschner et al. 2003 spatial hashing).
+    return std::size_t(k[0] * 73856093LL) ^ std::size_t(k[1] * 19349663LL) ^
+           std::size_t(k[2] * 83492791LL);
+  }
+};
+
+}  // namespace
+
+IkdTree::IkdTree(IkdTreeParams params) : params_(params) {
+  if (!(params_.alpha_balance > 0.5 && params_.alpha_balance < 1.0))
+    throw std::invalid_argument("IkdTreeParams::alpha_balance must be in (0.5, 1)");
+  if (!(params_.alpha_delete > 0.0 && params_.alpha_delete < 1.0))
+    throw std::invalid_argument("IkdTreeParams::alpha_delete must be in (0, 1)");
+  if (!std::isfinite(params_.downsample_voxel))
+    throw std::invalid_argument("IkdTreeParams::downsample_voxel must be finite");
+}
+
+// ---------------------------------------------------------------- public updates
+
+void IkdTree::build(std::span<const Eigen::Vector3f> points) {
+  nodes_.clear();
+  meta_.clear();
+  free_.clear();
+  stats_ = {};
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(points.size());
+  for (const auto& p : points) {
+    if (is_finite(p)) {
+      pts.push_back(p);
+    } else {
+      ++stats_.rejected_nonfinite;
+    }
+  }
+  nodes_.reserve(pts.size());
+  meta_.reserve(pts.size());
+  root_ = build_rec(pts, 0, pts.size());
+}
+
+std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
+  if (downsample && params_.downsample_voxel > 0.0) return insert_downsampled(points);
+  std::vector<Eigen::Vector3f> batch;
+  batch.reserve(points.size());
+  for (const auto& p : points) {
+    if (is_finite(p)) {
+      batch.push_back(p);
+    } else {
+      ++stats_.rejected_nonfinite;
+    }
+  }
+  const std::size_t added = batch.size();
+  add_batch(batch);
+  return added;
+}
+
+/// Adds finite points. A batch at least as large as half the tree's valid points is
+/// merged by one rebuild of the whole tree (cheaper than the several root rebuilds
+/// the point-wise inserts would trigger); otherwise the points go in one by one, in
+/// Z-order so that consecutive tree paths stay in cache.
+void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
+  if (batch.empty()) return;
+  if (2 * batch.size() >= size()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t nodes = node_count();
+    collect_valid(root_, batch);
+    free_subtree(root_);
+    root_ = build_rec(batch, 0, batch.size());
+    ++stats_.rebuilds;
+    stats_.rebuilt_nodes += nodes;
+    stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats_.rebuild_seconds += dt;
+    if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+    return;
+  }
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    order.emplace_back(morton(voxel_of(batch[i], kOrderCell)), i);
+  std::sort(order.begin(), order.end());  // ties keep input order
+  for (const auto& [code, i] : order) root_ = insert_rec(root_, batch[i]);
+}
+
+std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
+  std::size_t removed = 0;
+  for (const auto& p : points) {
+    if (!is_finite(p)) continue;  // cannot be in the tree
+    removed += erase(
+        [&p](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+          return ((p.array() < lo.array()).any() || (p.array() > hi.array()).any())
+                     ? Overlap::kNone
+                     : Overlap::kSome;
+        },
+        [&p](const Eigen::Vector3f& x) { return (x.array() == p.array()).all(); });
+  }
+  return removed;
+}
+
+std::size_t IkdTree::remove_box(const AlignedBox& box) {
+  check_box(box, "remove_box");
+  return erase(
+      [&box](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+        if (box_disjoint(lo, hi, box)) return Overlap::kNone;
+        return box_inside(lo, hi, box) ? Overlap::kAll : Overlap::kSome;
+      },
+      [&box](const Eigen::Vector3f& x) { return inside(x, box); });
+}
+
+std::size_t IkdTree::remove_outside(const AlignedBox& keep) {
+  check_box(keep, "remove_outside");
+  return erase(
+      [&keep](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+        if (box_inside(lo, hi, keep)) return Overlap::kNone;
+        return box_disjoint(lo, hi, keep) ? Overlap::kAll : Overlap::kSome;
+      },
+      [&keep](const Eigen::Vector3f& x) { return !inside(x, keep); });
+}
+
+// ---------------------------------------------------------------- public queries
+
+void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
+                  std::vector<Neighbor>& out) const {
+  check_query_point(q, "knn");
+  if (k <= 0)
+    throw std::invalid_argument("IkdTree::knn: k must be positive, got " + std::to_string(k));
+  if (std::isnan(max_distance) || max_distance < 0.f)
+    throw std::invalid_argument("IkdTree::knn: max_distance must be >= 0");
+  out.clear();
+  out.reserve(std::size_t(k));
+  if (root_ == kNone) return;
+  float worst = max_distance * max_distance;  // +inf stays +inf
+  // Start from the distance to the valid-point box of the whole tree.
+  Eigen::Vector3f offset;
+  for (int a = 0; a < 3; ++a)
+    offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
+                std::max(q[a] - meta_[root_].box_max[a], 0.f);
+  const float cell_d2 = offset.squaredNorm();
+  if (cell_d2 <= worst) knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
+}
+
+void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
+                            std::vector<Eigen::Vector3f>& out) const {
+  check_query_point(q, "radius_search");
+  if (std::isnan(radius) || radius < 0.f)
+    throw std::invalid_argument("IkdTree::radius_search: radius must be >= 0");
+  out.clear();
+  const float r2 = radius * radius;
+  // Box visit over the ball's bounding box, then the exact ball test on each point.
+  const AlignedBox bb{q.array() - radius, q.array() + radius};
+  box_visit(root_, bb, [&](const Eigen::Vector3f& p) {
+    if (squared_distance(p, q) <= r2) out.push_back(p);
+  });
+}
+
+void IkdTree::box_search(const AlignedBox& box, std::vector<Eigen::Vector3f>& out) const {
+  check_box(box, "box_search");
+  out.clear();
+  box_visit(root_, box, [&](const Eigen::Vector3f& p) { out.push_back(p); });
+}
+
+std::size_t IkdTree::size() const {
+  return root_ == kNone ? 0 : meta_[root_].size - meta_[root_].invalid;
+}
+
+std::size_t IkdTree::node_count() const {
+  return root_ == kNone ? 0 : meta_[root_].size;
+}
+
+int IkdTree::depth() const {
+  return depth_rec(root_);
+}
+
+std::vector<Eigen::Vector3f> IkdTree::points() const {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(size());
+  collect_valid(root_, out);
+  return out;
+}
+
+// ---------------------------------------------------------------- construction
+
+std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
+  std::int32_t idx;
+  if (!free_.empty()) {
+    idx = free_.back();
+    free_.pop_back();
+  } else {
+    if (nodes_.size() >= std::size_t(std::numeric_limits<std::int32_t>::max()))
+      throw std::length_error("IkdTree: too many nodes");
+    idx = std::int32_t(nodes_.size());
+    nodes_.emplace_back();
+    meta_.emplace_back();
+  }
+  Node& n = nodes_[idx];
+  n.left = kNone;
+  n.right = kNone;
+  n.axis = 0;
+  n.deleted = false;
+  n.tree_deleted = false;
+  n.touched = false;
+  n.point = p;
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = 0;
+  m.box_min = p;
+  m.box_max = p;
+  return idx;
+}
+
+/// Balanced build of pts[lo, hi): split at the median of the widest axis.
+std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi) {
+  if (lo >= hi) return kNone;
+  Eigen::Vector3f mn = pts[lo], mx = pts[lo];
+  for (std::size_t i = lo + 1; i < hi; ++i) {
+    mn = mn.cwiseMin(pts[i]);
+    mx = mx.cwiseMax(pts[i]);
+  }
+  int axis;
+  (mx - mn).maxCoeff(&axis);
+  const std::size_t mid = lo + (hi - lo) / 2;
+  std::nth_element(
+      pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
+      pts.begin() + std::ptrdiff_t(hi),
+      [axis](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[axis] < b[axis]; });
+  const std::int32_t idx = new_node(pts[mid]);
+  nodes_[idx].axis = std::uint8_t(axis);
+  const std::int32_t left = build_rec(pts, lo, mid);
+  const std::int32_t right = build_rec(pts, mid + 1, hi);
+  nodes_[idx].left = left;
+  nodes_[idx].right = right;
+  pull_up(idx);
+  return idx;
+}
+
+void IkdTree::collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const {
+  if (idx == kNone) return;
+  const Node& n = nodes_[idx];
+  if (n.tree_deleted) return;
+  collect_valid(n.left, out);
+  if (!n.deleted) out.push_back(n.point);
+  collect_valid(n.right, out);
+}
+
+void IkdTree::free_subtree(std::int32_t idx) {
+  if (idx == kNone) return;
+  free_subtree(nodes_[idx].left);
+  free_subtree(nodes_[idx].right);
+  free_.push_back(idx);
+}
+
+/// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
+std::int32_t IkdTree::rebuild(std::int32_t idx, const Eigen::Vector3f* extra) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t nodes = meta_[idx].size;
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(meta_[idx].size - meta_[idx].invalid + 1);
+  collect_valid(idx, pts);
+  if (extra != nullptr) pts.push_back(*extra);
+  ++stats_.rebuilds;
+  stats_.rebuilt_nodes += nodes;
+  stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
+  free_subtree(idx);
+  const std::int32_t root = build_rec(pts, 0, pts.size());
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.rebuild_seconds += dt;
+  if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+  return root;
+}
+
+/// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated.
+bool IkdTree::needs_rebuild(std::int32_t idx) const {
+  const Node& n = nodes_[idx];
+  const Meta& m = meta_[idx];
+  if (m.size < params_.min_rebuild_size) return false;
+  const double left = n.left == kNone ? 0.0 : double(meta_[n.left].size);
+  const double right = n.right == kNone ? 0.0 : double(meta_[n.right].size);
+  const double children = double(m.size) - 1.0;
+  const bool unbalanced = std::max(left, right) > params_.alpha_balance * children;
+  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
+  return unbalanced || too_deleted;
+}
+
+/// Top-down over the nodes touched by the last update; rebuilds the topmost violator.
+/// `changed` is set when a subtree below was rebuilt (its counts changed).
+std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
+  if (idx == kNone || !nodes_[idx].touched) return idx;
+  nodes_[idx].touched = false;
+  if (needs_rebuild(idx)) {
+    changed = true;
+    return rebuild(idx, nullptr);
+  }
+  if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
+  bool below = false;
+  const std::int32_t left = rebalance(nodes_[idx].left, below);
+  nodes_[idx].left = left;
+  const std::int32_t right = rebalance(nodes_[idx].right, below);
+  nodes_[idx].right = right;
+  if (below) {
+    pull_up(idx);
+    changed = true;
+  }
+  return idx;
+}
+
+/// Hands the lazy `tree_deleted` label to the children (paper: "push down").
+void IkdTree::push_down(std::int32_t idx) {
+  const Node& n = nodes_[idx];
+  if (!n.tree_deleted) return;
+  for (const std::int32_t c : {n.left, n.right}) {
+    if (c != kNone && !nodes_[c].tree_deleted) mark_subtree_deleted(c);
+  }
+}
+
+/// Recomputes a node's counts, valid-point box and label from its children ("pull up").
+void IkdTree::pull_up(std::int32_t idx) {
+  Node& n = nodes_[idx];
+  Meta& m = meta_[idx];
+  m.size = 1;
+  m.invalid = n.deleted ? 1 : 0;
+  if (n.deleted) {
+    m.box_min.setConstant(kInf);
+    m.box_max.setConstant(-kInf);
+  } else {
+    m.box_min = n.point;
+    m.box_max = n.point;
+  }
+  for (const std::int32_t c : {n.left, n.right}) {
+    if (c == kNone) continue;
+    const Meta& child = meta_[c];
+    m.size += child.size;
+    m.invalid += child.invalid;
+    m.box_min = m.box_min.cwiseMin(child.box_min);
+    m.box_max = m.box_max.cwiseMax(child.box_max);
+  }
+  n.tree_deleted = m.invalid == m.size;
+}
+
+void IkdTree::mark_subtree_deleted(std::int32_t idx) {
+  Node& n = nodes_[idx];
+  n.deleted = true;
+  n.tree_deleted = true;
+  Meta& m = meta_[idx];
+  m.invalid = m.size;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+}
+
+// ---------------------------------------------------------------- updates
+
+/// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
+/// subtree will have after the insertion, so the topmost node that would break them
+/// is rebuilt (with p) at once and nothing below it is touched; on the way back the
+/// counts and box are updated incrementally (a valid point only adds to them).
+std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
+  if (idx == kNone) return new_node(p);
+  push_down(idx);
+  const Node& n = nodes_[idx];
+  const int axis = n.axis;
+  const bool go_left = p[axis] < n.point[axis];
+  const std::int32_t child = go_left ? n.left : n.right;
+  const std::int32_t other = go_left ? n.right : n.left;
+  const double size_after = double(meta_[idx].size) + 1.0;
+  if (size_after >= double(params_.min_rebuild_size)) {
+    const double child_after = (child == kNone ? 0.0 : double(meta_[child].size)) + 1.0;
+    const double other_size = other == kNone ? 0.0 : double(meta_[other].size);
+    const bool unbalanced =
+        std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
+    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
+    if (unbalanced || too_deleted) return rebuild(idx, &p);
+  }
+  const std::int32_t updated = insert_rec(child, p);
+  if (child == kNone) nodes_[updated].axis = std::uint8_t((axis + 1) % 3);
+  (go_left ? nodes_[idx].left : nodes_[idx].right) = updated;
+  Meta& m = meta_[idx];
+  m.size += 1;
+  m.box_min = m.box_min.cwiseMin(p);
+  m.box_max = m.box_max.cwiseMax(p);
+  nodes_[idx].tree_deleted = false;
+  return idx;
+}
+
+template <class Classify, class Match>
+std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
+  const std::size_t removed = erase_rec(root_, classify, match);
+  if (removed > 0) {
+    bool changed = false;
+    root_ = rebalance(root_, changed);
+  }
+  return removed;
+}
+
+/// Deletes (lazily) the valid points matching `match`; `classify` on the subtree's
+/// valid-point box says whether none, all or some of them can match.
+template <class Classify, class Match>
+std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match) {
+  if (idx == kNone || nodes_[idx].tree_deleted) return 0;
+  const Overlap overlap = classify(meta_[idx].box_min, meta_[idx].box_max);
+  if (overlap == Overlap::kNone) return 0;
+  if (overlap == Overlap::kAll) {
+    const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
+    mark_subtree_deleted(idx);
+    nodes_[idx].touched = true;
+    return removed;
+  }
+  push_down(idx);
+  std::size_t removed = 0;
+  if (!nodes_[idx].deleted && match(nodes_[idx].point)) {
+    nodes_[idx].deleted = true;
+    ++removed;
+  }
+  removed += erase_rec(nodes_[idx].left, classify, match);
+  removed += erase_rec(nodes_[idx].right, classify, match);
+  if (removed > 0) {
+    pull_up(idx);
+    nodes_[idx].touched = true;
+  }
+  return removed;
+}
+
+/// On-tree downsampling (paper §III-B): per voxel, the point nearest the centre wins.
+std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points) {
+  const double voxel = params_.downsample_voxel;
+
+  // 1. The batch's own winner per voxel (first of equals wins, as if inserted in order).
+  struct Candidate {
+    VoxelKey key;
+    std::size_t index;
+    double d2;
+    std::uint64_t code = 0;  // Z-order of the voxel
+  };
+  std::vector<Candidate> winners;
+  std::unordered_map<VoxelKey, std::size_t, VoxelHash> slot;
+  slot.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!is_finite(points[i])) {
+      ++stats_.rejected_nonfinite;
+      continue;
+    }
+    const VoxelKey key = voxel_of(points[i], voxel);
+    const double d2 = squared_distance_to_centre(points[i], key, voxel);
+    const auto [it, fresh] = slot.try_emplace(key, winners.size());
+    if (fresh) {
+      winners.push_back({key, i, d2, 0});
+    } else if (d2 < winners[it->second].d2) {
+      winners[it->second].index = i;
+      winners[it->second].d2 = d2;
+    }
+  }
+
+  // Voxels are independent of each other: handle them in Z-order for cache locality.
+  for (Candidate& c : winners) c.code = morton(c.key);
+  std::sort(winners.begin(), winners.end(), [](const Candidate& a, const Candidate& b) {
+    return a.code != b.code ? a.code < b.code : a.key < b.key;
+  });
+
+  // 2. Against the tree: the nearest of the voxel's current points and the candidate stays.
+  std::size_t added = 0;
+  std::vector<Eigen::Vector3f> in_voxel, adds;
+  for (const Candidate& c : winners) {
+    // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
+    AlignedBox cell;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = double(c.key[a]) * voxel;
+      const double margin = 0.01 * voxel + 1e-6 * (std::abs(lo) + voxel);
+      cell.min[a] = float(lo - margin);
+      cell.max[a] = float(lo + voxel + margin);
+    }
+    in_voxel.clear();
+    box_visit(root_, cell, [&](const Eigen::Vector3f& p) {
+      if (voxel_of(p, voxel) == c.key) in_voxel.push_back(p);
+    });
+    std::size_t best = 0;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < in_voxel.size(); ++j) {
+      const double d2 = squared_distance_to_centre(in_voxel[j], c.key, voxel);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = j;
+      }
+    }
+    const bool candidate_wins = c.d2 < best_d2;
+    if (!candidate_wins && in_voxel.size() <= 1) continue;  // the common case: nothing to do
+    if (!in_voxel.empty()) {
+      erase(
+          [&cell](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+            return box_disjoint(lo, hi, cell) ? Overlap::kNone : Overlap::kSome;
+          },
+          [&](const Eigen::Vector3f& p) { return voxel_of(p, voxel) == c.key; });
+    }
+    if (candidate_wins) {
+      adds.push_back(points[c.index]);
+      ++added;
+    } else {
+      adds.push_back(in_voxel[best]);  // several points shared the voxel: keep only the best
+    }
+  }
+  // Voxels are disjoint, so the additions can wait until all voxels are decided.
+  add_batch(adds);
+  return added;
+}
+
+// ---------------------------------------------------------------- queries
+
+/// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
+/// distance from q to the cell of the subtree, built from the per-axis offsets
+/// `offset` to the split planes crossed so far (left subtree <= split <= right
+/// subtree on the node's axis, kept by build and insert). A far child is entered
+/// only if its cell can still hold a point nearer than `worst`, so it is not even
+/// loaded from memory otherwise. `out` is kept sorted.
+void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
+                      float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
+  const Node& n = nodes_[idx];
+  if (n.tree_deleted) return;
+  if (!n.deleted) {
+    const float d2 = squared_distance(n.point, q);
+    if (out.size() < k ? d2 <= worst : d2 < worst) {
+      if (out.size() == k) out.pop_back();
+      auto pos = out.end();
+      while (pos != out.begin() && (pos - 1)->squared_distance > d2) --pos;
+      out.insert(pos, Neighbor{n.point, d2});
+      if (out.size() == k) worst = out.back().squared_distance;
+    }
+  }
+  const int axis = n.axis;
+  const float diff = q[axis] - n.point[axis];
+  const std::int32_t near = diff < 0.f ? n.left : n.right;
+  const std::int32_t far = diff < 0.f ? n.right : n.left;
+  const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
+  // The far child is likely needed after the near one: start loading it now.
+  if (far != kNone && far_d2 <= worst) __builtin_prefetch(&nodes_[far]);
+  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
+  if (far != kNone && far_d2 <= worst) {
+    const float saved = offset[axis];
+    offset[axis] = diff;
+    knn_rec(far, q, k, worst, far_d2, offset, out);
+    offset[axis] = saved;
+  }
+}
+
+/// Calls fn on every valid point inside `box`. Descends by the split planes only
+/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes.
+template <class Fn>
+void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
+  while (idx != kNone) {
+    const Node& n = nodes_[idx];
+    if (n.tree_deleted) return;
+    if (!n.deleted && inside(n.point, box)) fn(n.point);
+    const float split = n.point[n.axis];
+    const bool go_left = n.left != kNone && box.min[n.axis] <= split;
+    const bool go_right = n.right != kNone && box.max[n.axis] >= split;
+    if (go_left && go_right) box_visit(n.left, box, fn);  // recurse on one, loop on the other
+    idx = go_right ? n.right : (go_left ? n.left : kNone);
+  }
+}
+
+int IkdTree::depth_rec(std::int32_t idx) const {
+  if (idx == kNone) return 0;
+  return 1 + std::max(depth_rec(nodes_[idx].left), depth_rec(nodes_[idx].right));
+}
+
+}  // namespace limo
