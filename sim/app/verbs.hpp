@@ -18,5 +18,7 @@ void register_run(CLI::App& app);
 void register_export(CLI::App& app);
 /// `limo summary`: the table of a results folder's runs.
 void register_summary(CLI::App& app);
+/// `limo sweep`: a parameter sweep's grid of runs, sweep.csv, summary.md and plots.
+void register_sweep(CLI::App& app);
 
 }  // namespace limo::sim::app

@@ -3,3 +3,8 @@ limo_add_gtest(harness_scenario_test SOURCES scenario_test.cpp LIBS limo_harness
 target_compile_definitions(harness_scenario_test PRIVATE LIMO_BIN="$<TARGET_FILE:limo>")
 add_dependencies(harness_scenario_test limo)
 limo_add_gtest(harness_run_test SOURCES run_test.cpp LIBS limo_harness TIMEOUT 600)
+limo_add_gtest(harness_sweep_test SOURCES sweep_test.cpp LIBS limo_sweep nlohmann_json::nlohmann_json)
+limo_add_gtest(harness_sweep_e2e_test SOURCES sweep_e2e_test.cpp LIBS nlohmann_json::nlohmann_json
+  LABELS sweep TIMEOUT 900)
+target_compile_definitions(harness_sweep_e2e_test PRIVATE LIMO_BIN="$<TARGET_FILE:limo>")
+add_dependencies(harness_sweep_e2e_test limo)
