@@ -3,6 +3,7 @@
 // are not run again), then writes sweep.csv, summary.md, the plots and the report page.
 // Exit 0 when every point has metrics, 1 when some could not be run, 2 on bad input,
 // 130 when interrupted (the finished points are collected; run again to resume).
+// With --slurm / --collect the grid runs as a Slurm job array instead (sweep_slurm.hpp).
 #include <unistd.h>
 
 #include <filesystem>
@@ -12,6 +13,7 @@
 
 #include "harness/config.hpp"
 #include "harness/sweep.hpp"
+#include "sweep_slurm.hpp"
 #include "verbs.hpp"
 
 namespace limo::sim::app {
@@ -27,6 +29,7 @@ struct SweepArgs {
   std::vector<std::string> sets;
   bool collect_only = false;
   bool list = false;
+  SlurmSweepArgs slurm;  ///< --slurm / --collect (sweep_slurm.hpp)
 };
 
 void run(const SweepArgs& a) {
@@ -38,6 +41,10 @@ void run(const SweepArgs& a) {
     throw CLI::RuntimeError(kExitBadInput);
   }
   const fs::path out = a.out.empty() ? fs::path("results") / "sweeps" / spec.name : fs::path(a.out);
+  if (a.slurm.requested()) {
+    run_slurm_sweep(spec, out, a.slurm);
+    return;
+  }
   if (a.list) {
     const fs::path exe = fs::read_symlink("/proc/self/exe");
     for (const sw::SweepPoint& p : sw::expand(spec)) {
@@ -87,6 +94,7 @@ void register_sweep(CLI::App& app) {
   cmd->add_option("--set", args->sets, "override a key of the sweep file: key=value");
   cmd->add_flag("--collect-only", args->collect_only, "only rebuild sweep.csv/summary/plots");
   cmd->add_flag("--list", args->list, "print the `limo run` command of every point and exit");
+  add_slurm_options(*cmd, args->slurm);
   cmd->callback([args] { run(*args); });
 }
 

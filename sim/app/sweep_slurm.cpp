@@ -1,0 +1,210 @@
+#include "sweep_slurm.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "slurm_array.hpp"
+#include "verbs.hpp"
+
+namespace limo::sim::app {
+namespace {
+
+namespace fs = std::filesystem;
+namespace sl = limo::sim::slurm;
+namespace sw = limo::sim::sweep;
+using State = sl::TaskStatus::State;
+
+[[noreturn]] void fail(const std::string& message, int code) {
+  std::cerr << "limo sweep: " << message << "\n";
+  throw CLI::RuntimeError(code);
+}
+
+/// One array task per grid point, in grid order, each writing DIR/runs/<id>.
+std::vector<sl::ArrayTask> tasks_of(const sw::SweepSpec& spec,
+                                    const std::vector<sw::SweepPoint>& points,
+                                    const sl::ArrayLayout& layout) {
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  std::vector<sl::ArrayTask> tasks;
+  for (const sw::SweepPoint& p : points) {
+    tasks.push_back({p.id, sw::run_command(spec, p, layout.run_dir(p.id), exe)});
+  }
+  return tasks;
+}
+
+/// jobs.tsv of an earlier submission must describe this same grid, or its results are another
+/// sweep's.
+void check_same_grid(const sl::ArrayLayout& layout, const std::vector<sw::SweepPoint>& points) {
+  const std::vector<sl::ArrayTask> jobs = sl::read_jobs(layout);
+  const std::string where = layout.jobs_tsv().string();
+  if (jobs.size() != points.size()) {
+    throw sl::SlurmError(where + " has " + std::to_string(jobs.size()) + " tasks, the sweep " +
+                         std::to_string(points.size()) +
+                         " points: it was written for another sweep (use another --out)");
+  }
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (jobs[i].id != points[i].id) {
+      throw sl::SlurmError(where + ": task " + std::to_string(i) + " is '" + jobs[i].id +
+                           "', the sweep's point " + std::to_string(i) + " is '" + points[i].id +
+                           "': written for another sweep (use another --out)");
+    }
+  }
+}
+
+/// Copies each task's exit marker into the point's sweep_status.json, which `collect` reads to
+/// tell a crashed or refused run from one that never ran (as after a local sweep).
+void record_exit_codes(const std::vector<sw::SweepPoint>& points, const fs::path& out,
+                       const std::vector<sl::TaskStatus>& status) {
+  for (const sl::TaskStatus& t : status) {
+    if (!t.exit_code || t.state == State::kQueued) continue;
+    const int rc = *t.exit_code;
+    const bool signalled = rc > 128;
+    sw::write_point_status(out, points[t.index], signalled ? -1 : rc, signalled ? rc - 128 : 0,
+                           t.wall_s);
+  }
+}
+
+/// Lists the tasks without a result; returns how many need a rerun.
+std::size_t report_tasks(const std::vector<sl::TaskStatus>& status, const std::string& rerun) {
+  std::size_t rerun_count = 0;
+  std::size_t queued = 0;
+  for (const sl::TaskStatus& t : status) {
+    if (t.state == State::kQueued) ++queued;
+    if (t.needs_resubmit()) ++rerun_count;
+  }
+  for (const sl::TaskStatus& t : status) {
+    if (t.state == State::kDone) continue;
+    std::cerr << "  task " << t.index << " (" << t.id << "): " << t.detail;
+    if (t.state == State::kFailed || t.state == State::kKilled) {
+      std::cerr << "\n      log: " << t.run_log.string() << "  slurm log: " << t.log.string();
+    }
+    std::cerr << "\n";
+  }
+  if (queued > 0) {
+    std::cerr << "limo sweep: " << queued << " task(s) still queued or running; collect again "
+              << "when they ended\n";
+  }
+  if (rerun_count > 0) {
+    std::cerr << "limo sweep: " << rerun_count << " task(s) without a result; resubmit them with\n"
+              << "  " << rerun << "\n";
+  }
+  return rerun_count + queued;
+}
+
+std::string rerun_command(const sl::ArrayLayout& layout, const sw::SweepSpec& spec) {
+  return "limo sweep " + sl::shell_quote(spec.source.string()) +
+         " --slurm --resubmit-missing --out " + sl::shell_quote(layout.dir.string());
+}
+
+void submit(const sw::SweepSpec& spec, const sl::ArrayLayout& layout,
+            const SlurmSweepArgs& args) {
+  const std::vector<sw::SweepPoint> points = sw::expand(spec);
+  std::vector<std::size_t> indices;
+  if (args.resubmit_missing) {
+    check_same_grid(layout, points);
+    for (const sl::TaskStatus& t : sl::task_status(layout)) {
+      if (t.needs_resubmit()) indices.push_back(t.index);
+    }
+    if (indices.empty()) {
+      std::cerr << "limo sweep: every task has a result or is still queued; nothing to "
+                << "resubmit\n";
+      return;
+    }
+  } else {
+    if (fs::exists(layout.jobs_tsv())) {
+      for (const sl::TaskStatus& t : sl::task_status(layout)) {
+        if (t.state == State::kQueued) {
+          throw sl::SlurmError("task " + std::to_string(t.index) + " of " +
+                               layout.dir.string() + " is still " + t.detail +
+                               "; wait for it or scancel it before submitting again");
+        }
+      }
+    }
+    for (std::size_t i = 0; i < points.size(); ++i) indices.push_back(i);
+  }
+
+  sl::ArrayOptions options;
+  options.job_name = "limo-sweep-" + spec.name;
+  options.partition = args.partition;
+  options.array_limit = args.array_limit;
+  options.time_limit = args.time_limit;
+  options.cpus_per_task = args.cpus_per_task;
+  sl::write_array(layout, tasks_of(spec, points, layout), options);
+
+  // The job id is the first line on stdout (sbatch --parsable), for scripts.
+  const std::string job = sl::submit(layout, indices, args.array_limit, args.wait);
+  std::cerr << "limo sweep: submitted " << indices.size() << " of " << points.size()
+            << " points as job array " << job << " (" << layout.script().string() << ")\n";
+  if (!args.wait) {
+    std::cerr << "limo sweep: when it ended: limo sweep " << sl::shell_quote(spec.source.string())
+              << " --collect --out " << sl::shell_quote(layout.dir.string()) << "\n";
+    return;
+  }
+  const std::vector<sl::TaskStatus> status = sl::task_status(layout);
+  if (report_tasks(status, rerun_command(layout, spec)) > 0) throw CLI::RuntimeError(1);
+}
+
+void collect(const sw::SweepSpec& spec, const sl::ArrayLayout& layout) {
+  if (!fs::exists(layout.jobs_tsv())) {
+    throw sl::SlurmError(layout.jobs_tsv().string() +
+                         " not found: this folder was not submitted with --slurm (a local "
+                         "sweep is collected with --collect-only)");
+  }
+  const std::vector<sw::SweepPoint> points = sw::expand(spec);
+  check_same_grid(layout, points);
+  const std::vector<sl::TaskStatus> status = sl::task_status(layout);
+  record_exit_codes(points, layout.dir, status);
+  const sw::CollectResult c = sw::collect(spec, layout.dir);
+  std::cout << "sweep " << spec.name << ": " << c.finished << "/" << c.points
+            << " runs with metrics, " << c.failed << " failing the sweep criterion, " << c.errors
+            << " without metrics, " << c.missing << " missing -> "
+            << (layout.dir / "summary.md").string() << "\n";
+  for (const std::string& w : c.warnings) std::cerr << "limo sweep: warning: " << w << "\n";
+  if (report_tasks(status, rerun_command(layout, spec)) > 0) throw CLI::RuntimeError(1);
+}
+
+}  // namespace
+
+void add_slurm_options(CLI::App& cmd, SlurmSweepArgs& a) {
+  const std::string group = "Slurm (docs/slurm.md)";
+  cmd.add_flag("--slurm", a.slurm, "submit the grid as a Slurm job array (needs --out)")
+      ->group(group);
+  cmd.add_flag("--collect", a.collect, "merge the runs of a --slurm sweep folder")->group(group);
+  cmd.add_option("--partition", a.partition, "sbatch --partition")->group(group);
+  cmd.add_option("--array-limit", a.array_limit, "at most N tasks at once (--array=...%N)")
+      ->check(CLI::PositiveNumber)
+      ->group(group);
+  cmd.add_option("--time", a.time_limit, "sbatch --time per task, e.g. 00:20:00")->group(group);
+  cmd.add_option("--cpus-per-task", a.cpus_per_task, "sbatch --cpus-per-task")
+      ->check(CLI::PositiveNumber)
+      ->group(group);
+  cmd.add_flag("--wait", a.wait, "with --slurm: wait until every task ended")->group(group);
+  cmd.add_flag("--resubmit-missing", a.resubmit_missing,
+               "with --slurm: submit only the tasks without a result")
+      ->group(group);
+}
+
+void run_slurm_sweep(const sw::SweepSpec& spec, const fs::path& out, const SlurmSweepArgs& args) {
+  if (args.slurm && args.collect) fail("--slurm and --collect are separate steps", kExitBadInput);
+  if (!args.slurm && (args.wait || args.resubmit_missing || !args.partition.empty() ||
+                      args.array_limit > 0 || !args.time_limit.empty())) {
+    fail("--wait, --resubmit-missing, --partition, --array-limit and --time need --slurm",
+         kExitBadInput);
+  }
+  const sl::ArrayLayout layout{fs::absolute(out).lexically_normal()};
+  try {
+    if (args.slurm) {
+      submit(spec, layout, args);
+    } else {
+      collect(spec, layout);
+    }
+  } catch (const CLI::Error&) {
+    throw;  // an exit code already chosen
+  } catch (const sl::SlurmError& e) {
+    fail(e.what(), e.exit_code());
+  } catch (const std::runtime_error& e) {
+    fail(e.what(), kExitBadInput);
+  }
+}
+
+}  // namespace limo::sim::app
