@@ -63,10 +63,11 @@ void run(const SweepArgs& a) {
     }
   }
   const sw::CollectResult c = sw::collect(spec, out);
-  std::cout << "sweep " << spec.name << ": " << c.finished << "/" << c.points << " runs with metrics ("
-            << ran.ran << " run now, " << ran.skipped << " already done), " << c.failed
-            << " failing the sweep criterion, " << c.errors << " without metrics, " << c.missing
-            << " missing -> " << (out / "summary.md").string() << "\n";
+  std::cout << "sweep " << spec.name << ": " << c.finished << "/" << c.points
+            << " runs with metrics (" << ran.ran << " run now, " << ran.skipped
+            << " already done), " << c.failed << " failing the sweep criterion, " << c.errors
+            << " without metrics, " << c.missing << " missing -> " << (out / "summary.md").string()
+            << "\n";
   for (const std::string& w : c.warnings) std::cerr << "limo sweep: warning: " << w << "\n";
   if (ran.interrupted) {
     std::cerr << "limo sweep: interrupted; run the same command again to resume\n";

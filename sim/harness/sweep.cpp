@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -117,13 +118,21 @@ std::string short_name(const ParameterSpec& p) {
   return dot == std::string::npos ? p.key : p.key.substr(dot + 1);
 }
 
-std::string display_name(const ParameterSpec& p) { return p.name.empty() ? p.key : p.name; }
+/// acc += sep + item, without the separator before the first item.
+void append_joined(std::string& acc, std::string_view sep, const std::string& item) {
+  if (!acc.empty()) acc.append(sep);
+  acc.append(item);
+}
+
+std::string display_name(const ParameterSpec& p) {
+  return p.name.empty() ? p.key : p.name;
+}
 
 std::string safe_id(const std::string& s) {
   std::string out;
   for (char c : s) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' ||
-                    c == '-' || c == '_';
+    const bool ok =
+        std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-' || c == '_';
     out += ok ? c : '-';
   }
   return out;
@@ -143,8 +152,8 @@ std::vector<ParamValue> values_of(const ParameterSpec& p) {
     const ValueRange& r = p.linear ? *p.linear : *p.geometric;
     for (int i = 0; i < r.count; ++i) {
       const double f = double(i) / double(r.count - 1);
-      const double v = p.linear ? r.from + f * (r.to - r.from)
-                                : r.from * std::pow(r.to / r.from, f);
+      const double v =
+          p.linear ? r.from + f * (r.to - r.from) : r.from * std::pow(r.to / r.from, f);
       numbers.push_back(i == 0 ? r.from : i == r.count - 1 ? r.to : round_significant(v, 6));
     }
   }
@@ -171,20 +180,30 @@ std::vector<std::string> fixed_overrides(const SweepSpec& spec) {
   return o;
 }
 
-/// Line of `parameters[index]` (or of a top-level key when index < 0) in the sweep file, 0 if
-/// unknown (e.g. inherited from a base file).
-int line_in_file(const fs::path& file, const std::string& top_key, int index) {
+/// Line and column of the node at a dotted path ("parameters.2", "fail_when.metrics.0") in the
+/// sweep file; the deepest node found on the way; {0, 0} if none (e.g. from --set).
+std::pair<int, int> position_in_file(const fs::path& file, const std::string& path) {
   try {
-    const YAML::Node root = YAML::LoadFile(file.string());
-    YAML::Node n = root[top_key];
-    if (!n) return 0;
-    if (index >= 0) {
-      if (!n.IsSequence() || index >= int(n.size())) return 0;
-      n = n[std::size_t(index)];
+    YAML::Node n = YAML::LoadFile(file.string());
+    std::pair<int, int> pos{0, 0};
+    std::stringstream ss(path);
+    for (std::string part; std::getline(ss, part, '.');) {
+      YAML::Node next;
+      if (n.IsSequence()) {
+        const std::size_t i = std::stoul(part);
+        if (i >= n.size()) break;
+        next = n[i];
+      } else if (n.IsMap() && n[part]) {
+        next = n[part];
+      } else {
+        break;
+      }
+      n = next;
+      pos = {n.Mark().line + 1, n.Mark().column + 1};
     }
-    return n.Mark().line + 1;
-  } catch (const YAML::Exception&) {
-    return 0;
+    return pos;
+  } catch (const std::exception&) {
+    return {0, 0};
   }
 }
 
@@ -235,7 +254,8 @@ void flatten(const Json& j, const std::string& prefix,
       out.emplace_back("scenario_pass", v.get<bool>() ? "1" : "0");
     } else if (v.is_array() && key == "failures") {
       std::string joined;
-      for (const Json& e : v) joined += (joined.empty() ? "" : " | ") + (e.is_string() ? e.get<std::string>() : e.dump());
+      for (const Json& e : v)
+        append_joined(joined, " | ", e.is_string() ? e.get<std::string>() : e.dump());
       out.emplace_back(key, joined);
     } else if (v.is_string()) {
       out.emplace_back(key, v.get<std::string>());
@@ -252,14 +272,22 @@ void flatten(const Json& j, const std::string& prefix,
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
+  for (char c : s) {
+    if (c == '"') q.push_back('"');
+    q.push_back(c);
+  }
+  q.push_back('"');
+  return q;
 }
 
 std::string join_csv(const std::vector<std::string>& cells) {
   std::string line;
-  for (std::size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + csv_field(cells[i]);
-  return line + "\n";
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i > 0) line.push_back(',');
+    line.append(csv_field(cells[i]));
+  }
+  line.push_back('\n');
+  return line;
 }
 
 std::vector<std::string> key_metrics(const SweepSpec& spec) {
@@ -312,7 +340,7 @@ PointResult judge(const SweepSpec& spec, const fs::path& out_dir, const SweepPoi
     }
     if (f.scenario_criteria && !r.metrics["pass"].get<bool>()) {
       std::string s;
-      for (const std::string& e : failures) s += (s.empty() ? "" : "; ") + e;
+      for (const std::string& e : failures) append_joined(s, "; ", e);
       r.reasons.push_back("scenario criteria: " + s);
     }
     for (const MetricBound& b : f.metrics) {
@@ -390,51 +418,57 @@ SweepSpec load_sweep(const fs::path& file, const std::vector<std::string>& overr
   config::apply_overrides(spec, overrides);
   spec.source = file;
   const std::string src = file.string();
-  auto fail_at = [&](const std::string& key, int index, const std::string& field,
+  // An error at the node `where` (dotted path in the file), about `field`.
+  auto fail_at = [&](const std::string& where, const std::string& field,
                      const std::string& detail) {
-    throw config::ConfigError(src, line_in_file(file, key, index), 0, field, detail);
+    const auto [line, column] = position_in_file(file, where);
+    throw config::ConfigError(src, line, column, field, detail);
   };
 
   if (!fs::is_regular_file(spec.scenario)) {
-    fail_at("scenario", -1, "scenario", spec.scenario.string() + ": file not found");
+    fail_at("scenario", "scenario", spec.scenario.string() + ": file not found");
   }
   const std::vector<std::string> fixed = fixed_overrides(spec);
   try {
     harness::load_scenario(spec.scenario, fixed);
   } catch (const config::ConfigError& e) {
-    fail_at(spec.set.empty() ? "scenario" : "set", -1, spec.set.empty() ? "scenario" : "set",
+    const std::string where = spec.set.empty() ? "scenario" : "set";
+    fail_at(where, where,
             "the base scenario with the fixed overrides is invalid: " + std::string(e.what()));
   }
   const auto known = harness::known_metrics();
-  auto check_metric = [&](const std::string& m, const std::string& key, const std::string& field) {
+  auto check_metric = [&](const std::string& m, const std::string& where) {
     if (std::find(known.begin(), known.end(), m) == known.end()) {
-      fail_at(key, -1, field, "'" + m + "' is not a numeric metrics.json field");
+      fail_at(where, where, "'" + m + "' is not a numeric metrics.json field");
     }
   };
-  for (const MetricBound& b : spec.fail_when.metrics) {
-    check_metric(b.metric, "fail_when", "fail_when.metrics");
+  for (std::size_t i = 0; i < spec.fail_when.metrics.size(); ++i) {
+    check_metric(spec.fail_when.metrics[i].metric,
+                 "fail_when.metrics." + std::to_string(i) + ".metric");
   }
-  for (const std::string& m : spec.plot_metrics) check_metric(m, "plot_metrics", "plot_metrics");
+  for (std::size_t i = 0; i < spec.plot_metrics.size(); ++i) {
+    check_metric(spec.plot_metrics[i], "plot_metrics." + std::to_string(i));
+  }
 
   std::set<std::string> names;
   for (std::size_t i = 0; i < spec.parameters.size(); ++i) {
     const ParameterSpec& p = spec.parameters[i];
     const std::string field = "parameters." + std::to_string(i);
     if (!names.insert(short_name(p)).second) {
-      fail_at("parameters", int(i), field + ".name",
+      fail_at(field, field + ".name",
               "two parameters share the name '" + short_name(p) + "' (set name:)");
     }
     std::set<std::string> texts;
     for (const ParamValue& v : values_of(p)) {
       if (!texts.insert(v.text).second) {
-        fail_at("parameters", int(i), field, "value " + v.text + " is listed twice");
+        fail_at(field, field, "value " + v.text + " is listed twice");
       }
       std::vector<std::string> o = fixed;
       o.push_back(v.assignment);
       try {
         harness::load_scenario(spec.scenario, o);
       } catch (const config::ConfigError& e) {
-        fail_at("parameters", int(i), field,
+        fail_at(field, field,
                 "value " + v.text + " cannot be applied to the scenario: " + e.what());
       }
     }
@@ -519,8 +553,8 @@ void write_file_atomically(const fs::path& path, const std::string& text) {
   if (ec) throw std::runtime_error(path.string() + ": cannot write (" + ec.message() + ")");
 }
 
-void write_point_status(const fs::path& out_dir, const SweepPoint& point, int exit_code,
-                        int signal, double wall_s) {
+void write_point_status(const fs::path& out_dir, const SweepPoint& point, int exit_code, int signal,
+                        double wall_s) {
   Json j;
   j["id"] = point.id;
   j["seed"] = point.seed;
@@ -578,7 +612,7 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
     cells["seed"] = std::to_string(points[i].seed);
     cells["status"] = r.state == PointResult::State::kOk ? "ok" : "error";
     std::string reason;
-    for (const std::string& s : r.reasons) reason += (reason.empty() ? "" : "; ") + s;
+    for (const std::string& s : r.reasons) append_joined(reason, "; ", s);
     cells["fail_reason"] = reason;
     std::vector<std::string> row;
     for (const std::string& h : header) row.push_back(cells.count(h) ? cells[h] : "");
@@ -629,7 +663,8 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
     const std::vector<ParamValue> values = values_of(p);
     md << "## " << display_name(p) << "\n\n";
     if (p.scale != 1.0) md << "(--set value = value x " << number_text(p.scale) << ")\n\n";
-    if (p.window_from) md << "(value: window length, s, from t = " << number_text(*p.window_from) << " s)\n\n";
+    if (p.window_from)
+      md << "(value: window length, s, from t = " << number_text(*p.window_from) << " s)\n\n";
     md << "| " << display_name(p) << " | runs | failing |";
     for (const std::string& k : keys) md << " " << k << " (median) |";
     md << " first failure reason |\n|---|---|---|";
@@ -650,7 +685,8 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
         ++runs;
         if (!r.pass) {
           ++failing;
-          if (reason.empty() && !r.reasons.empty()) reason = points[i].id + ": " + r.reasons.front();
+          if (reason.empty() && !r.reasons.empty())
+            reason = points[i].id + ": " + r.reasons.front();
         }
         if (r.state != PointResult::State::kOk) continue;
         for (std::size_t k = 0; k < keys.size(); ++k) {
@@ -675,7 +711,7 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
        << (first_fail ? values[*first_fail].text : std::string("none")) << "\n";
     std::string failing_list;
     for (std::size_t v = 0; v < values.size(); ++v) {
-      if (value_fails[v]) failing_list += (failing_list.empty() ? "" : ", ") + values[v].text;
+      if (value_fails[v]) append_joined(failing_list, ", ", values[v].text);
     }
     md << "\nFailing values: " << (failing_list.empty() ? "none" : failing_list) << "\n";
     // The working interval around the nominal value, in grid order.
@@ -702,8 +738,8 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
       } else {
         while (lo > 0 && !value_fails[lo - 1] && value_has_runs[lo - 1]) --lo;
         while (hi + 1 < values.size() && !value_fails[hi + 1] && value_has_runs[hi + 1]) ++hi;
-        md << "\nWorks from " << values[lo].text << " to " << values[hi].text
-           << " (nominal " << values[*nominal_idx].text << ")";
+        md << "\nWorks from " << values[lo].text << " to " << values[hi].text << " (nominal "
+           << values[*nominal_idx].text << ")";
         if (lo > 0) md << "; first failure before: " << values[lo - 1].text;
         if (hi + 1 < values.size()) md << "; first failure after: " << values[hi + 1].text;
         md << "\n";
@@ -746,16 +782,16 @@ CollectResult collect(const SweepSpec& spec, const fs::path& out_dir, const fs::
   } else if (!fs::exists(python)) {
     res.warnings.push_back(python + " not found: no plots");
   } else {
-    const int rc1 = spawn_and_wait({python, (dir / "sweep" / "plot_sweep.py").string(),
-                                    out_dir.string()},
-                                   out_dir / "plots.log");
+    const int rc1 =
+        spawn_and_wait({python, (dir / "sweep" / "plot_sweep.py").string(), out_dir.string()},
+                       out_dir / "plots.log");
     if (rc1 != 0) {
       res.warnings.push_back("plot_sweep.py failed (exit " + std::to_string(rc1) + ", see " +
                              (out_dir / "plots.log").string() + ")");
     }
-    const int rc2 = spawn_and_wait({python, (dir / "report" / "report.py").string(), "--sweep",
-                                    out_dir.string()},
-                                   out_dir / "report.log");
+    const int rc2 = spawn_and_wait(
+        {python, (dir / "report" / "report.py").string(), "--sweep", out_dir.string()},
+        out_dir / "report.log");
     if (rc2 != 0) {
       res.warnings.push_back("report.py --sweep failed (exit " + std::to_string(rc2) + ", see " +
                              (out_dir / "report.log").string() + ")");

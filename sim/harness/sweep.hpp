@@ -42,12 +42,12 @@ struct ValueRange {
 
 /// One swept scenario field.
 struct ParameterSpec {
-  std::string key;                     ///< `--set` key path (sensors.imu.rate, faults.imu_loss)
-  std::string name;                    ///< column/label name; empty: the key
-  std::vector<double> values;          ///< explicit numeric values, in grid order
-  std::vector<std::string> choices;    ///< explicit non-numeric values (YAML text), or
-  std::optional<ValueRange> linear;    ///< evenly spaced values, or
-  std::optional<ValueRange> geometric; ///< values in a constant ratio (log axis in plots)
+  std::string key;                      ///< `--set` key path (sensors.imu.rate, faults.imu_loss)
+  std::string name;                     ///< column/label name; empty: the key
+  std::vector<double> values;           ///< explicit numeric values, in grid order
+  std::vector<std::string> choices;     ///< explicit non-numeric values (YAML text), or
+  std::optional<ValueRange> linear;     ///< evenly spaced values, or
+  std::optional<ValueRange> geometric;  ///< values in a constant ratio (log axis in plots)
   double scale = 1.0;  ///< -, the --set value is value * scale (sweep factors of a true value)
   /// s: the value is a window length; --set key=[[window_from, window_from + value]].
   std::optional<double> window_from;
@@ -93,10 +93,10 @@ SweepSpec load_sweep(const std::filesystem::path& file,
 
 /// One value of one parameter, as shown (`text`) and as passed to --set.
 struct ParamValue {
-  std::string name;                 ///< the parameter's name (or key)
-  std::string text;                 ///< the value as swept ("64", "0.5", "VLP-16")
-  std::optional<double> number;     ///< numeric value, if numeric
-  std::string assignment;           ///< the --set argument ("faults.lidar_keep_every=64")
+  std::string name;              ///< the parameter's name (or key)
+  std::string text;              ///< the value as swept ("64", "0.5", "VLP-16")
+  std::optional<double> number;  ///< numeric value, if numeric
+  std::string assignment;        ///< the --set argument ("faults.lidar_keep_every=64")
 };
 
 struct SweepPoint {
@@ -124,11 +124,11 @@ bool point_finished(const std::filesystem::path& out_dir, const SweepPoint& poin
 
 /// What `collect` found.
 struct CollectResult {
-  std::size_t points = 0;    ///< points in the grid
-  std::size_t finished = 0;  ///< with a complete metrics.json
-  std::size_t failed = 0;    ///< finished, and failing the sweep's criterion
-  std::size_t errors = 0;    ///< ran but left no metrics (bad input, crash)
-  std::size_t missing = 0;   ///< never ran
+  std::size_t points = 0;             ///< points in the grid
+  std::size_t finished = 0;           ///< with a complete metrics.json
+  std::size_t failed = 0;             ///< finished, and failing the sweep's criterion
+  std::size_t errors = 0;             ///< ran but left no metrics (bad input, crash)
+  std::size_t missing = 0;            ///< never ran
   std::vector<std::string> warnings;  ///< e.g. a plot script that failed
 };
 
@@ -151,10 +151,10 @@ struct LocalRunOptions {
 };
 
 struct LocalRunResult {
-  std::size_t ran = 0;      ///< points run now
-  std::size_t skipped = 0;  ///< points already finished (resume)
-  std::size_t errors = 0;   ///< runs that left no metrics (exit 2, crash)
-  bool interrupted = false; ///< SIGINT/SIGTERM: children were terminated, the rest not run
+  std::size_t ran = 0;       ///< points run now
+  std::size_t skipped = 0;   ///< points already finished (resume)
+  std::size_t errors = 0;    ///< runs that left no metrics (exit 2, crash)
+  bool interrupted = false;  ///< SIGINT/SIGTERM: children were terminated, the rest not run
 };
 
 /// Runs every unfinished point (fork/exec of run_command, output in runs/<id>/sweep_run.log),

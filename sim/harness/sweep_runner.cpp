@@ -24,7 +24,9 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 volatile sig_atomic_t g_stop = 0;
-void on_stop_signal(int) { g_stop = 1; }
+void on_stop_signal(int) {
+  g_stop = 1;
+}
 
 /// Installs the SIGINT/SIGTERM handler for the lifetime of the object, restoring the old one.
 class StopSignals {
@@ -69,8 +71,8 @@ pid_t spawn_point(const std::vector<std::string>& argv, const fs::path& log) {
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &defaults);
   posix_spawnattr_setpgroup(&attr, 0);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
-                                      POSIX_SPAWN_SETSIGDEF);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, args[0], &fa, &attr, args.data(), environ);
   posix_spawnattr_destroy(&attr);
@@ -106,8 +108,8 @@ LocalRunResult run_local(const SweepSpec& spec, const fs::path& out_dir,
     throw std::runtime_error("limo program not found: " + options.limo_exe.string());
   }
   const std::vector<SweepPoint> points = expand(spec);
-  const int jobs = options.jobs > 0 ? options.jobs
-                                    : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs =
+      options.jobs > 0 ? options.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
   LocalRunResult res;
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -132,7 +134,8 @@ LocalRunResult run_local(const SweepSpec& spec, const fs::path& out_dir,
       const double per = std::chrono::duration<double>(Clock::now() - t0).count() / double(res.ran);
       eta = duration_text(per * double(todo.size() - res.ran));
     }
-    std::snprintf(buf, sizeof buf, "\rsweep %s: %zu/%zu done, %zu running, %zu without metrics, ETA %s   ",
+    std::snprintf(buf, sizeof buf,
+                  "\rsweep %s: %zu/%zu done, %zu running, %zu without metrics, ETA %s   ",
                   spec.name.c_str(), done, points.size(), running.size(), failing, eta.c_str());
     if (force || buf != last_line) {
       std::fputs(buf, stderr);
@@ -149,8 +152,8 @@ LocalRunResult run_local(const SweepSpec& spec, const fs::path& out_dir,
       fs::create_directories(dir);
       fs::remove(dir / "metrics.json");
       fs::remove(dir / "sweep_status.json");
-      const pid_t pid = spawn_point(run_command(spec, p, dir, options.limo_exe),
-                                    dir / "sweep_run.log");
+      const pid_t pid =
+          spawn_point(run_command(spec, p, dir, options.limo_exe), dir / "sweep_run.log");
       running[pid] = {todo[next], Clock::now()};
       ++next;
     }

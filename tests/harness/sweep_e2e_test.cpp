@@ -5,6 +5,7 @@
 // and bad sweep files exiting 2 with file and line.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -128,7 +129,9 @@ class SweepEndToEnd : public ::testing::Test {
     sweep_ = dir_ / "tiny.yaml";
     // Line numbers matter to the bad-file tests below.
     std::ofstream(sweep_) << "name: tiny\n"
-                             "scenario: " << kLap.string() << "\n"
+                             "scenario: "
+                          << kLap.string()
+                          << "\n"
                              "duration: 2.5\n"
                              "seed_count: 1\n"
                              "parameters:\n"
@@ -166,7 +169,8 @@ TEST_F(SweepEndToEnd, CsvRowsAreTheRunsMetrics) {
     const auto& row = rows[i];
     EXPECT_EQ(row.at("param:imu_rate"), grid[i].first);
     EXPECT_EQ(row.at("param:faults.lidar_keep_every"), grid[i].second);
-    const std::string id = "imu_rate-" + grid[i].first + "_lidar_keep_every-" + grid[i].second + "_s1";
+    const std::string id =
+        "imu_rate-" + grid[i].first + "_lidar_keep_every-" + grid[i].second + "_s1";
     EXPECT_EQ(row.at("run"), "runs/" + id);
     const Json m = Json::parse(slurp(out_ / "runs" / id / "metrics.json"));
     std::map<std::string, Json> leaf;

@@ -2,6 +2,9 @@
 // values against closed forms), the `limo run` command lines, collect on hand-written
 // metrics.json files (CSV values against the JSON, verdicts against the bounds).
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <fstream>
@@ -71,9 +74,9 @@ fail_when:
         EXPECT_NEAR(*p.params[1].number, dt[b], 1e-15);
         EXPECT_EQ(p.id, "lidar_keep_every-" + keep[a] + "_dt-" + p.params[1].text + "_s" +
                             std::to_string(seed));
-        const std::vector<std::string> expected = {
-            "driver.max_speed=10", "duration=3", "faults.lidar_keep_every=" + keep[a],
-            "core.odometry.final_dt=" + p.params[1].text};
+        const std::vector<std::string> expected = {"driver.max_speed=10", "duration=3",
+                                                   "faults.lidar_keep_every=" + keep[a],
+                                                   "core.odometry.final_dt=" + p.params[1].text};
         EXPECT_EQ(p.overrides, expected);
       }
     }
@@ -109,9 +112,9 @@ fail_when: {scenario_criteria: true}
   const SweepSpec spec = load_sweep(f);
   const SweepPoint p = expand(spec).at(0);
   const std::vector<std::string> argv = run_command(spec, p, "/o/runs/x", "/bin/limo");
-  const std::vector<std::string> expected = {"/bin/limo", "run", kLap.lexically_normal().string(),
-                                             "--out", "/o/runs/x", "--seed", "3", "--quiet",
-                                             "--set", "faults.lidar_keep_every=8"};
+  const std::vector<std::string> expected = {
+      "/bin/limo", "run",   kLap.lexically_normal().string(), "--out", "/o/runs/x", "--seed", "3",
+      "--quiet",   "--set", "faults.lidar_keep_every=8"};
   EXPECT_EQ(argv, expected);
   EXPECT_EQ(run_dir("/o", p), fs::path("/o/runs/lidar_keep_every-8_s3"));
 }
@@ -129,7 +132,7 @@ std::string load_error(const fs::path& file) {
 
 TEST_F(SweepTest, BadFilesNameFileAndLine) {
   struct Case {
-    std::string body;  // after the scenario line (line 1)
+    std::string body;   // after the scenario line (line 1)
     std::string where;  // expected "file:line"
     std::string what;   // expected part of the message
   };
@@ -144,12 +147,12 @@ TEST_F(SweepTest, BadFilesNameFileAndLine) {
       {"seed_count: 1\nparameters:\n  - {key: faults.lidar_keep_every, values: [1, 1]}\n",
        ":4:", "twice"},
       {"seed_count: 1\nseeds: [1]\nparameters: [{key: faults.lidar_keep_every, values: [1]}]\n",
-       "bad.yaml", "exactly one of seeds, seed_count"},
-      {"seed_count: 1\nparameters: [{key: faults.lidar_keep_every}]\n", ":3:",
-       "exactly one of values"},
+       ":1:", "exactly one of seeds, seed_count"},
+      {"seed_count: 1\nparameters: [{key: faults.lidar_keep_every}]\n",
+       ":3:", "exactly one of values"},
       {"seed_count: 1\nparameters: [{key: faults.lidar_keep_every, values: [1]}]\n"
        "fail_when:\n  metrics: [{metric: error.bogus, max: 1}]\n",
-       ":4:", "error.bogus"},
+       ":5:", "error.bogus"},
   };
   for (const Case& c : cases) {
     const fs::path f = write("bad.yaml", head() + c.body);
@@ -157,8 +160,9 @@ TEST_F(SweepTest, BadFilesNameFileAndLine) {
     EXPECT_NE(e.find(f.string() + c.where), std::string::npos) << c.body << "\n-> " << e;
     EXPECT_NE(e.find(c.what), std::string::npos) << c.body << "\n-> " << e;
   }
-  const fs::path missing = write("missing.yaml", "scenario: nowhere.yaml\nseed_count: 1\n"
-                                                 "parameters: [{key: seed, values: [1]}]\n");
+  const fs::path missing = write("missing.yaml",
+                                 "scenario: nowhere.yaml\nseed_count: 1\n"
+                                 "parameters: [{key: seed, values: [1]}]\n");
   const std::string e = load_error(missing);
   EXPECT_NE(e.find(missing.string() + ":1:"), std::string::npos) << e;
   EXPECT_NE(e.find("not found"), std::string::npos) << e;
