@@ -167,7 +167,8 @@ std::string array_script(const ArrayLayout& layout, std::size_t n_tasks,
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# Written by `limo sweep --slurm`. Array task i runs line i of jobs.tsv (one grid\n"
-    << "# point, one `limo run`). Its output: runs/<id>/sweep_run.log; this script's: slurm/task-<i>.log.\n"
+    << "# point, one `limo run`). Its output: runs/<id>/sweep_run.log; this script's: "
+       "slurm/task-<i>.log.\n"
     << "# Resubmit a subset with: sbatch --array=LIST " << layout.script().string() << "\n"
     << "#SBATCH --job-name=" << options.job_name << "\n"
     << "#SBATCH --array=" << array_spec(all, options.array_limit) << "\n"

@@ -96,8 +96,7 @@ std::string rerun_command(const sl::ArrayLayout& layout, const sw::SweepSpec& sp
          " --slurm --resubmit-missing --out " + sl::shell_quote(layout.dir.string());
 }
 
-void submit(const sw::SweepSpec& spec, const sl::ArrayLayout& layout,
-            const SlurmSweepArgs& args) {
+void submit(const sw::SweepSpec& spec, const sl::ArrayLayout& layout, const SlurmSweepArgs& args) {
   const std::vector<sw::SweepPoint> points = sw::expand(spec);
   std::vector<std::size_t> indices;
   if (args.resubmit_missing) {
@@ -114,8 +113,8 @@ void submit(const sw::SweepSpec& spec, const sl::ArrayLayout& layout,
     if (fs::exists(layout.jobs_tsv())) {
       for (const sl::TaskStatus& t : sl::task_status(layout)) {
         if (t.state == State::kQueued) {
-          throw sl::SlurmError("task " + std::to_string(t.index) + " of " +
-                               layout.dir.string() + " is still " + t.detail +
+          throw sl::SlurmError("task " + std::to_string(t.index) + " of " + layout.dir.string() +
+                               " is still " + t.detail +
                                "; wait for it or scancel it before submitting again");
         }
       }
