@@ -334,6 +334,17 @@ std::optional<fs::path> find_on_path(const std::string& name) {
   return std::nullopt;
 }
 
+fs::path find_sbatch() {
+  const auto sbatch = find_on_path("sbatch");
+  if (!sbatch) {
+    const char* path = std::getenv("PATH");
+    throw SlurmError("sbatch not found on PATH (" + std::string(path ? path : "") +
+                     "): Slurm isn't installed here, or its bin folder isn't on PATH; run on a "
+                     "login node of the cluster or add Slurm to PATH");
+  }
+  return *sbatch;
+}
+
 std::string array_spec(std::vector<std::size_t> indices, int limit) {
   std::sort(indices.begin(), indices.end());
   indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
@@ -409,17 +420,10 @@ std::vector<ArrayTask> read_jobs(const ArrayLayout& layout) {
 
 std::string submit(const ArrayLayout& layout, const std::vector<std::size_t>& indices,
                    int array_limit, bool wait) {
-  const auto sbatch = find_on_path("sbatch");
-  if (!sbatch) {
-    const char* path = std::getenv("PATH");
-    throw SlurmError(
-        "sbatch not found on PATH (" + std::string(path ? path : "") +
-        "): Slurm isn't installed here, or its bin folder isn't on PATH; run on a login node "
-        "of the cluster or add Slurm to PATH");
-  }
+  const fs::path sbatch = find_sbatch();
   if (indices.empty()) throw SlurmError("nothing to submit");
   const std::string spec = array_spec(indices, array_limit);
-  std::vector<std::string> argv = {sbatch->string(), "--parsable", "--array=" + spec};
+  std::vector<std::string> argv = {sbatch.string(), "--parsable", "--array=" + spec};
   if (wait) argv.push_back("--wait");
   argv.push_back(layout.script().string());
 

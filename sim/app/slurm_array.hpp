@@ -109,6 +109,10 @@ std::string shell_quote(const std::string& word);
 /// Splits a line written by shell_quote-joining words back into the words.
 std::vector<std::string> shell_split(const std::string& line);
 
+/// The absolute path of sbatch on $PATH. Throws SlurmError (exit code 2) saying that Slurm
+/// isn't installed or not on PATH when there is none.
+std::filesystem::path find_sbatch();
+
 /// The absolute path of `name` on $PATH (or `name` itself if it holds a '/'); nullopt if none.
 std::optional<std::filesystem::path> find_on_path(const std::string& name);
 

@@ -98,6 +98,7 @@ std::string rerun_command(const sl::ArrayLayout& layout, const sw::SweepSpec& sp
 
 void submit(const sw::SweepSpec& spec, const sl::ArrayLayout& layout, const SlurmSweepArgs& args) {
   const std::vector<sw::SweepPoint> points = sw::expand(spec);
+  sl::find_sbatch();  // before writing anything: no Slurm, no job files
   std::vector<std::size_t> indices;
   if (args.resubmit_missing) {
     check_same_grid(layout, points);
@@ -185,10 +186,15 @@ void add_slurm_options(CLI::App& cmd, SlurmSweepArgs& a) {
 
 void run_slurm_sweep(const sw::SweepSpec& spec, const fs::path& out, const SlurmSweepArgs& args) {
   if (args.slurm && args.collect) fail("--slurm and --collect are separate steps", kExitBadInput);
-  if (!args.slurm && (args.wait || args.resubmit_missing || !args.partition.empty() ||
-                      args.array_limit > 0 || !args.time_limit.empty())) {
-    fail("--wait, --resubmit-missing, --partition, --array-limit and --time need --slurm",
-         kExitBadInput);
+  if (!args.slurm && !args.collect) {
+    fail(
+        "--wait, --resubmit-missing, --partition, --array-limit, --time and --cpus-per-task "
+        "need --slurm",
+        kExitBadInput);
+  }
+  if (args.collect && (args.wait || args.resubmit_missing || !args.partition.empty() ||
+                       args.array_limit > 0 || !args.time_limit.empty())) {
+    fail("--collect takes no submission options (they need --slurm)", kExitBadInput);
   }
   const sl::ArrayLayout layout{fs::absolute(out).lexically_normal()};
   try {

@@ -26,7 +26,11 @@ struct SlurmSweepArgs {
   std::string time_limit;         ///< sbatch --time per task; empty: the partition's default
   int cpus_per_task = 1;          ///< sbatch --cpus-per-task [CPUs]
 
-  bool requested() const { return slurm || collect; }
+  /// Any Slurm option given (the ones that need --slurm are checked by run_slurm_sweep).
+  bool requested() const {
+    return slurm || collect || wait || resubmit_missing || !partition.empty() || array_limit > 0 ||
+           !time_limit.empty() || cpus_per_task != 1;
+  }
 };
 
 /// Adds --slurm, --collect and their options to the `sweep` subcommand.

@@ -113,6 +113,7 @@ ID0=$(awk -F'\t' '$1 == "0" { print $2 }' "$OUT/jobs.tsv")
 # Task 0's `limo run` (found by its --out folder, which only it has) gets SIGSEGV.
 limo_pid_of_task0() {
   local p
+  [ ! -f "$OUT/slurm/status/$ID0.exit" ] || fail "task 0 ended before the test could crash it"
   for p in /proc/[0-9]*; do
     [ "$(cat "$p/comm" 2>/dev/null)" = limo ] || continue
     if tr '\0' '\n' <"$p/cmdline" 2>/dev/null | grep -qxF -- "$OUT/runs/$ID0"; then
@@ -124,6 +125,14 @@ limo_pid_of_task0() {
 }
 wait_until "task 0's limo run to start" limo_pid_of_task0
 kill -SEGV "$PID0"
+
+# One task at a time: tasks 1..3 are still queued now (each run takes seconds).
+limo sweep "$SWEEP" --collect --out "$OUT"
+expect_code 1 "--collect while tasks are queued"
+expect_in "$TMP/last.err" "still queued or running" "--collect while queued"
+limo sweep "$SWEEP" --slurm --out "$OUT"
+expect_code 2 "--slurm again while tasks are queued"
+expect_in "$TMP/last.err" "before submitting again" "--slurm while queued"
 job_gone() { [ -z "$(squeue -h -j "$JOB" 2>/dev/null)" ]; }
 wait_until "job $JOB to end" job_gone
 
