@@ -1,12 +1,12 @@
 # Thesis §6.1.1: IMU loss during the aggressive manoeuvre. No IMU data for 0.1 .. 3 s
-# starting at the yaw-torque pulse of the spin run (t = T0 s: > 20 m/s, > 500 deg/s).
+# starting at the yaw-torque pulse of the spin run (t = 6.8 s: > 20 m/s, > 500 deg/s).
 name: imu_loss_aggressive
 description: "IMU lost for 0.1 .. 3 s from the start of the > 500 deg/s spin"
 thesis: "losing IMU data for a short period (< 1 s) is recovered (claimed only without aggressive movement)"
 scenario: ../aggressive.yaml
 seed_count: 3
 parameters:
-  - {key: faults.imu_loss, name: imu_loss_s, window_from: T0,
+  - {key: faults.imu_loss, name: imu_loss_s, window_from: 6.8,
      values: [0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 3.0], log_axis: true}
 fail_when:
   metrics:

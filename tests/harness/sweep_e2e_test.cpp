@@ -120,39 +120,39 @@ std::string deterministic_part(const fs::path& csv) {
   return out;
 }
 
-class SweepEndToEnd : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("limo_sweep_e2e_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    sweep_ = dir_ / "tiny.yaml";
-    // Line numbers matter to the bad-file tests below.
-    std::ofstream(sweep_) << "name: tiny\n"
-                             "scenario: "
-                          << kLap.string()
-                          << "\n"
-                             "duration: 2.5\n"
-                             "seed_count: 1\n"
-                             "parameters:\n"
-                             "  - {key: sensors.imu.rate, name: imu_rate, values: [200, 400]}\n"
-                             "  - {key: faults.lidar_keep_every, values: [1, 8], nominal: 1}\n"
-                             "fail_when:\n"
-                             "  metrics: [{metric: inputs.imu_samples, max: 700}]\n"
-                             "  diverged: false\n"
-                             "plot_metrics: [inputs.imu_samples, inputs.lidar_points_used]\n";
-    out_ = dir_ / "out";
-    first_ = run(sweep_.string() + " --out " + out_.string() + " --jobs 2");
-  }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
+// One sweep folder shared by the checks below, which run in order in one test (one ctest
+// process: the grid is run once).
+fs::path dir_, sweep_, out_;
+Result first_;
 
-  static Result run(const std::string& args) { return ::run("sweep " + args); }
+Result sweep(const std::string& args) {
+  return ::run("sweep " + args);
+}
 
-  static inline fs::path dir_, sweep_, out_;
-  static inline Result first_;
-};
+void run_tiny_sweep() {
+  dir_ = fs::temp_directory_path() / ("limo_sweep_e2e_" + std::to_string(::getpid()));
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  sweep_ = dir_ / "tiny.yaml";
+  // Line numbers matter to the bad-file checks below.
+  std::ofstream(sweep_) << "name: tiny\n"
+                           "scenario: "
+                        << kLap.string()
+                        << "\n"
+                           "duration: 2.5\n"
+                           "seed_count: 1\n"
+                           "parameters:\n"
+                           "  - {key: sensors.imu.rate, name: imu_rate, values: [200, 400]}\n"
+                           "  - {key: faults.lidar_keep_every, values: [1, 8], nominal: 1}\n"
+                           "fail_when:\n"
+                           "  metrics: [{metric: inputs.imu_samples, max: 700}]\n"
+                           "  diverged: false\n"
+                           "plot_metrics: [inputs.imu_samples, inputs.lidar_points_used]\n";
+  out_ = dir_ / "out";
+  first_ = sweep(sweep_.string() + " --out " + out_.string() + " --jobs 2");
+}
 
-TEST_F(SweepEndToEnd, CsvRowsAreTheRunsMetrics) {
+void check_CsvRowsAreTheRunsMetrics() {
   ASSERT_EQ(first_.code, 0) << first_.out;
   std::vector<std::string> header;
   const auto rows = read_csv(out_ / "sweep.csv", &header);
@@ -203,7 +203,7 @@ TEST_F(SweepEndToEnd, CsvRowsAreTheRunsMetrics) {
   EXPECT_NEAR(p1 / p8, 8.0, 0.5);
 }
 
-TEST_F(SweepEndToEnd, SummaryAndPlotsAgreeWithTheTable) {
+void check_SummaryAndPlotsAgreeWithTheTable() {
   ASSERT_EQ(first_.code, 0) << first_.out;
   const auto rows = read_csv(out_ / "sweep.csv", nullptr);
   ASSERT_EQ(rows.size(), 4u);
@@ -232,13 +232,13 @@ TEST_F(SweepEndToEnd, SummaryAndPlotsAgreeWithTheTable) {
   EXPECT_TRUE(fs::exists(out_ / "sweep.json"));
 }
 
-TEST_F(SweepEndToEnd, ResumeRunsOnlyWhatIsUnfinished) {
+void check_ResumeRunsOnlyWhatIsUnfinished() {
   ASSERT_EQ(first_.code, 0) << first_.out;
   const std::string csv = slurp(out_ / "sweep.csv");
   const std::string table = deterministic_part(out_ / "sweep.csv");
   const fs::path kept = out_ / "runs" / "imu_rate-200_lidar_keep_every-1_s1" / "metrics.json";
   const auto mtime = fs::last_write_time(kept);
-  const Result again = run(sweep_.string() + " --out " + out_.string());
+  const Result again = sweep(sweep_.string() + " --out " + out_.string());
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("(0 run now, 4 already done)"), std::string::npos) << again.out;
   EXPECT_EQ(fs::last_write_time(kept), mtime);
@@ -248,7 +248,7 @@ TEST_F(SweepEndToEnd, ResumeRunsOnlyWhatIsUnfinished) {
   const fs::path lost = out_ / "runs" / "imu_rate-400_lidar_keep_every-8_s1" / "metrics.json";
   const std::string before = slurp(lost);
   std::ofstream(lost, std::ios::trunc) << before.substr(0, before.size() / 2);
-  const Result third = run(sweep_.string() + " --out " + out_.string() + " --jobs 1");
+  const Result third = sweep(sweep_.string() + " --out " + out_.string() + " --jobs 1");
   ASSERT_EQ(third.code, 0) << third.out;
   EXPECT_NE(third.out.find("(1 run now, 3 already done)"), std::string::npos) << third.out;
   EXPECT_EQ(fs::last_write_time(kept), mtime);
@@ -256,7 +256,7 @@ TEST_F(SweepEndToEnd, ResumeRunsOnlyWhatIsUnfinished) {
       << "determinism: the rerun point gives the same row (but for its timing.* figures)";
 }
 
-TEST_F(SweepEndToEnd, BadSweepFilesExitTwoNamingFileAndLine) {
+void check_BadSweepFilesExitTwoNamingFileAndLine() {
   struct Case {
     std::string from, to;  // a line of the good file replaced
     std::string where, what;
@@ -275,15 +275,36 @@ TEST_F(SweepEndToEnd, BadSweepFilesExitTwoNamingFileAndLine) {
     text.replace(at, c.from.size(), c.to);
     const fs::path bad = dir_ / "bad.yaml";
     std::ofstream(bad) << text;
-    const Result r = run(bad.string() + " --out " + (dir_ / "bad_out").string());
+    const Result r = sweep(bad.string() + " --out " + (dir_ / "bad_out").string());
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find(bad.string() + c.where), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(c.what), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(dir_ / "bad_out" / "runs")) << "nothing ran";
   }
-  const Result missing = run((dir_ / "nope.yaml").string());
+  const Result missing = sweep((dir_ / "nope.yaml").string());
   EXPECT_EQ(missing.code, 2) << missing.out;
   EXPECT_NE(missing.out.find("nope.yaml"), std::string::npos) << missing.out;
+}
+
+TEST(SweepEndToEnd, TinyGridResumeAndBadFiles) {
+  run_tiny_sweep();
+  {
+    SCOPED_TRACE("csv rows are the runs' metrics");
+    check_CsvRowsAreTheRunsMetrics();
+  }
+  {
+    SCOPED_TRACE("summary and plots agree with the table");
+    check_SummaryAndPlotsAgreeWithTheTable();
+  }
+  {
+    SCOPED_TRACE("resume runs only what is unfinished");
+    check_ResumeRunsOnlyWhatIsUnfinished();
+  }
+  {
+    SCOPED_TRACE("bad sweep files exit 2 naming file and line");
+    check_BadSweepFilesExitTwoNamingFileAndLine();
+  }
+  fs::remove_all(dir_);
 }
 
 }  // namespace
