@@ -120,6 +120,7 @@ IkdTree::IkdTree(IkdTreeParams params) : params_(params) {
     throw std::invalid_argument("IkdTreeParams::alpha_delete must be in (0, 1)");
   if (!std::isfinite(params_.downsample_voxel))
     throw std::invalid_argument("IkdTreeParams::downsample_voxel must be finite");
+  voxels_valid_ = params_.downsample_voxel > 0.0;
 }
 
 // ---------------------------------------------------------------- public updates
@@ -140,7 +141,12 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   }
   nodes_.reserve(pts.size());
   meta_.reserve(pts.size());
-  root_ = build_rec(pts, 0, pts.size());
+  voxels_.clear();
+  voxels_valid_ = false;  // indexed below in one pass, if the points allow it
+  root_ = kNone;
+  set_root(build_rec(pts, 0, pts.size(), Eigen::Vector3f::Constant(-kInf),
+                     Eigen::Vector3f::Constant(kInf)));
+  voxels_valid_ = reindex_all();
 }
 
 std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
@@ -155,6 +161,25 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
     }
   }
   const std::size_t added = batch.size();
+  if (root_ == kNone || size() == 0) {
+    voxels_.clear();  // nothing valid in the tree: an empty index is exact
+    voxels_valid_ = params_.downsample_voxel > 0.0;
+  }
+  if (voxels_valid_) {
+    // The voxel index stays valid only while no voxel gets a second point.
+    for (const auto& p : batch) {
+      std::uint64_t key;
+      if (!voxel_key(p, key)) {
+        invalidate_voxels();
+        break;
+      }
+      if (std::int32_t* entry = voxels_.find(key)) {
+        *entry = kMulti;  // a second point in this voxel
+      } else {
+        voxels_.assign(key, kNone);  // placeholder until new_node() gives the index
+      }
+    }
+  }
   add_batch(batch);
   return added;
 }
@@ -170,7 +195,8 @@ void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
     const std::size_t nodes = node_count();
     collect_valid(root_, batch);
     free_subtree(root_);
-    root_ = build_rec(batch, 0, batch.size());
+    set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
+                       Eigen::Vector3f::Constant(kInf)));
     ++stats_.rebuilds;
     stats_.rebuilt_nodes += nodes;
     stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
@@ -184,7 +210,7 @@ void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
   for (std::size_t i = 0; i < batch.size(); ++i)
     order.emplace_back(morton(voxel_of(batch[i], kOrderCell)), i);
   std::sort(order.begin(), order.end());  // ties keep input order
-  for (const auto& [code, i] : order) root_ = insert_rec(root_, batch[i]);
+  for (const auto& [code, i] : order) set_root(insert_rec(root_, batch[i]));
 }
 
 std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
@@ -313,11 +339,14 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
   m.invalid = 0;
   m.box_min = p;
   m.box_max = p;
+  m.parent = kNone;
+  index_point(idx);
   return idx;
 }
 
 /// Balanced build of pts[lo, hi): split at the median of the widest axis.
-std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi) {
+std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+                                const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return kNone;
   Eigen::Vector3f mn = pts[lo], mx = pts[lo];
   for (std::size_t i = lo + 1; i < hi; ++i) {
@@ -332,13 +361,30 @@ std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t l
       pts.begin() + std::ptrdiff_t(hi),
       [axis](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[axis] < b[axis]; });
   const std::int32_t idx = new_node(pts[mid]);
+  const float split = pts[mid][axis];
   nodes_[idx].axis = std::uint8_t(axis);
-  const std::int32_t left = build_rec(pts, lo, mid);
-  const std::int32_t right = build_rec(pts, mid + 1, hi);
-  nodes_[idx].left = left;
-  nodes_[idx].right = right;
+  nodes_[idx].split = split;
+  meta_[idx].cell_min = cell_min;
+  meta_[idx].cell_max = cell_max;
+  Eigen::Vector3f left_max = cell_max, right_min = cell_min;
+  left_max[axis] = split;
+  right_min[axis] = split;
+  const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max);
+  const std::int32_t right = build_rec(pts, mid + 1, hi, right_min, cell_max);
+  set_child(idx, true, left);
+  set_child(idx, false, right);
   pull_up(idx);
   return idx;
+}
+
+void IkdTree::set_root(std::int32_t idx) {
+  root_ = idx;
+  if (idx != kNone) meta_[idx].parent = kNone;
+}
+
+void IkdTree::set_child(std::int32_t parent, bool left, std::int32_t child) {
+  (left ? nodes_[parent].left : nodes_[parent].right) = child;
+  if (child != kNone) meta_[child].parent = parent;
 }
 
 void IkdTree::collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const {
@@ -368,8 +414,9 @@ std::int32_t IkdTree::rebuild(std::int32_t idx, const Eigen::Vector3f* extra) {
   ++stats_.rebuilds;
   stats_.rebuilt_nodes += nodes;
   stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
+  const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
-  const std::int32_t root = build_rec(pts, 0, pts.size());
+  const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.rebuild_seconds += dt;
   if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
@@ -401,9 +448,9 @@ std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
   bool below = false;
   const std::int32_t left = rebalance(nodes_[idx].left, below);
-  nodes_[idx].left = left;
+  set_child(idx, true, left);
   const std::int32_t right = rebalance(nodes_[idx].right, below);
-  nodes_[idx].right = right;
+  set_child(idx, false, right);
   if (below) {
     pull_up(idx);
     changed = true;
@@ -465,7 +512,7 @@ std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
   push_down(idx);
   const Node& n = nodes_[idx];
   const int axis = n.axis;
-  const bool go_left = p[axis] < n.point[axis];
+  const bool go_left = p[axis] < n.split;
   const std::int32_t child = go_left ? n.left : n.right;
   const std::int32_t other = go_left ? n.right : n.left;
   const double size_after = double(meta_[idx].size) + 1.0;
@@ -478,8 +525,17 @@ std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
     if (unbalanced || too_deleted) return rebuild(idx, &p);
   }
   const std::int32_t updated = insert_rec(child, p);
-  if (child == kNone) nodes_[updated].axis = std::uint8_t((axis + 1) % 3);
-  (go_left ? nodes_[idx].left : nodes_[idx].right) = updated;
+  if (child == kNone) {
+    // A new leaf: its cell is this node's cell on p's side of the split.
+    Node& leaf = nodes_[updated];
+    leaf.axis = std::uint8_t((axis + 1) % 3);
+    leaf.split = p[leaf.axis];
+    Meta& lm = meta_[updated];
+    lm.cell_min = meta_[idx].cell_min;
+    lm.cell_max = meta_[idx].cell_max;
+    (go_left ? lm.cell_max : lm.cell_min)[axis] = nodes_[idx].split;
+  }
+  set_child(idx, go_left, updated);
   Meta& m = meta_[idx];
   m.size += 1;
   m.box_min = m.box_min.cwiseMin(p);
@@ -493,7 +549,7 @@ std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
   const std::size_t removed = erase_rec(root_, classify, match);
   if (removed > 0) {
     bool changed = false;
-    root_ = rebalance(root_, changed);
+    set_root(rebalance(root_, changed));
   }
   return removed;
 }
@@ -507,6 +563,7 @@ std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const
   if (overlap == Overlap::kNone) return 0;
   if (overlap == Overlap::kAll) {
     const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
+    unindex_subtree(idx);
     mark_subtree_deleted(idx);
     nodes_[idx].touched = true;
     return removed;
@@ -515,6 +572,7 @@ std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const
   std::size_t removed = 0;
   if (!nodes_[idx].deleted && match(nodes_[idx].point)) {
     nodes_[idx].deleted = true;
+    unindex_point(idx);
     ++removed;
   }
   removed += erase_rec(nodes_[idx].left, classify, match);
@@ -528,6 +586,11 @@ std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const
 
 /// On-tree downsampling (paper §III-B): per voxel, the point nearest the centre wins.
 std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points) {
+  if (root_ == kNone || size() == 0) {
+    voxels_.clear();  // nothing valid in the tree: an empty index is exact
+    voxels_valid_ = true;
+  }
+  if (voxels_valid_) return insert_downsampled_indexed(points);
   const double voxel = params_.downsample_voxel;
 
   // 1. The batch's own winner per voxel (first of equals wins, as if inserted in order).
@@ -567,52 +630,311 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
   std::size_t erased = 0;
   std::vector<Eigen::Vector3f> in_voxel, adds;
   for (const Candidate& c : winners) {
-    // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
-    AlignedBox cell;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = double(c.key[a]) * voxel;
-      const double margin = 0.01 * voxel + 1e-6 * (std::abs(lo) + voxel);
-      cell.min[a] = float(lo - margin);
-      cell.max[a] = float(lo + voxel + margin);
-    }
-    in_voxel.clear();
-    box_visit(root_, cell, [&](const Eigen::Vector3f& p) {
-      if (voxel_of(p, voxel) == c.key) in_voxel.push_back(p);
-    });
-    std::size_t best = 0;
-    double best_d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < in_voxel.size(); ++j) {
-      const double d2 = squared_distance_to_centre(in_voxel[j], c.key, voxel);
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = j;
-      }
-    }
-    const bool candidate_wins = c.d2 < best_d2;
-    if (!candidate_wins && in_voxel.size() <= 1) continue;  // the common case: nothing to do
-    if (!in_voxel.empty()) {
-      // Deletes only set labels and counts, so the rebuild check can wait for the batch.
-      erased += erase_rec(
-          root_,
-          [&cell](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
-            return box_disjoint(lo, hi, cell) ? Overlap::kNone : Overlap::kSome;
-          },
-          [&](const Eigen::Vector3f& p) { return voxel_of(p, voxel) == c.key; });
-    }
-    if (candidate_wins) {
-      adds.push_back(points[c.index]);
-      ++added;
-    } else {
-      adds.push_back(in_voxel[best]);  // several points shared the voxel: keep only the best
-    }
+    if (settle_voxel(c.key, points[c.index], c.d2, adds, in_voxel, erased)) ++added;
   }
   // Voxels are disjoint, so the additions can wait until all voxels are decided.
   if (erased > 0) {
     bool changed = false;
-    root_ = rebalance(root_, changed);
+    set_root(rebalance(root_, changed));
   }
   add_batch(adds);
   return added;
+}
+
+/// The general step for one voxel: finds the voxel's points by a box search, deletes
+/// them unless a single one stays as it is, and queues the nearest of them and the
+/// candidate for insertion. Returns whether the candidate won.
+bool IkdTree::settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate,
+                           double candidate_d2, std::vector<Eigen::Vector3f>& adds,
+                           std::vector<Eigen::Vector3f>& in_voxel, std::size_t& erased) {
+  const double voxel = params_.downsample_voxel;
+  // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
+  AlignedBox cell;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = double(key[a]) * voxel;
+    const double margin = 0.01 * voxel + 1e-6 * (std::abs(lo) + voxel);
+    cell.min[a] = float(lo - margin);
+    cell.max[a] = float(lo + voxel + margin);
+  }
+  in_voxel.clear();
+  box_visit(root_, cell, [&](const Eigen::Vector3f& p) {
+    if (voxel_of(p, voxel) == key) in_voxel.push_back(p);
+  });
+  std::size_t best = 0;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < in_voxel.size(); ++j) {
+    const double d2 = squared_distance_to_centre(in_voxel[j], key, voxel);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = j;
+    }
+  }
+  const bool candidate_wins = candidate_d2 < best_d2;
+  if (!candidate_wins && in_voxel.size() <= 1) return false;  // the common case: nothing to do
+  if (!in_voxel.empty()) {
+    // Deletes only set labels and counts, so the rebuild check can wait for the batch.
+    erased += erase_rec(
+        root_,
+        [&cell](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+          return box_disjoint(lo, hi, cell) ? Overlap::kNone : Overlap::kSome;
+        },
+        [&](const Eigen::Vector3f& p) { return voxel_of(p, voxel) == key; });
+  }
+  // Several points shared the voxel: keep only the best.
+  adds.push_back(candidate_wins ? candidate : in_voxel[best]);
+  return candidate_wins;
+}
+
+/// The downsampled insert while the voxel index is valid: each voxel's current point
+/// is found by one hash look-up instead of a box search. A winning point replaces the
+/// kept one in its node when it lies in that node's cell (the split planes above it
+/// stay valid), else the old node is deleted and the point inserted.
+std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f> points) {
+  const double voxel = params_.downsample_voxel;
+  struct Candidate {
+    std::uint64_t key;
+    VoxelKey voxel;
+    std::size_t index;
+    double d2;
+  };
+  // 1. The batch's own winner per voxel (first of equals wins, as if inserted in order).
+  std::vector<Candidate> winners;
+  winners.reserve(points.size());
+  VoxelTable slot;
+  std::size_t nonfinite = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!is_finite(points[i])) {
+      ++nonfinite;
+      continue;
+    }
+    std::uint64_t key;
+    if (!voxel_key(points[i], key)) {  // beyond the packed key range: the general path
+      invalidate_voxels();
+      return insert_downsampled(points);
+    }
+    const VoxelKey vk = voxel_of(points[i], voxel);
+    const double d2 = squared_distance_to_centre(points[i], vk, voxel);
+    if (std::int32_t* w = slot.find(key)) {
+      if (d2 < winners[std::size_t(*w)].d2) winners[std::size_t(*w)] = {key, vk, i, d2};
+    } else {
+      slot.assign(key, std::int32_t(winners.size()));
+      winners.push_back({key, vk, i, d2});
+    }
+  }
+  stats_.rejected_nonfinite += nonfinite;
+
+  // 2. Against the tree's point of the same voxel, if any.
+  std::size_t added = 0;
+  std::size_t erased = 0;
+  std::vector<Eigen::Vector3f> adds, in_voxel;
+  std::uint64_t key_of_last = 0;
+  for (const Candidate& c : winners) {
+    const Eigen::Vector3f& p = points[c.index];
+    const std::int32_t* kept = voxels_.find(c.key);
+    if (kept == nullptr) {
+      adds.push_back(p);
+      ++added;
+      continue;
+    }
+    const std::int32_t idx = *kept;
+    if (idx == kMulti) {  // maybe several points (from build() or a raw insert): search
+      if (settle_voxel(c.voxel, p, c.d2, adds, in_voxel, erased)) ++added;
+      if (!adds.empty() && voxel_key(adds.back(), key_of_last) && key_of_last == c.key)
+        voxels_.erase(c.key);  // the voxel's points are gone; the queued one gets indexed
+      continue;
+    }
+    if (!(c.d2 < squared_distance_to_centre(nodes_[idx].point, c.voxel, voxel))) continue;
+    ++added;
+    if (in_cell(idx, p)) {
+      replace_point(idx, p);
+    } else {
+      voxels_.erase(c.key);
+      delete_node(idx);
+      adds.push_back(p);
+      ++erased;
+    }
+  }
+  if (erased > 0) {
+    bool changed = false;
+    set_root(rebalance(root_, changed));
+  }
+  add_batch(adds);
+  return added;
+}
+
+bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
+  const Meta& m = meta_[idx];
+  return (p.array() >= m.cell_min.array()).all() && (p.array() <= m.cell_max.array()).all();
+}
+
+/// Moves a valid node's point to p (inside its cell) and widens the boxes above it.
+void IkdTree::replace_point(std::int32_t idx, const Eigen::Vector3f& p) {
+  nodes_[idx].point = p;
+  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+    Meta& m = meta_[i];
+    if ((p.array() >= m.box_min.array()).all() && (p.array() <= m.box_max.array()).all())
+      break;  // every box above contains this one
+    m.box_min = m.box_min.cwiseMin(p);
+    m.box_max = m.box_max.cwiseMax(p);
+  }
+}
+
+/// Lazily deletes one valid node: counts and labels up to the root, which is marked
+/// for the rebalance() check (the boxes stay supersets until the next pull_up).
+void IkdTree::delete_node(std::int32_t idx) {
+  nodes_[idx].deleted = true;
+  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+    Meta& m = meta_[i];
+    m.invalid += 1;
+    nodes_[i].touched = true;
+    nodes_[i].tree_deleted = m.invalid == m.size;
+  }
+}
+
+// ---------------------------------------------------------------- the voxel index
+
+/// Packs p's voxel index into 63 bits (21 per axis); false if it does not fit.
+bool IkdTree::voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const {
+  constexpr std::int64_t kHalf = std::int64_t(1) << 20;
+  const VoxelKey k = voxel_of(p, params_.downsample_voxel);
+  key = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (k[a] < -kHalf || k[a] >= kHalf) return false;
+    key |= std::uint64_t(k[a] + kHalf) << (21 * a);
+  }
+  return true;
+}
+
+void IkdTree::index_point(std::int32_t idx) {
+  if (!voxels_valid_) return;
+  std::uint64_t key;
+  if (!voxel_key(nodes_[idx].point, key)) {
+    invalidate_voxels();
+    return;
+  }
+  std::int32_t* entry = voxels_.find(key);
+  if (entry == nullptr) {
+    voxels_.assign(key, idx);
+  } else if (*entry != kMulti) {
+    *entry = idx;  // a placeholder, or the old node of a point being rebuilt
+  }
+}
+
+/// Drops the entry of a valid node's point that is being deleted (a kMulti entry stays).
+void IkdTree::unindex_point(std::int32_t idx) {
+  if (!voxels_valid_) return;
+  std::uint64_t key;
+  if (!voxel_key(nodes_[idx].point, key)) return;
+  const std::int32_t* entry = voxels_.find(key);
+  if (entry != nullptr && *entry == idx) voxels_.erase(key);
+}
+
+/// Drops the index entries of the valid points below idx (before a lazy delete).
+void IkdTree::unindex_subtree(std::int32_t idx) {
+  if (!voxels_valid_ || idx == kNone || nodes_[idx].tree_deleted) return;
+  if (!nodes_[idx].deleted) unindex_point(idx);
+  unindex_subtree(nodes_[idx].left);
+  unindex_subtree(nodes_[idx].right);
+}
+
+void IkdTree::invalidate_voxels() {
+  voxels_valid_ = false;
+  voxels_.clear();
+}
+
+/// Indexes every point after build() (all nodes live, none free); false (index
+/// cleared) if a point lies beyond the packed key range.
+bool IkdTree::reindex_all() {
+  voxels_.clear();
+  if (params_.downsample_voxel <= 0.0) return false;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    std::uint64_t key;
+    if (!voxel_key(nodes_[i].point, key)) {
+      voxels_.clear();
+      return false;
+    }
+    if (std::int32_t* entry = voxels_.find(key)) {
+      *entry = kMulti;
+    } else {
+      voxels_.assign(key, std::int32_t(i));
+    }
+  }
+  return true;
+}
+
+namespace {
+std::size_t mix(std::uint64_t x) {
+  // splitmix64 finaliser: spreads the packed voxel coordinates over all bits.
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  x ^= x >> 31;
+  return std::size_t(x);
+}
+}  // namespace
+
+std::size_t IkdTree::VoxelTable::slot_of(std::uint64_t key) const {
+  return mix(key) & (keys_.size() - 1);
+}
+
+std::int32_t* IkdTree::VoxelTable::find(std::uint64_t key) {
+  if (keys_.empty()) return nullptr;
+  const std::size_t mask = keys_.size() - 1;
+  for (std::size_t i = slot_of(key);; i = (i + 1) & mask) {
+    if (keys_[i] == key) return &values_[i];
+    if (keys_[i] == kEmpty) return nullptr;
+  }
+}
+
+void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value) {
+  if (2 * (count_ + 1) > keys_.size()) grow();
+  const std::size_t mask = keys_.size() - 1;
+  std::size_t i = slot_of(key);
+  while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
+  if (keys_[i] == kEmpty) {
+    keys_[i] = key;
+    ++count_;
+  }
+  values_[i] = value;
+}
+
+/// Linear-probing delete by backward shift: no tombstones, so look-ups stay short.
+void IkdTree::VoxelTable::erase(std::uint64_t key) {
+  if (keys_.empty()) return;
+  const std::size_t mask = keys_.size() - 1;
+  std::size_t i = slot_of(key);
+  while (keys_[i] != key) {
+    if (keys_[i] == kEmpty) return;
+    i = (i + 1) & mask;
+  }
+  for (std::size_t j = (i + 1) & mask; keys_[j] != kEmpty; j = (j + 1) & mask) {
+    const std::size_t home = slot_of(keys_[j]);
+    // The entry at j may move to the hole at i unless its home lies cyclically in (i, j].
+    const bool stays = i < j ? (home > i && home <= j) : (home > i || home <= j);
+    if (stays) continue;
+    keys_[i] = keys_[j];
+    values_[i] = values_[j];
+    i = j;
+  }
+  keys_[i] = kEmpty;
+  --count_;
+}
+
+void IkdTree::VoxelTable::clear() {
+  std::fill(keys_.begin(), keys_.end(), kEmpty);
+  count_ = 0;
+}
+
+void IkdTree::VoxelTable::grow() {
+  std::vector<std::uint64_t> old_keys = std::move(keys_);
+  std::vector<std::int32_t> old_values = std::move(values_);
+  const std::size_t capacity = std::max<std::size_t>(64, 2 * old_keys.size());
+  keys_.assign(capacity, kEmpty);
+  values_.assign(capacity, kNone);
+  count_ = 0;
+  for (std::size_t i = 0; i < old_keys.size(); ++i)
+    if (old_keys[i] != kEmpty) assign(old_keys[i], old_values[i]);
 }
 
 // ---------------------------------------------------------------- queries
@@ -642,7 +964,7 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
     }
   }
   const int axis = n.axis;
-  const float diff = q[axis] - n.point[axis];
+  const float diff = q[axis] - n.split;
   const std::int32_t near = diff < 0.f ? n.left : n.right;
   const std::int32_t far = diff < 0.f ? n.right : n.left;
   const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
@@ -666,7 +988,7 @@ void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) c
     const Node& n = nodes_[idx];
     if (n.tree_deleted) return;
     if (!n.deleted && inside(n.point, box)) fn(n.point);
-    const float split = n.point[n.axis];
+    const float split = n.split;
     const bool go_left = n.left != kNone && box.min[n.axis] <= split;
     const bool go_right = n.right != kNone && box.max[n.axis] >= split;
     if (go_left && go_right) box_visit(n.left, box, fn);  // recurse on one, loop on the other

@@ -14,6 +14,7 @@
 // per-update p99/max and IkdTreeStats::large_rebuild_seconds).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -104,23 +105,51 @@ class IkdTree {
 
  private:
   static constexpr std::int32_t kNone = -1;
+  static constexpr std::int32_t kMulti = -2;  // voxel index: the voxel may hold several points
+  using VoxelCoords = std::array<std::int64_t, 3>;
 
   // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
   // cache line) and what the updates and range queries need besides.
   struct alignas(32) Node {
-    Eigen::Vector3f point;
+    Eigen::Vector3f point;  // anywhere inside the node's cell (Meta::cell_*)
+    float split = 0.f;      // left subtree <= split <= right subtree on `axis`
     std::int32_t left = kNone;
     std::int32_t right = kNone;
-    std::uint8_t axis = 0;      // split axis; left subtree <= point[axis] <= right subtree
+    std::uint8_t axis = 0;      // split axis
     bool deleted = false;       // this node's point is deleted
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
   };
   struct Meta {
-    Eigen::Vector3f box_min;    // bounding box of the subtree's valid points
-    Eigen::Vector3f box_max;    // (empty: min = +inf, max = -inf)
+    Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
+    Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
+    // (a superset after an in-place replacement or a delete by index; pull_up tightens)
+    Eigen::Vector3f cell_min;  // the region the split planes of the ancestors leave to
+    Eigen::Vector3f cell_max;  // this subtree (+-inf where unbounded)
+    std::int32_t parent = kNone;
     std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
     std::uint32_t invalid = 0;  // deleted nodes in the subtree
+  };
+
+  /// Open-addressing hash map, packed voxel key -> node index (linear probing,
+  /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
+  /// valid point; an entry i means node i holds the voxel's only valid point; kMulti
+  /// means any number (a box search decides).
+  class VoxelTable {
+   public:
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+    std::int32_t* find(std::uint64_t key);
+    void assign(std::uint64_t key, std::int32_t value);
+    void erase(std::uint64_t key);
+    void clear();
+    std::size_t size() const { return count_; }
+
+   private:
+    std::size_t slot_of(std::uint64_t key) const;
+    void grow();
+    std::vector<std::uint64_t> keys_;
+    std::vector<std::int32_t> values_;
+    std::size_t count_ = 0;
   };
 
   // Region test used by the erase traversal.
@@ -128,7 +157,10 @@ class IkdTree {
 
   // Tree construction and maintenance.
   std::int32_t new_node(const Eigen::Vector3f& p);
-  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi);
+  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
+  void set_root(std::int32_t idx);
+  void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
   void free_subtree(std::int32_t idx);
   std::int32_t rebuild(std::int32_t idx, const Eigen::Vector3f* extra);
@@ -146,6 +178,21 @@ class IkdTree {
   template <class Classify, class Match>
   std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match);
   std::size_t insert_downsampled(std::span<const Eigen::Vector3f> points);
+  std::size_t insert_downsampled_indexed(std::span<const Eigen::Vector3f> points);
+  bool settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate, double candidate_d2,
+                    std::vector<Eigen::Vector3f>& adds, std::vector<Eigen::Vector3f>& in_voxel,
+                    std::size_t& erased);
+  void delete_node(std::int32_t idx);
+  void replace_point(std::int32_t idx, const Eigen::Vector3f& p);
+  bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
+
+  // The voxel index of the downsampling (see VoxelTable).
+  bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
+  void index_point(std::int32_t idx);
+  void unindex_point(std::int32_t idx);
+  void unindex_subtree(std::int32_t idx);
+  void invalidate_voxels();
+  bool reindex_all();
 
   // Queries.
   void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
@@ -160,6 +207,8 @@ class IkdTree {
   std::vector<std::int32_t> free_;
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
+  VoxelTable voxels_;
+  bool voxels_valid_ = true;
 };
 
 }  // namespace limo
