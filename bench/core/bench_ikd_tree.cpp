@@ -46,18 +46,27 @@ std::vector<Vec> make_map(std::size_t n, float cx, unsigned seed) {
   return pts;
 }
 
-/// One rotation: points on the ground within `radius` of the car at (cx, 0).
-std::vector<Vec> make_rotation(float cx, unsigned seed, float radius = kRotationRadius) {
+/// One rotation: points on the ground within `radius` of the car at (cx, cy).
+std::vector<Vec> make_rotation(float cx, unsigned seed, float radius = kRotationRadius,
+                               std::size_t count = kRotationPoints, float cy = 0.f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> r2(0.f, radius * radius);
   std::uniform_real_distribution<float> a(0.f, 6.2831853f);
   std::uniform_real_distribution<float> z(0.f, 0.1f);
-  std::vector<Vec> pts(kRotationPoints);
+  std::vector<Vec> pts(count);
   for (auto& p : pts) {
     const float r = std::sqrt(r2(rng)), t = a(rng);
-    p = Vec(cx + r * std::cos(t), r * std::sin(t), z(rng));
+    p = Vec(cx + r * std::cos(t), cy + r * std::sin(t), z(rng));
   }
   return pts;
+}
+
+/// A map in the Mapper's steady state: the ground patch of make_map() seen `passes`
+/// times and downsampled on the tree, so each voxel keeps the best of several points.
+limo::IkdTree make_steady_map(std::size_t n, int passes) {
+  limo::IkdTree tree;
+  for (int pass = 0; pass < passes; ++pass) tree.insert(make_map(n, 0.f, 1 + unsigned(pass)));
+  return tree;
 }
 
 /// One Localizer update: the points of a rotation that lie over the mapped ground.
@@ -126,6 +135,78 @@ BENCHMARK(BM_Static_RebuildForInsert)
     ->Arg(100'000)
     ->Arg(1'000'000)
     ->ArgName("map")
+    ->Unit(benchmark::kMillisecond);
+
+/// Steady state (the car revisits mapped ground): rotations of `batch` raw points within
+/// the map, each voxel already holding the best of 4 points, so most hit occupied
+/// voxels and few replace. No copy per iteration: the map stays (nearly) the same.
+void BM_Ikd_InsertSteadyState(benchmark::State& state) {
+  const std::size_t n = map_size(state);
+  const auto batch = std::size_t(state.range(1));
+  limo::IkdTree tree = make_steady_map(n, 4);
+  // The disc stays inside the map (on the 10 k map it shrinks to the map's half side).
+  const float radius = std::min(kRotationRadius, 0.5f * map_side(n));
+  const float reach = 0.5f * map_side(n) - radius;
+  std::vector<std::vector<Vec>> rotations;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> centre(-reach, reach);
+  for (unsigned s = 0; s < 16; ++s) {
+    const float cx = centre(rng), cy = centre(rng);
+    rotations.push_back(make_rotation(cx, 200 + s, radius, batch, cy));
+  }
+  std::size_t i = 0, added = 0;
+  for (auto _ : state) {
+    added += tree.insert(rotations[i++ % rotations.size()]);
+    benchmark::DoNotOptimize(added);
+  }
+  state.counters["map"] = double(tree.size());
+  state.counters["added_per_rotation"] = double(added) / double(state.iterations());
+}
+BENCHMARK(BM_Ikd_InsertSteadyState)
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {5'000, 20'000}})
+    ->ArgNames({"map", "batch"})
+    ->Unit(benchmark::kMillisecond);
+
+/// Fresh ground: a rotation entirely beyond the mapped patch (every voxel new).
+void BM_Ikd_InsertFreshGround(benchmark::State& state) {
+  const std::size_t n = map_size(state);
+  limo::IkdTree base = make_steady_map(n, 1);
+  const auto rotation = make_rotation(0.5f * map_side(n) + kRotationRadius + 1.f, 2);
+  limo::IkdTree tree;
+  std::size_t added = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    tree = base;
+    state.ResumeTiming();
+    added = tree.insert(rotation);
+    benchmark::DoNotOptimize(added);
+  }
+  state.counters["map"] = double(base.size());
+  state.counters["added"] = double(added);
+}
+BENCHMARK(BM_Ikd_InsertFreshGround)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->ArgName("map")
+    ->Unit(benchmark::kMillisecond);
+
+/// The static alternative for a batch of any size: one nanoflann build over map + batch.
+void BM_Static_RebuildForBatch(benchmark::State& state) {
+  const auto batch = std::size_t(state.range(1));
+  Cloud cloud;
+  cloud.pts = make_map(map_size(state), 0.f, 1);
+  const auto rotation = make_rotation(0.f, 2, kRotationRadius, batch);
+  cloud.pts.insert(cloud.pts.end(), rotation.begin(), rotation.end());
+  for (auto _ : state) {
+    StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    benchmark::DoNotOptimize(&index);
+  }
+  state.counters["map"] = double(cloud.pts.size() - batch);
+}
+BENCHMARK(BM_Static_RebuildForBatch)
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {5'000, 20'000}})
+    ->ArgNames({"map", "batch"})
     ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- the Localizer's queries

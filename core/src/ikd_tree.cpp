@@ -100,9 +100,6 @@ std::uint64_t morton(const VoxelKey& k) {
   return code;
 }
 
-/// Cell edge used only to order a batch that is inserted without downsampling.
-constexpr double kOrderCell = 0.5;  // m
-
 struct VoxelHash {
   std::size_t operator()(const VoxelKey& k) const {
     // Large primes (Teschner et al. 2003 spatial hashing).
@@ -185,9 +182,8 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
 }
 
 /// Adds finite points. A batch at least as large as half the tree's valid points is
-/// merged by one rebuild of the whole tree (cheaper than the several root rebuilds
-/// the point-wise inserts would trigger); otherwise the points go in one by one, in
-/// Z-order so that consecutive tree paths stay in cache.
+/// merged by one rebuild of the whole tree; otherwise the batch descends the tree as
+/// a whole (insert_batch_rec), split by each plane on the way.
 void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
   if (batch.empty()) return;
   if (2 * batch.size() >= size()) {
@@ -205,12 +201,59 @@ void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
     if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
     return;
   }
-  std::vector<std::pair<std::uint64_t, std::size_t>> order;
-  order.reserve(batch.size());
-  for (std::size_t i = 0; i < batch.size(); ++i)
-    order.emplace_back(morton(voxel_of(batch[i], kOrderCell)), i);
-  std::sort(order.begin(), order.end());  // ties keep input order
-  for (const auto& [code, i] : order) set_root(insert_rec(root_, batch[i]));
+  set_root(insert_batch_rec(root_, batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
+                            Eigen::Vector3f::Constant(kInf)));
+}
+
+/// Inserts pts[lo, hi) below idx (whose cell is [cell_min, cell_max]) in one descent:
+/// the batch is partitioned by each split plane on the way down, and the criteria
+/// (paper eqs. 1, 2) are evaluated for the sizes after the whole sub-batch, so the
+/// topmost violating subtree is rebuilt once, together with its share of the batch,
+/// instead of once per point that tips it over.
+std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts,
+                                       std::size_t lo, std::size_t hi,
+                                       const Eigen::Vector3f& cell_min,
+                                       const Eigen::Vector3f& cell_max) {
+  if (lo >= hi) return idx;
+  if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
+  if (hi - lo == 1) return insert_rec(idx, pts[lo]);
+  push_down(idx);
+  const int axis = nodes_[idx].axis;
+  const float split = nodes_[idx].split;
+  const auto first = pts.begin();
+  const std::size_t mid = std::size_t(
+      std::partition(first + std::ptrdiff_t(lo), first + std::ptrdiff_t(hi),
+                     [axis, split](const Eigen::Vector3f& p) { return p[axis] < split; }) -
+      first);
+  const std::int32_t left = nodes_[idx].left, right = nodes_[idx].right;
+  const double added = double(hi - lo);
+  const double size_after = double(meta_[idx].size) + added;
+  if (size_after >= double(params_.min_rebuild_size)) {
+    const double left_after = (left == kNone ? 0.0 : double(meta_[left].size)) + double(mid - lo);
+    const double right_after =
+        (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
+    const bool unbalanced =
+        std::max(left_after, right_after) > params_.alpha_balance * (size_after - 1.0);
+    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
+    if (unbalanced || too_deleted)
+      return rebuild(idx, std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo));
+  }
+  Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
+  for (std::size_t i = lo; i < hi; ++i) {
+    bmin = bmin.cwiseMin(pts[i]);
+    bmax = bmax.cwiseMax(pts[i]);
+  }
+  Eigen::Vector3f left_max = cell_max, right_min = cell_min;
+  left_max[axis] = split;
+  right_min[axis] = split;
+  set_child(idx, true, insert_batch_rec(left, pts, lo, mid, cell_min, left_max));
+  set_child(idx, false, insert_batch_rec(right, pts, mid, hi, right_min, cell_max));
+  Meta& m = meta_[idx];
+  m.size += std::uint32_t(hi - lo);
+  m.box_min = bmin;
+  m.box_max = bmax;
+  nodes_[idx].tree_deleted = false;
+  return idx;
 }
 
 std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
@@ -333,6 +376,7 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
   n.deleted = false;
   n.tree_deleted = false;
   n.touched = false;
+  n.replaced = false;
   n.point = p;
   Meta& m = meta_[idx];
   m.size = 1;
@@ -404,13 +448,13 @@ void IkdTree::free_subtree(std::int32_t idx) {
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
-std::int32_t IkdTree::rebuild(std::int32_t idx, const Eigen::Vector3f* extra) {
+std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nodes = meta_[idx].size;
   std::vector<Eigen::Vector3f> pts;
-  pts.reserve(meta_[idx].size - meta_[idx].invalid + 1);
+  pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
   collect_valid(idx, pts);
-  if (extra != nullptr) pts.push_back(*extra);
+  pts.insert(pts.end(), extra.begin(), extra.end());
   ++stats_.rebuilds;
   stats_.rebuilt_nodes += nodes;
   stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
@@ -443,7 +487,7 @@ std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   nodes_[idx].touched = false;
   if (needs_rebuild(idx)) {
     changed = true;
-    return rebuild(idx, nullptr);
+    return rebuild(idx, {});
   }
   if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
   bool below = false;
@@ -522,7 +566,7 @@ std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
     const bool unbalanced =
         std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted) return rebuild(idx, &p);
+    if (unbalanced || too_deleted) return rebuild(idx, {&p, 1});
   }
   const std::int32_t updated = insert_rec(child, p);
   if (child == kNone) {
@@ -685,80 +729,93 @@ bool IkdTree::settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candid
   return candidate_wins;
 }
 
-/// The downsampled insert while the voxel index is valid: each voxel's current point
-/// is found by one hash look-up instead of a box search. A winning point replaces the
-/// kept one in its node when it lies in that node's cell (the split planes above it
-/// stay valid), else the old node is deleted and the point inserted.
+/// The downsampled insert while the voxel index is valid: one pass over the points in
+/// input order, each compared with its voxel's current point, found by one hash
+/// look-up instead of a box search (strictly nearer wins, so the first of equals
+/// stays, as in the reference semantics). A winner replaces the kept point in its node
+/// when it lies in that node's cell (the split planes above stay valid), else the old
+/// node is deleted and the point queued; a queued point is itself the voxel's current
+/// point for the rest of the batch (index entry <= kQueued).
 std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f> points) {
   const double voxel = params_.downsample_voxel;
-  struct Candidate {
-    std::uint64_t key;
-    VoxelKey voxel;
-    std::size_t index;
-    double d2;
-  };
-  // 1. The batch's own winner per voxel (first of equals wins, as if inserted in order).
-  std::vector<Candidate> winners;
-  winners.reserve(points.size());
-  VoxelTable slot;
-  std::size_t nonfinite = 0;
+  constexpr std::int32_t kQueued = kMulti - 1;  // entry kQueued - j: queued point j
+  std::vector<std::uint64_t> keys(points.size());
+  std::vector<VoxelKey> cells(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!is_finite(points[i])) {
-      ++nonfinite;
-      continue;
-    }
-    std::uint64_t key;
-    if (!voxel_key(points[i], key)) {  // beyond the packed key range: the general path
+    if (!is_finite(points[i])) continue;
+    cells[i] = voxel_of(points[i], voxel);
+    if (!pack_voxel(cells[i], keys[i])) {  // beyond the packed key range: the general path
       invalidate_voxels();
       return insert_downsampled(points);
     }
-    const VoxelKey vk = voxel_of(points[i], voxel);
-    const double d2 = squared_distance_to_centre(points[i], vk, voxel);
-    if (std::int32_t* w = slot.find(key)) {
-      if (d2 < winners[std::size_t(*w)].d2) winners[std::size_t(*w)] = {key, vk, i, d2};
-    } else {
-      slot.assign(key, std::int32_t(winners.size()));
-      winners.push_back({key, vk, i, d2});
-    }
   }
-  stats_.rejected_nonfinite += nonfinite;
-
-  // 2. Against the tree's point of the same voxel, if any.
   std::size_t added = 0;
   std::size_t erased = 0;
   std::vector<Eigen::Vector3f> adds, in_voxel;
-  std::uint64_t key_of_last = 0;
-  for (const Candidate& c : winners) {
-    const Eigen::Vector3f& p = points[c.index];
-    const std::int32_t* kept = voxels_.find(c.key);
-    if (kept == nullptr) {
-      adds.push_back(p);
+  std::vector<double> add_d2;
+  std::vector<bool> add_from_batch;
+  std::vector<std::int32_t> replaced;  // nodes whose point already came from this batch
+  const auto queue = [&](const Eigen::Vector3f& p, double d2, bool from_batch) {
+    adds.push_back(p);
+    add_d2.push_back(d2);
+    add_from_batch.push_back(from_batch);
+    return kQueued - std::int32_t(adds.size() - 1);
+  };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    if (!is_finite(p)) {
+      ++stats_.rejected_nonfinite;
+      continue;
+    }
+    const double d2 = squared_distance_to_centre(p, cells[i], voxel);
+    std::int32_t* entry = voxels_.find(keys[i]);
+    if (entry == nullptr) {  // a new voxel
+      voxels_.assign(keys[i], queue(p, d2, true));
       ++added;
       continue;
     }
-    const std::int32_t idx = *kept;
-    if (idx == kMulti) {  // maybe several points (from build() or a raw insert): search
-      if (settle_voxel(c.voxel, p, c.d2, adds, in_voxel, erased)) ++added;
-      if (!adds.empty() && voxel_key(adds.back(), key_of_last) && key_of_last == c.key)
-        voxels_.erase(c.key);  // the voxel's points are gone; the queued one gets indexed
+    if (*entry <= kQueued) {
+      const std::size_t j = std::size_t(kQueued - *entry);
+      if (d2 < add_d2[j]) {
+        if (!add_from_batch[j]) ++added;
+        adds[j] = p;
+        add_d2[j] = d2;
+        add_from_batch[j] = true;
+      }
       continue;
     }
-    if (!(c.d2 < squared_distance_to_centre(nodes_[idx].point, c.voxel, voxel))) continue;
-    ++added;
+    if (*entry == kMulti) {  // maybe several points (from build() or a raw insert): search
+      const std::size_t before = adds.size();
+      const bool won = settle_voxel(cells[i], p, d2, adds, in_voxel, erased);
+      if (won) ++added;
+      if (adds.size() > before) {  // the voxel's points are gone; one is queued
+        const Eigen::Vector3f q = adds.back();
+        adds.pop_back();
+        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cells[i], voxel), won));
+      }
+      continue;
+    }
+    const std::int32_t idx = *entry;
+    if (!(d2 < squared_distance_to_centre(nodes_[idx].point, cells[i], voxel))) continue;
+    if (!nodes_[idx].replaced) {
+      ++added;
+      nodes_[idx].replaced = true;
+      replaced.push_back(idx);
+    }
     if (in_cell(idx, p)) {
       replace_point(idx, p);
     } else {
-      voxels_.erase(c.key);
       delete_node(idx);
-      adds.push_back(p);
+      *entry = queue(p, d2, true);
       ++erased;
     }
   }
+  for (const std::int32_t idx : replaced) nodes_[idx].replaced = false;
   if (erased > 0) {
     bool changed = false;
     set_root(rebalance(root_, changed));
   }
-  add_batch(adds);
+  add_batch(adds);  // new_node() replaces the kQueued entries by the node indices
   return added;
 }
 
@@ -795,8 +852,11 @@ void IkdTree::delete_node(std::int32_t idx) {
 
 /// Packs p's voxel index into 63 bits (21 per axis); false if it does not fit.
 bool IkdTree::voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const {
+  return pack_voxel(voxel_of(p, params_.downsample_voxel), key);
+}
+
+bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   constexpr std::int64_t kHalf = std::int64_t(1) << 20;
-  const VoxelKey k = voxel_of(p, params_.downsample_voxel);
   key = 0;
   for (int a = 0; a < 3; ++a) {
     if (k[a] < -kHalf || k[a] >= kHalf) return false;

@@ -76,9 +76,10 @@ class IkdTree {
 
   /// Adds points; with `downsample` and a positive voxel each occupied voxel keeps
   /// one point, the one nearest its centre (a new point replaces the kept one only if
-  /// strictly nearer). Returns the number of points added to the tree. The points go
-  /// in one by one in Z-order; a batch of at least half the tree's size is instead
-  /// merged by one full rebuild. Either way the contents are the same.
+  /// strictly nearer). Returns the number of points added to the tree (new voxels and
+  /// replacements). The batch descends the tree as a whole, each subtree that would
+  /// break the criteria is rebuilt once with its share; a batch of at least half the
+  /// tree's size is merged by one full rebuild. Either way the contents are the same.
   std::size_t insert(std::span<const Eigen::Vector3f> points, bool downsample = true);
 
   /// Deletes every valid point exactly equal to one of `points`. Returns #deleted.
@@ -119,6 +120,7 @@ class IkdTree {
     bool deleted = false;       // this node's point is deleted
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
+    bool replaced = false;      // the point came from the current downsampled insert
   };
   struct Meta {
     Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
@@ -163,7 +165,7 @@ class IkdTree {
   void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, const Eigen::Vector3f* extra);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -173,6 +175,9 @@ class IkdTree {
   // Updates.
   void add_batch(std::vector<Eigen::Vector3f>& batch);
   std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
+  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts, std::size_t lo,
+                                std::size_t hi, const Eigen::Vector3f& cell_min,
+                                const Eigen::Vector3f& cell_max);
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
   template <class Classify, class Match>
@@ -188,6 +193,7 @@ class IkdTree {
 
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
+  static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
   void index_point(std::int32_t idx);
   void unindex_point(std::int32_t idx);
   void unindex_subtree(std::int32_t idx);
