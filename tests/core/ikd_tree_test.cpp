@@ -419,6 +419,197 @@ double log2n(std::size_t n) {
   return std::log2(double(std::max<std::size_t>(n, 2)));
 }
 
+// ------------------------------------------------------------------ the Mapper's steady state
+
+/// Reference for downsampling on a map that may hold several points per voxel (after
+/// build() or an insert without downsampling): a touched voxel ends with the nearest
+/// of its points and the batch's, the batch's point only if strictly nearer.
+struct MultiVoxelReference {
+  VoxelReference keys;
+  std::map<VoxelKey, std::vector<Vec>> cells;
+
+  void add_raw(const std::vector<Vec>& pts) {
+    for (const Vec& p : pts) cells[keys.key(p)].push_back(p);
+  }
+  std::size_t insert(const std::vector<Vec>& pts) {
+    std::map<VoxelKey, Vec> winner;  // the batch's first nearest point per voxel
+    for (const Vec& p : pts) {
+      const VoxelKey k = keys.key(p);
+      auto it = winner.find(k);
+      if (it == winner.end()) {
+        winner.emplace(k, p);
+      } else if (keys.d2(p, k) < keys.d2(it->second, k)) {
+        it->second = p;
+      }
+    }
+    std::size_t won = 0;
+    for (const auto& [k, p] : winner) {
+      std::vector<Vec>& kept = cells[k];
+      const Vec* best = nullptr;
+      for (const Vec& q : kept)
+        if (best == nullptr || keys.d2(q, k) < keys.d2(*best, k)) best = &q;
+      if (best == nullptr || keys.d2(p, k) < keys.d2(*best, k)) {
+        kept = {p};
+        ++won;
+      } else {
+        kept = {*best};
+      }
+    }
+    return won;
+  }
+  std::size_t remove_outside(const AlignedBox& b) {
+    std::size_t n = 0;
+    for (auto& [k, v] : cells) {
+      const auto end =
+          std::remove_if(v.begin(), v.end(), [&](const Vec& p) { return !in_box(p, b); });
+      n += std::size_t(v.end() - end);
+      v.erase(end, v.end());
+    }
+    return n;
+  }
+  std::vector<Vec> points() const {
+    std::vector<Vec> out;
+    for (const auto& [k, v] : cells) out.insert(out.end(), v.begin(), v.end());
+    return out;
+  }
+};
+
+enum class MapStart { kEmpty, kBuiltOnePerVoxel, kBuiltWithDuplicates };
+
+/// The Mapper's use: a car driving loops over a 16 m ground patch, each rotation
+/// (downsampled) mostly revisiting occupied voxels, so most points are compared with
+/// a kept one and some replace it (in place or by delete + insert); plus the local-map
+/// delete, point deletes and occasional inserts without downsampling. Checked against
+/// the reference after every step, and all queries against brute force at the end.
+class IkdTreeSteadyState : public ::testing::TestWithParam<MapStart> {};
+
+TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
+  constexpr float kVoxel = 0.2f;
+  IkdTreeParams params;
+  params.downsample_voxel = kVoxel;
+  IkdTree tree(params);
+  MultiVoxelReference ref{{kVoxel, {}}, {}};
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  const auto ground = [&](float cx, float cy, float radius) {
+    const float r = radius * std::sqrt(u(rng)), t = 6.2831853f * u(rng);
+    return Vec(cx + r * std::cos(t), cy + r * std::sin(t), 0.1f * u(rng));
+  };
+  if (GetParam() != MapStart::kEmpty) {
+    std::vector<Vec> start;
+    for (int i = 0; i < 80; ++i)
+      for (int j = 0; j < 80; ++j) {
+        const Vec corner(-8.f + kVoxel * float(i), -8.f + kVoxel * float(j), 0.f);
+        // Kept off the voxel faces so float rounding cannot move it to a neighbour.
+        start.push_back(corner +
+                        Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
+        if (GetParam() == MapStart::kBuiltWithDuplicates && u(rng) < 0.3f)
+          start.push_back(corner +
+                          Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
+      }
+    tree.build(start);
+    ref.add_raw(start);
+  }
+  for (int step = 0; step < 80; ++step) {
+    const float angle = 0.3f * float(step);
+    const float cx = 4.f * std::cos(angle), cy = 4.f * std::sin(angle);
+    std::vector<Vec> rotation(1500);
+    for (Vec& p : rotation) p = ground(cx, cy, 5.f);
+    ASSERT_EQ(tree.insert(rotation), ref.insert(rotation)) << "step " << step;
+    if (step % 10 == 9) {
+      const AlignedBox local{Vec(cx - 6.f, cy - 6.f, -1.f), Vec(cx + 6.f, cy + 6.f, 1.f)};
+      ASSERT_EQ(tree.remove_outside(local), ref.remove_outside(local)) << "step " << step;
+    }
+    if (step % 7 == 3) {
+      std::vector<Vec> del;
+      for (const Vec& p : ref.points())
+        if (u(rng) < 0.05f) del.push_back(p);
+      for (const Vec& p : del) {
+        auto& v = ref.cells[ref.keys.key(p)];
+        v.erase(std::remove(v.begin(), v.end(), p), v.end());
+      }
+      ASSERT_EQ(tree.remove_points(del), del.size()) << "step " << step;
+    }
+    if (step % 13 == 5) {
+      std::vector<Vec> raw(50);
+      for (Vec& p : raw) p = ground(cx, cy, 3.f);
+      ASSERT_EQ(tree.insert(raw, false), raw.size());
+      ref.add_raw(raw);
+    }
+    ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
+  }
+  BruteForce bf{ref.points()};
+  ASSERT_EQ(tree.size(), bf.pts.size());
+  std::vector<Neighbor> got;
+  std::vector<Vec> found;
+  for (int i = 0; i < 300; ++i) {
+    const Vec q = ground(0.f, 0.f, 9.f) + Vec(0.f, 0.f, 0.3f * u(rng));
+    const int k = 1 + i % 8;
+    const float max_d = i % 3 == 0 ? std::numeric_limits<float>::infinity() : 0.5f;
+    tree.knn(q, k, max_d, got);
+    expect_same_knn(got, bf.knn(q, k, max_d), k, bf.pts, q);
+    tree.radius_search(q, 0.6f, found);
+    ASSERT_EQ(sorted(found), sorted(bf.radius(q, 0.6f)));
+    const AlignedBox b{q - Vec(0.7f, 0.4f, 0.2f), q + Vec(0.3f, 0.9f, 0.2f)};
+    tree.box_search(b, found);
+    ASSERT_EQ(sorted(found), sorted(bf.box(b)));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Starts, IkdTreeSteadyState,
+                         ::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
+                                           MapStart::kBuiltWithDuplicates),
+                         [](const auto& info) {
+                           switch (info.param) {
+                             case MapStart::kEmpty:
+                               return std::string("FromEmpty");
+                             case MapStart::kBuiltOnePerVoxel:
+                               return std::string("FromBuildOnePerVoxel");
+                             case MapStart::kBuiltWithDuplicates:
+                               return std::string("FromBuildWithDuplicates");
+                           }
+                           return std::string("?");
+                         });
+
+/// Beyond +-2^20 voxels the packed voxel index cannot hold a point; the tree falls
+/// back to the box search and must still downsample exactly.
+TEST(IkdTreeDownsamplingEdges, PointsBeyondTheVoxelIndexRangeStillDownsample) {
+  IkdTreeParams params;
+  params.downsample_voxel = 0.001;  // index range +-1048 m
+  IkdTree tree(params);
+  VoxelReference ref{0.001, {}};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 0.05f);
+  for (int step = 0; step < 6; ++step) {
+    std::vector<Vec> batch;
+    const float x0 = step < 3 ? 10.f : 5000.f;  // inside, then beyond the index range
+    for (int i = 0; i < 400; ++i) batch.emplace_back(x0 + u(rng), u(rng), u(rng));
+    ASSERT_EQ(tree.insert(batch), ref.insert(batch)) << "step " << step;
+    ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
+  }
+}
+
+/// A batch into unmapped space next to a balanced map must keep the tree shallow
+/// (the batch descends as a whole; the tipped subtree is rebuilt once).
+TEST(IkdTreeBalance, BatchOnFreshGroundStaysBalanced) {
+  IkdTreeParams params;
+  params.downsample_voxel = 0.0;
+  IkdTree tree(params);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::vector<Vec> map, fresh;
+  for (int i = 0; i < 20000; ++i) map.emplace_back(20.f * u(rng), 20.f * u(rng), 0.1f * u(rng));
+  for (int i = 0; i < 5000; ++i)
+    fresh.emplace_back(21.f + 5.f * u(rng), 5.f * u(rng), 0.1f * u(rng));
+  tree.build(map);
+  tree.insert(fresh);
+  EXPECT_EQ(tree.size(), map.size() + fresh.size());
+  EXPECT_LE(tree.depth(), int(1.5 * log2n(tree.node_count())) + 2);
+  BruteForce bf{map};
+  bf.pts.insert(bf.pts.end(), fresh.begin(), fresh.end());
+  EXPECT_EQ(sorted(tree.points()), sorted(bf.pts));
+}
+
 /// Mixed operations as the Mapper issues them: inserts of a moving "rotation",
 /// point deletes, box deletes and a local box following the car.
 void run_mixed_operations(std::size_t total_ops, IkdTree& tree, int& worst_depth,
