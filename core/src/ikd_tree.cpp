@@ -761,7 +761,15 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
+  // The look-ups are random accesses into large arrays: start loading the table slot
+  // 16 points ahead and the node 8 points ahead (hints only, never a result).
+  constexpr std::size_t kSlotAhead = 16, kNodeAhead = 8;
   for (std::size_t i = 0; i < points.size(); ++i) {
+    if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
+    if (i + kNodeAhead < points.size()) {
+      const std::int32_t* ahead = voxels_.find(keys[i + kNodeAhead]);
+      if (ahead != nullptr && *ahead >= 0) __builtin_prefetch(&nodes_[std::size_t(*ahead)]);
+    }
     const Eigen::Vector3f& p = points[i];
     if (!is_finite(p)) {
       ++stats_.rejected_nonfinite;
@@ -936,6 +944,13 @@ std::size_t mix(std::uint64_t x) {
 
 std::size_t IkdTree::VoxelTable::slot_of(std::uint64_t key) const {
   return mix(key) & (keys_.size() - 1);
+}
+
+void IkdTree::VoxelTable::prefetch(std::uint64_t key) const {
+  if (keys_.empty()) return;
+  const std::size_t i = slot_of(key);
+  __builtin_prefetch(&keys_[i]);
+  __builtin_prefetch(&values_[i]);
 }
 
 std::int32_t* IkdTree::VoxelTable::find(std::uint64_t key) {

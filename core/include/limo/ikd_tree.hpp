@@ -141,6 +141,7 @@ class IkdTree {
    public:
     static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
     std::int32_t* find(std::uint64_t key);
+    void prefetch(std::uint64_t key) const;
     void assign(std::uint64_t key, std::int32_t value);
     void erase(std::uint64_t key);
     void clear();
