@@ -2,22 +2,28 @@
 //
 // Invariants kept by every update:
 //  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
-//    point and its right subtree >= it (build splits at the median with nth_element,
-//    insert sends equal values right). kNN and box queries prune on these planes and
-//    read only the compact `Node` array;
-//  * `Meta` holds each subtree's size, deleted count and the bounding box of its
-//    *valid* points; the deletes classify subtrees with that box (whole subtree
-//    inside a deleted region: one lazy label instead of a walk);
+//    `split` and its right subtree >= it (build splits at the median with
+//    nth_element, insert sends equal values right). The node's own point lies
+//    anywhere in the node's cell (`Meta::cell_*`, the region the ancestors' planes
+//    leave it), which lets a downsampled insert replace it in place. kNN and box
+//    queries prune on these planes and read only the compact `Node` array;
+//  * `Meta` holds each subtree's size, deleted count, parent and a bounding box of
+//    its valid points (tight after pull_up(), a superset after an in-place
+//    replacement or delete_node()); the deletes classify subtrees with that box
+//    (whole subtree inside a deleted region: one lazy label instead of a walk);
+//  * the voxel index (`VoxelTable`, while `voxels_valid_`): every valid point's voxel
+//    has an entry, its node or kMulti; deletes drop entries, new_node() sets them;
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
 //    update calls push_down() before descending and pull_up() (or, for an insert, the
 //    incremental equivalent) on the way back;
-//  * re-building (paper §III-D): an insert checks the balance (eq. 1) and delete
-//    (eq. 2) criteria on the way down for the sizes after the insertion and rebuilds
-//    the topmost violating subtree together with the new point; a delete marks the
-//    nodes it touched and rebalance() checks them top-down afterwards, rebuilding the
-//    topmost violator. Either way one update rebuilds each subtree at most once.
+//  * re-building (paper §III-D): an insert (a whole batch, partitioned by each plane)
+//    checks the balance (eq. 1) and delete (eq. 2) criteria on the way down for the
+//    sizes after the insertion and rebuilds the topmost violating subtree together
+//    with its share of the batch; a delete marks the nodes it touched and
+//    rebalance() checks them top-down afterwards, rebuilding the topmost violator.
+//    Either way one update rebuilds each subtree at most once.
 #include "limo/ikd_tree.hpp"
 
 #include <algorithm>

@@ -5,6 +5,12 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
+// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp): the downsampling
+// finds a voxel's kept point by a hash index (voxel -> node) instead of a box search,
+// and a nearer point replaces it in its node when it lies in that node's cell, so a
+// rotation over mapped ground costs O(1) per point; a batch descends the tree as a
+// whole, so fresh ground rebuilds each tipped subtree once.
+//
 // Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
 // subtrees of >= 1500 points in a second thread. Here every rebuild runs
 // synchronously in the calling thread: the pipeline is single-threaded and
