@@ -5,6 +5,12 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
+// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp): the downsampling
+// finds a voxel's kept point by a hash index (voxel -> node) instead of a box search,
+// and a nearer point replaces it in its node when it lies in that node's cell, so a
+// rotation over mapped ground costs O(1) per point; a batch descends the tree as a
+// whole, so fresh ground rebuilds each tipped subtree once.
+//
 // Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
 // subtrees of >= 1500 points in a second thread. Here every rebuild runs
 // synchronously in the calling thread: the pipeline is single-threaded and
@@ -14,6 +20,7 @@
 // per-update p99/max and IkdTreeStats::large_rebuild_seconds).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -75,9 +82,10 @@ class IkdTree {
 
   /// Adds points; with `downsample` and a positive voxel each occupied voxel keeps
   /// one point, the one nearest its centre (a new point replaces the kept one only if
-  /// strictly nearer). Returns the number of points added to the tree. The points go
-  /// in one by one in Z-order; a batch of at least half the tree's size is instead
-  /// merged by one full rebuild. Either way the contents are the same.
+  /// strictly nearer). Returns the number of points added to the tree (new voxels and
+  /// replacements). The batch descends the tree as a whole, each subtree that would
+  /// break the criteria is rebuilt once with its share; a batch of at least half the
+  /// tree's size is merged by one full rebuild. Either way the contents are the same.
   std::size_t insert(std::span<const Eigen::Vector3f> points, bool downsample = true);
 
   /// Deletes every valid point exactly equal to one of `points`. Returns #deleted.
@@ -104,23 +112,53 @@ class IkdTree {
 
  private:
   static constexpr std::int32_t kNone = -1;
+  static constexpr std::int32_t kMulti = -2;  // voxel index: the voxel may hold several points
+  using VoxelCoords = std::array<std::int64_t, 3>;
 
   // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
   // cache line) and what the updates and range queries need besides.
   struct alignas(32) Node {
-    Eigen::Vector3f point;
+    Eigen::Vector3f point;  // anywhere inside the node's cell (Meta::cell_*)
+    float split = 0.f;      // left subtree <= split <= right subtree on `axis`
     std::int32_t left = kNone;
     std::int32_t right = kNone;
-    std::uint8_t axis = 0;      // split axis; left subtree <= point[axis] <= right subtree
+    std::uint8_t axis = 0;      // split axis
     bool deleted = false;       // this node's point is deleted
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
+    bool replaced = false;      // the point came from the current downsampled insert
   };
   struct Meta {
-    Eigen::Vector3f box_min;    // bounding box of the subtree's valid points
-    Eigen::Vector3f box_max;    // (empty: min = +inf, max = -inf)
+    Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
+    Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
+    // (a superset after an in-place replacement or a delete by index; pull_up tightens)
+    Eigen::Vector3f cell_min;  // the region the split planes of the ancestors leave to
+    Eigen::Vector3f cell_max;  // this subtree (+-inf where unbounded)
+    std::int32_t parent = kNone;
     std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
     std::uint32_t invalid = 0;  // deleted nodes in the subtree
+  };
+
+  /// Open-addressing hash map, packed voxel key -> node index (linear probing,
+  /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
+  /// valid point; an entry i means node i holds the voxel's only valid point; kMulti
+  /// means any number (a box search decides).
+  class VoxelTable {
+   public:
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+    std::int32_t* find(std::uint64_t key);
+    void prefetch(std::uint64_t key) const;
+    void assign(std::uint64_t key, std::int32_t value);
+    void erase(std::uint64_t key);
+    void clear();
+    std::size_t size() const { return count_; }
+
+   private:
+    std::size_t slot_of(std::uint64_t key) const;
+    void grow();
+    std::vector<std::uint64_t> keys_;
+    std::vector<std::int32_t> values_;
+    std::size_t count_ = 0;
   };
 
   // Region test used by the erase traversal.
@@ -128,10 +166,13 @@ class IkdTree {
 
   // Tree construction and maintenance.
   std::int32_t new_node(const Eigen::Vector3f& p);
-  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi);
+  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
+  void set_root(std::int32_t idx);
+  void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, const Eigen::Vector3f* extra);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -141,11 +182,30 @@ class IkdTree {
   // Updates.
   void add_batch(std::vector<Eigen::Vector3f>& batch);
   std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
+  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts, std::size_t lo,
+                                std::size_t hi, const Eigen::Vector3f& cell_min,
+                                const Eigen::Vector3f& cell_max);
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
   template <class Classify, class Match>
   std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match);
   std::size_t insert_downsampled(std::span<const Eigen::Vector3f> points);
+  std::size_t insert_downsampled_indexed(std::span<const Eigen::Vector3f> points);
+  bool settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate, double candidate_d2,
+                    std::vector<Eigen::Vector3f>& adds, std::vector<Eigen::Vector3f>& in_voxel,
+                    std::size_t& erased);
+  void delete_node(std::int32_t idx);
+  void replace_point(std::int32_t idx, const Eigen::Vector3f& p);
+  bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
+
+  // The voxel index of the downsampling (see VoxelTable).
+  bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
+  static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
+  void index_point(std::int32_t idx);
+  void unindex_point(std::int32_t idx);
+  void unindex_subtree(std::int32_t idx);
+  void invalidate_voxels();
+  bool reindex_all();
 
   // Queries.
   void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
@@ -160,6 +220,8 @@ class IkdTree {
   std::vector<std::int32_t> free_;
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
+  VoxelTable voxels_;
+  bool voxels_valid_ = true;
 };
 
 }  // namespace limo
