@@ -82,6 +82,7 @@ RunOutcome run_scenario(const ScenarioSpec& spec, const fs::path& out_dir,
   outcome.metrics = std::move(scores.metrics);
   outcome.metrics["pass"] = outcome.pass;
   outcome.metrics["failures"] = outcome.failures;
+  if (!spec.known_failure.empty()) outcome.metrics["known_failure"] = spec.known_failure;
 
   // Write the run folder.
   write_text(out_dir / "metrics.json", outcome.metrics.dump(2) + "\n");

@@ -362,6 +362,8 @@ void describe(Binder& b, ScenarioSpec& s) {
                 "must be a non-empty folder name (no spaces or slashes)"},
           "run folder name");
   b.field("description", s.description, "one line");
+  b.field("known_failure", s.known_failure,
+          "why the criteria do not hold yet (the suite expects the failure)");
   b.field("seed", s.seed, "noise seed");
   b.field("duration", s.duration, Range{0.1, 3600}, "s, simulated time limit");
   b.field("mode", s.mode, "lockstep or realtime");

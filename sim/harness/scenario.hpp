@@ -132,6 +132,10 @@ struct StartSpec {
 struct ScenarioSpec {
   std::string name = "scenario";            ///< run folder name (results/<name>/)
   std::string description;                  ///< one line for the summary and the report
+  /// Non-empty: the criteria are known not to hold yet, and why. `limo run` still fails (exit 1);
+  /// the suite then expects that failure and reports it as a known failure, and turns red the
+  /// day the criteria hold (remove the key then). Never a way to loosen the criteria.
+  std::string known_failure;
   std::uint64_t seed = 1;                   ///< noise seed of every sensor (streams derive from it)
   double duration = 20.0;                   ///< s, simulated time limit
   RunMode mode = RunMode::kLockstep;        ///< lockstep or realtime

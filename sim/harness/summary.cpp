@@ -36,7 +36,7 @@ std::string summarize_runs(const std::filesystem::path& dir) {
       "| scenario | pass | sim s | dist m | peak m/s | peak deg/s | rel % | ATE m | max err m | "
       "max yaw ° | map p95 m | lat p95 m | RTF | failures |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  int passed = 0;
+  int passed = 0, known = 0;
   for (const auto& run : runs) {
     const auto path = run / "metrics.json";
     std::ifstream in(path);
@@ -48,9 +48,10 @@ std::string summarize_runs(const std::filesystem::path& dir) {
     }
     const bool pass = m.value("pass", false);
     passed += pass;
+    known += !pass && m.contains("known_failure");
     std::ostringstream row;
     row << "| " << m.value("scenario", run.filename().string()) << " | "
-        << (pass ? "pass" : "**FAIL**");
+        << (pass ? "pass" : m.contains("known_failure") ? "**FAIL** (known)" : "**FAIL**");
     const std::pair<const char*, const char*> columns[] = {
         {"sim_duration_s", "%.1f"},
         {"distance_m", "%.0f"},
@@ -74,7 +75,9 @@ std::string summarize_runs(const std::filesystem::path& dir) {
     out += row.str();
   }
   std::ostringstream tail;
-  tail << "\n" << passed << " of " << runs.size() << " passed\n";
+  tail << "\n" << passed << " of " << runs.size() << " passed";
+  if (known > 0) tail << "; " << known << " known failures (see each scenario's known_failure)";
+  tail << "\n";
   out += tail.str();
   return out;
 }
