@@ -3,7 +3,9 @@
 // columns and values, the verdicts recomputed from the bound, the summary and plots; then a
 // resume that runs nothing, a resume that reruns exactly the one point whose result was lost,
 // and bad sweep files exiting 2 with file and line.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -286,6 +288,46 @@ void check_BadSweepFilesExitTwoNamingFileAndLine() {
   EXPECT_NE(missing.out.find("nope.yaml"), std::string::npos) << missing.out;
 }
 
+/// Ctrl-C during a sweep: exit 130, the running child stopped and its half-written folder left
+/// without metrics; the next invocation finishes the grid.
+void check_InterruptThenResume() {
+  const fs::path out = dir_ / "interrupted";
+  const std::string exe = LIMO_BIN;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open((dir_ / "interrupted.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(exe.c_str(), exe.c_str(), "sweep", sweep_.c_str(), "--out", out.c_str(), "--jobs", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for the first point to start, then interrupt.
+  const fs::path first_log = out / "runs" / "imu_rate-200_lidar_keep_every-1_s1" / "sweep_run.log";
+  for (int i = 0; i < 600 && !fs::exists(first_log); ++i) usleep(50000);
+  ASSERT_TRUE(fs::exists(first_log));
+  usleep(200000);
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir_ / "interrupted.log");
+  int with_metrics = 0;
+  for (const auto& e : fs::directory_iterator(out / "runs")) {
+    with_metrics += fs::exists(e.path() / "metrics.json");
+  }
+  EXPECT_LT(with_metrics, 4) << "the sweep stopped early";
+  const Result resumed = sweep(sweep_.string() + " --out " + out.string() + " --jobs 2");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_NE(resumed.out.find("(" + std::to_string(4 - with_metrics) + " run now, " +
+                             std::to_string(with_metrics) + " already done)"),
+            std::string::npos)
+      << resumed.out;
+  EXPECT_EQ(deterministic_part(out / "sweep.csv"), deterministic_part(out_ / "sweep.csv"))
+      << "an interrupted and resumed sweep gives the table of an uninterrupted one";
+}
+
 TEST(SweepEndToEnd, TinyGridResumeAndBadFiles) {
   run_tiny_sweep();
   {
@@ -303,6 +345,10 @@ TEST(SweepEndToEnd, TinyGridResumeAndBadFiles) {
   {
     SCOPED_TRACE("bad sweep files exit 2 naming file and line");
     check_BadSweepFilesExitTwoNamingFileAndLine();
+  }
+  {
+    SCOPED_TRACE("interrupt then resume");
+    check_InterruptThenResume();
   }
   fs::remove_all(dir_);
 }
