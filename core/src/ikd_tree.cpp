@@ -34,6 +34,9 @@ namespace limo {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+/// The incremental cell distance is a float sum with rounding: a cell is pruned only
+/// when its bound exceeds the admission distance by this factor, never on a tie.
+constexpr float kBoundSlack = 1.f + 1e-5f;
 
 bool is_finite(const Eigen::Vector3f& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -238,7 +241,8 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
     offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
                 std::max(q[a] - meta_[root_].box_max[a], 0.f);
   const float cell_d2 = offset.squaredNorm();
-  if (cell_d2 <= worst) knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
+  if (cell_d2 <= worst * kBoundSlack)
+    knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -249,7 +253,9 @@ void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
   out.clear();
   const float r2 = radius * radius;
   // Box visit over the ball's bounding box, then the exact ball test on each point.
-  const AlignedBox bb{q.array() - radius, q.array() + radius};
+  // Widened by a relative epsilon so rounding of q +- radius cannot drop a point.
+  const float pad = radius * (1.f + 1e-5f) + 1e-6f * q.cwiseAbs().maxCoeff();
+  const AlignedBox bb{q.array() - pad, q.array() + pad};
   box_visit(root_, bb, [&](const Eigen::Vector3f& p) {
     if (squared_distance(p, q) <= r2) out.push_back(p);
   });
@@ -558,6 +564,7 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
 
   // 2. Against the tree: the nearest of the voxel's current points and the candidate stays.
   std::size_t added = 0;
+  std::size_t erased = 0;
   std::vector<Eigen::Vector3f> in_voxel, adds;
   for (const Candidate& c : winners) {
     // The voxel's box, widened a little so rounding in voxel_of() cannot hide a point.
@@ -584,7 +591,9 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     const bool candidate_wins = c.d2 < best_d2;
     if (!candidate_wins && in_voxel.size() <= 1) continue;  // the common case: nothing to do
     if (!in_voxel.empty()) {
-      erase(
+      // Deletes only set labels and counts, so the rebuild check can wait for the batch.
+      erased += erase_rec(
+          root_,
           [&cell](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
             return box_disjoint(lo, hi, cell) ? Overlap::kNone : Overlap::kSome;
           },
@@ -598,6 +607,10 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
     }
   }
   // Voxels are disjoint, so the additions can wait until all voxels are decided.
+  if (erased > 0) {
+    bool changed = false;
+    root_ = rebalance(root_, changed);
+  }
   add_batch(adds);
   return added;
 }
@@ -617,10 +630,14 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   if (!n.deleted) {
     const float d2 = squared_distance(n.point, q);
     if (out.size() < k ? d2 <= worst : d2 < worst) {
-      if (out.size() == k) out.pop_back();
-      auto pos = out.end();
-      while (pos != out.begin() && (pos - 1)->squared_distance > d2) --pos;
-      out.insert(pos, Neighbor{n.point, d2});
+      // Insertion sort into the (short) sorted list, dropping the k-th if full.
+      std::size_t i = out.size();
+      if (i < k) {
+        out.push_back(Neighbor{n.point, d2});
+      } else {
+        out[--i] = Neighbor{n.point, d2};
+      }
+      for (; i > 0 && out[i - 1].squared_distance > d2; --i) std::swap(out[i - 1], out[i]);
       if (out.size() == k) worst = out.back().squared_distance;
     }
   }
@@ -630,9 +647,10 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   const std::int32_t far = diff < 0.f ? n.right : n.left;
   const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
   // The far child is likely needed after the near one: start loading it now.
-  if (far != kNone && far_d2 <= worst) __builtin_prefetch(&nodes_[far]);
+  const bool visit_far = far != kNone && far_d2 <= worst * kBoundSlack;
+  if (visit_far) __builtin_prefetch(&nodes_[far]);
   if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
-  if (far != kNone && far_d2 <= worst) {
+  if (visit_far) {
     const float saved = offset[axis];
     offset[axis] = diff;
     knn_rec(far, q, k, worst, far_d2, offset, out);
