@@ -14,6 +14,7 @@
 #include "harness/run_folder.hpp"
 #include "harness/scenario.hpp"
 #include "limo/sim/world/track_io.hpp"
+#include "run_report.hpp"
 #include "verbs.hpp"
 
 namespace limo::sim::app {
@@ -28,6 +29,7 @@ struct RunArgs {
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool report = false;
 };
 
 void print_summary(const h::RunOutcome& r, const fs::path& out) {
@@ -69,6 +71,15 @@ void run(const RunArgs& a) {
     throw CLI::RuntimeError(kExitBadInput);
   }
   print_summary(outcome, out);
+  if (a.report) {
+    // The report shows a failing run too; a report that cannot be made is an error (2).
+    try {
+      std::printf("  report: %s\n", write_report(out).string().c_str());
+    } catch (const std::exception& e) {
+      std::cerr << "limo run: report: " << e.what() << "\n";
+      throw CLI::RuntimeError(kExitBadInput);
+    }
+  }
   if (!outcome.pass) throw CLI::RuntimeError(1);
 }
 
@@ -83,6 +94,7 @@ void register_run(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "override the scenario's seed");
   cmd->add_option("--set", args->sets, "override a field: key.path=value (repeatable)");
   cmd->add_flag("--quiet", args->quiet, "no progress line");
+  cmd->add_flag("--report", args->report, "then write the run's report (as `limo report OUT`)");
   cmd->add_flag("--help-config", *help_config, "list every scenario key and exit");
   cmd->callback([args, help_config] {
     if (*help_config) {

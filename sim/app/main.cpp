@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   limo::sim::app::register_run(app);
   limo::sim::app::register_export(app);
   limo::sim::app::register_summary(app);
+  limo::sim::app::register_report(app);
+  limo::sim::app::register_view(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -18,5 +18,9 @@ void register_run(CLI::App& app);
 void register_export(CLI::App& app);
 /// `limo summary`: the table of a results folder's runs.
 void register_summary(CLI::App& app);
+/// `limo report`: HTML report (with renders) of a run, sweep or results folder.
+void register_report(CLI::App& app);
+/// `limo view`: a scenario live in a window.
+void register_view(CLI::App& app);
 
 }  // namespace limo::sim::app

@@ -66,17 +66,39 @@ Runner::Runner(const ScenarioSpec& spec, RunnerOptions options)
 Runner::~Runner() = default;
 
 RunRecord Runner::run() {
+  while (step()) {
+  }
+  return take_record();
+}
+
+void Runner::start() {
+  started_ = true;
   wall_start_ = last_progress_ = Clock::now();
   rec_.log.push_back("scenario " + spec_.name + " (" + spec_.source.string() + "), seed " +
                      std::to_string(spec_.seed));
+}
+
+bool Runner::step() {
+  if (!started_) start();
+  if (stopped_ || finished()) {
+    stopped_ = true;
+    return false;
+  }
   try {
-    while (!finished()) physicsStep();
+    physicsStep();
   } catch (const std::exception& e) {
     // A diverging physics or core ends the run; it is scored as it stands and fails.
     rec_.aborted = std::string("run stopped at t = ") + std::to_string(world_->time()) +
                    " s: " + e.what();
     rec_.log.push_back(*rec_.aborted);
+    stopped_ = true;
+    return false;
   }
+  return true;
+}
+
+RunRecord Runner::take_record() {
+  if (!started_) start();
   finish();
   return std::move(rec_);
 }

@@ -47,6 +47,16 @@ class Runner {
   /// Runs the scenario to its end and returns the record.
   RunRecord run();
 
+  /// Stepwise alternative to run() (a live viewer): one physics step; returns false once the
+  /// scenario has ended (or stopped on an error), then call take_record().
+  bool step();
+  /// Ends a stepwise run and returns the record (as run() would).
+  RunRecord take_record();
+  /// The record so far (ground truth, estimates; the map is filled at the end).
+  const RunRecord& record() const { return rec_; }
+  /// The core (nullptr with run_core = false), e.g. to show its map while running.
+  const limo::Odometry* core() const { return core_.get(); }
+
   const world::World& world() const { return *world_; }
   const sensors::EmbreeScene& scene() const { return *scene_; }
   const world::Track& track() const { return world_->track(); }
@@ -62,6 +72,7 @@ class Runner {
   void finish();
   void anchorCoreWorld();
   void showProgress(bool last);
+  void start();
 
   ScenarioSpec spec_;
   RunnerOptions options_;
@@ -82,6 +93,8 @@ class Runner {
   double next_truth_ = 0.0;      ///< s
   double last_imu_t_ = -1.0;     ///< s, last IMU sample fed
   bool moved_ = false;           ///< the car has driven
+  bool started_ = false;         ///< start() has run
+  bool stopped_ = false;         ///< the scenario ended or stopped on an error
   std::uint64_t slices_seen_ = 0, updates_seen_ = 0;  ///< core counters at the last call
   double total_processing_s_ = 0.0;                     ///< s, core's total at the last call
   std::chrono::steady_clock::time_point wall_start_, last_progress_;

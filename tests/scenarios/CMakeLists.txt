@@ -1,6 +1,6 @@
 # The scenario suite (label `scenario`): one ctest per scenarios/*.yaml running `limo run`
 # (pass = exit 0), then `scenario_summary`, which prints the table of all of them and writes
-# results/summary.md in the build tree. DEPENDS (not fixtures) orders the summary after every
+# results/summary.md and results/summary.html (with each run's report page) in the build tree. DEPENDS (not fixtures) orders the summary after every
 # scenario under `ctest -j` and still runs it when some of them failed.
 file(GLOB LIMO_SCENARIOS CONFIGURE_DEPENDS ${LIMO_SOURCE_DIR}/scenarios/*.yaml)
 set(LIMO_SUITE_RESULTS ${CMAKE_BINARY_DIR}/results)
@@ -13,7 +13,7 @@ foreach(file ${LIMO_SCENARIOS})
   set_tests_properties(scenario_${stem} PROPERTIES LABELS scenario TIMEOUT 600)
   list(APPEND LIMO_SCENARIO_TESTS scenario_${stem})
 endforeach()
-add_test(NAME scenario_summary COMMAND limo summary ${LIMO_SUITE_RESULTS}
+add_test(NAME scenario_summary COMMAND limo summary ${LIMO_SUITE_RESULTS} --html
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(scenario_summary PROPERTIES LABELS scenario DEPENDS "${LIMO_SCENARIO_TESTS}"
-  TIMEOUT 60)
+  TIMEOUT 600)

@@ -92,7 +92,7 @@ std::vector<std::string> write_run_renders(OffscreenRenderer& renderer, const mj
     ov.clouds.push_back(std::move(scan));
     char name[32];
     std::snprintf(name, sizeof(name), "chase_%03zu.png", i);
-    save(name, renderer.render(data, chase, ov));
+    save(name, renderer.render(f.data != nullptr ? f.data : data, chase, ov));
   }
 
   // Close-up of the cones with the map points lying on them.

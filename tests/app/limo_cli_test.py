@@ -1,0 +1,155 @@
+"""The `limo` program end to end (ctest label unit; env LIMO = the program, LIMO_SOURCE_DIR).
+
+RunReport: `limo run demo --set duration=3 --report` on a real (short) run, then the page is
+checked by scripts/report/check_report.py: every referenced file exists, every PNG is not a
+single colour, both trajectory colours are in top.png; the map and chase renders are
+checked against what they must show (turbo colours, the scan's orange).
+ReportBadInput: exit 2 naming the missing folder/file.
+ViewSmoke: `limo view --frames N --screenshot FILE` under xvfb-run writes a real frame.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+from PIL import Image
+
+LIMO = os.environ.get("LIMO", "limo")
+SRC = os.environ.get("LIMO_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+DEMO = os.path.join(SRC, "scenarios", "demo.yaml")
+CHECKER = os.path.join(SRC, "scripts", "report", "check_report.py")
+
+
+def limo(*args, timeout=900):
+    return subprocess.run([LIMO, *args], capture_output=True, text=True, timeout=timeout)
+
+
+def pixels(path):
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB")).reshape(-1, 3).astype(int)
+
+
+def count_near(px, rgb, tol=40):
+    return int(np.sum(np.all(np.abs(px - np.array(rgb)) <= tol, axis=1)))
+
+
+class RunReport(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="limo_app_report_")
+        cls.run_dir = os.path.join(cls.tmp, "demo")
+        cls.result = limo("run", DEMO, "--set", "duration=3", "--quiet", "--out", cls.run_dir,
+                          "--report")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def test_run_with_report_exits_pass_or_fail_not_bad_input(self):
+        # 3 s cannot reach the demo's speed criteria: a FAIL (1) with a report is expected.
+        self.assertIn(self.result.returncode, (0, 1), self.result.stderr)
+        self.assertIn("report.html", self.result.stdout)
+
+    def test_report_passes_the_checker_with_both_trajectory_colours(self):
+        report = os.path.join(self.run_dir, "report.html")
+        r = subprocess.run([sys.executable, CHECKER, report, "--color", "top.png=00cc00,ff00ff"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(report) as f:
+            html = f.read()
+        for name in ("top.png", "map.png", "cones.png", "chase_000.png", "plot_errors.png"):
+            self.assertIn(name, html)
+
+    def test_chase_frames_show_the_scan_in_orange(self):
+        chase = sorted(n for n in os.listdir(self.run_dir) if n.startswith("chase_"))
+        self.assertGreaterEqual(len(chase), 1)
+        for name in chase:
+            px = pixels(os.path.join(self.run_dir, name))
+            self.assertGreater(count_near(px, (255, 200, 0), 30), 500, name)
+
+    def test_map_is_coloured_by_distance(self):
+        # Turbo at 0 m is dark blue-violet (48, 18, 59); map points lying on the surface
+        # must be drawn in the low end of the scale.
+        px = pixels(os.path.join(self.run_dir, "map.png"))
+        low_end = count_near(px, (48, 18, 59), 45) + count_near(px, (70, 100, 230), 45)
+        self.assertGreater(low_end, 200)
+
+    def test_report_verb_rebuilds_the_same_pages(self):
+        os.remove(os.path.join(self.run_dir, "top.png"))
+        r = limo("report", self.run_dir)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.isfile(os.path.join(self.run_dir, "top.png")))
+
+    def test_results_folder_gets_a_summary_page(self):
+        r = limo("report", self.tmp)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.isfile(os.path.join(self.tmp, "summary.html")))
+
+
+class ReportBadInput(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="limo_app_bad_")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp)
+
+    def test_missing_folder(self):
+        missing = os.path.join(self.tmp, "nope")
+        r = limo("report", missing)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn(missing, r.stderr)
+
+    def test_folder_of_nothing(self):
+        r = limo("report", self.tmp)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("metrics.json", r.stderr)
+
+    def test_run_folder_without_map(self):
+        run = os.path.join(self.tmp, "run")
+        os.makedirs(run)
+        for name in ("metrics.json", "scenario.yaml", "gt.tum", "est.tum", "timeseries.csv"):
+            with open(os.path.join(run, name), "w") as f:
+                f.write("{}\n" if name.endswith(".json") else "")
+        r = limo("report", run)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("map.ply", r.stderr)
+
+    def test_malformed_ply(self):
+        run = os.path.join(self.tmp, "run")
+        os.makedirs(run)
+        for name in ("metrics.json", "scenario.yaml", "gt.tum", "est.tum", "timeseries.csv"):
+            with open(os.path.join(run, name), "w") as f:
+                f.write("")
+        with open(os.path.join(run, "gt.tum"), "w") as f:
+            f.write("0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n")
+        with open(os.path.join(run, "map.ply"), "w") as f:
+            f.write("ply\nformat ascii 1.0\nelement vertex 1\nend_header\n0 0 0\n")
+        r = limo("report", run)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("map.ply", r.stderr)
+
+
+class ViewSmoke(unittest.TestCase):
+    def test_view_writes_a_screenshot(self):
+        xvfb = os.environ.get("LIMO_XVFB_RUN", "xvfb-run")
+        with tempfile.TemporaryDirectory(prefix="limo_app_view_") as tmp:
+            shot = os.path.join(tmp, "view.png")
+            r = subprocess.run([xvfb, "-a", "-s", "-screen 0 1280x1024x24", LIMO, "view", DEMO,
+                                "--start", "2.5", "--frames", "6", "--screenshot", shot,
+                                "--width", "640", "--height", "360"],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            with Image.open(shot) as im:
+                self.assertEqual(im.size, (640, 360))
+            px = pixels(shot)
+            self.assertGreater(len(np.unique(px, axis=0)), 50)  # a real scene, not a fill
+            self.assertGreater(count_near(px, (255, 200, 0), 30), 200)  # the live scan
+            self.assertGreater(count_near(px, (0, 204, 0), 30), 20)     # ground-truth path
+
+
+if __name__ == "__main__":
+    unittest.main()
