@@ -265,7 +265,10 @@ void choose_cone_closeup(const world::Track& track, const std::vector<Eigen::Vec
     });
     const Eigen::Vector2d from = nearest->head<2>().cast<double>();
     const Eigen::Vector2d dir = cone - from;
-    if (dir.norm() > 0.1) in.cones_azimuth = std::atan2(dir.y(), dir.x());
+    // Seen from the path, turned 35 degrees off the perpendicular: the neighbours along the
+    // cone row (<= 5 m apart) are in the picture too.
+    if (dir.norm() > 0.1) in.cones_azimuth = std::atan2(dir.y(), dir.x()) + 0.6;
+    in.cones_distance = 8.0;
   }
 }
 
@@ -383,8 +386,10 @@ void render_run_folder(const fs::path& run_dir, const RunRenderOptions& options)
     const std::string name = e.path().filename().string();
     if (name.rfind("chase_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
   }
+  // Top view, map and close-up show the car where the run ended.
+  const world::DataPtr at_end = pose_car(model, data, gt.poses.back());
   r::OffscreenRenderer renderer(model, options.width, options.height);
-  r::write_run_renders(renderer, data, in, run_dir);
+  r::write_run_renders(renderer, at_end.get(), in, run_dir);
 }
 
 int run_report_script(const std::string& mode_flag, const fs::path& dir) {

@@ -72,11 +72,19 @@ class RunReport(unittest.TestCase):
             self.assertGreater(count_near(px, (255, 200, 0), 30), 500, name)
 
     def test_map_is_coloured_by_distance(self):
-        # Turbo at 0 m is dark blue-violet (48, 18, 59); map points lying on the surface
-        # must be drawn in the low end of the scale.
-        px = pixels(os.path.join(self.run_dir, "map.png"))
-        low_end = count_near(px, (48, 18, 59), 45) + count_near(px, (70, 100, 230), 45)
-        self.assertGreater(low_end, 200)
+        # map.png is top.png's view plus the map points: the pixels that differ (but for the
+        # trajectories) are map points. Most map points lie within a few cm of the true
+        # surface (the run's own map.p95 is far below the 0.2 m scale top), so most must be in
+        # turbo's lower half (violet, blue, cyan: blue over red).
+        top, mp = pixels(os.path.join(self.run_dir, "top.png")), pixels(
+            os.path.join(self.run_dir, "map.png"))
+        changed = np.any(np.abs(mp - top) > 30, axis=1)
+        for path_rgb in ((255, 0, 255), (0, 204, 0)):
+            changed &= ~np.all(np.abs(mp - np.array(path_rgb)) <= 60, axis=1)
+            changed &= ~np.all(np.abs(top - np.array(path_rgb)) <= 60, axis=1)
+        points = mp[changed]
+        self.assertGreater(len(points), 500)
+        self.assertGreater(np.mean(points[:, 2] > points[:, 0]), 0.7)
 
     def test_report_verb_rebuilds_the_same_pages(self):
         os.remove(os.path.join(self.run_dir, "top.png"))
@@ -124,8 +132,9 @@ class ReportBadInput(unittest.TestCase):
         for name in ("metrics.json", "scenario.yaml", "gt.tum", "est.tum", "timeseries.csv"):
             with open(os.path.join(run, name), "w") as f:
                 f.write("")
-        with open(os.path.join(run, "gt.tum"), "w") as f:
-            f.write("0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n")
+        for name in ("gt.tum", "est.tum"):
+            with open(os.path.join(run, name), "w") as f:
+                f.write("0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n")
         with open(os.path.join(run, "map.ply"), "w") as f:
             f.write("ply\nformat ascii 1.0\nelement vertex 1\nend_header\n0 0 0\n")
         r = limo("report", run)
