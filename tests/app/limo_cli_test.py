@@ -97,6 +97,28 @@ class RunReport(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertTrue(os.path.isfile(os.path.join(self.tmp, "summary.html")))
 
+    def test_summary_verb_writes_markdown_and_html(self):
+        r = limo("summary", self.tmp, "--html")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for name in ("summary.md", "summary.html"):
+            self.assertTrue(os.path.isfile(os.path.join(self.tmp, name)), name)
+        r = subprocess.run([sys.executable, CHECKER, os.path.join(self.tmp, "summary.html")],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+
+
+class SweepReport(unittest.TestCase):
+    def test_sweep_folder_gets_its_page(self):
+        with tempfile.TemporaryDirectory(prefix="limo_app_sweep_") as tmp:
+            with open(os.path.join(tmp, "sweep.csv"), "w") as f:
+                f.write("run,pass,param:sensors.lidar.downsample,error.ate_rmse_m\n"
+                        "d1,1,1,0.05\nd8,1,8,0.07\nd64,0,64,0.9\n")
+            r = limo("report", tmp)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            r = subprocess.run([sys.executable, CHECKER, os.path.join(tmp, "report.html")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+
 
 class ReportBadInput(unittest.TestCase):
     def setUp(self):
