@@ -20,5 +20,9 @@ void register_export(CLI::App& app);
 void register_summary(CLI::App& app);
 /// `limo sweep`: a parameter sweep's grid of runs, sweep.csv, summary.md and plots.
 void register_sweep(CLI::App& app);
+/// `limo report`: HTML report (with renders) of a run, sweep or results folder.
+void register_report(CLI::App& app);
+/// `limo view`: a scenario live in a window.
+void register_view(CLI::App& app);
 
 }  // namespace limo::sim::app
