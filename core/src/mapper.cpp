@@ -1,11 +1,21 @@
 #include "limo/mapper.hpp"
 
-#include "voxel_grid_map.hpp"
+#include "limo/ikd_tree.hpp"
 
 namespace limo {
 
+namespace {
+
+IkdTreeParams tree_params(const MapperParams& params) {
+  IkdTreeParams p;
+  p.downsample_voxel = params.voxel;
+  return p;
+}
+
+}  // namespace
+
 Mapper::Mapper(const MapperParams& params)
-    : params_(params), map_(std::make_unique<detail::VoxelGridMap>(float(params.voxel), 1.0f)) {}
+    : params_(params), map_(std::make_unique<IkdTree>(tree_params(params))) {}
 Mapper::~Mapper() = default;
 Mapper::Mapper(Mapper&&) noexcept = default;
 Mapper& Mapper::operator=(Mapper&&) noexcept = default;
@@ -25,10 +35,10 @@ void Mapper::add(std::span<const Eigen::Vector3d> world_points,
 
 void Mapper::nearest(const Eigen::Vector3d& q, int k, double max_distance,
                      std::vector<Eigen::Vector3d>& out) const {
-  thread_local std::vector<detail::VoxelGridMap::Neighbor> found;
+  thread_local std::vector<Neighbor> found;
   map_->knn(q.cast<float>(), k, float(max_distance), found);
   out.clear();
-  for (const auto& n : found) out.push_back(n.point.cast<double>());
+  for (const Neighbor& n : found) out.push_back(n.point.cast<double>());
 }
 
 std::size_t Mapper::size() const {

@@ -13,9 +13,7 @@
 
 namespace limo {
 
-namespace detail {
-class VoxelGridMap;
-}
+class IkdTree;
 
 class Mapper {
  public:
@@ -47,7 +45,7 @@ class Mapper {
   void follow(const Eigen::Vector3d& car_position);
 
   MapperParams params_;
-  std::unique_ptr<detail::VoxelGridMap> map_;
+  std::unique_ptr<IkdTree> map_;  // the incremental kd-tree (seed §5.2.4)
   Box box_;
   bool box_set_ = false;
 };
