@@ -1,10 +1,6 @@
 # One folder of GoogleTest files per module (label `unit`); the scenario suite
 # (label `scenario`) is registered from scenarios/ by tests/scenarios.
-<<<<<<< HEAD
-foreach(dir core metrics world sensors render harness scenarios cluster)
-=======
-foreach(dir core metrics world sensors render harness app scenarios)
->>>>>>> report
+foreach(dir core metrics world sensors render harness app scenarios cluster)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(dir STREQUAL "core" OR LIMO_BUILD_SIM)
       add_subdirectory(${dir})
