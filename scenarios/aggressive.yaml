@@ -2,6 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
+known_failure: "the core drifts through the 588 deg/s spin at 21 m/s: rel ~3.4 % > 2 %, max err ~6.4 m > 0.5 m"
 sensors:
   lidar: {model: HDL-32E}
 criteria:

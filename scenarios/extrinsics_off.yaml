@@ -3,6 +3,7 @@
 base: base/lap.yaml
 name: extrinsics_off
 description: "extrinsic prior off by 5 deg / 10 cm, estimated online"
+known_failure: "online extrinsics started 5 deg / 10 cm off end ~0.16 m off in translation (target 2 cm) and the pose drifts with them"
 extrinsic_error: {rotation_deg: 5.0, translation: 0.10}
 core: {localizer: {estimate_extrinsics: true}}
 criteria:

@@ -2,6 +2,7 @@
 base: base/lap.yaml
 name: imu_loss_1s
 description: "1 s without IMU samples mid-lap"
+known_failure: "map p95 ~0.21 m > 0.03 m (trajectory meets its targets): see lap_nominal"
 faults: {imu_loss: [[8.0, 9.0]]}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

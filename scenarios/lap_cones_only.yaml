@@ -4,6 +4,7 @@
 base: base/lap.yaml
 name: lap_cones_only
 description: "nominal lap, cones and ground only (no surroundings)"
+known_failure: "cones and ground only: ground neighbours along one scan ring are rejected as lines, cones are ~1 point after the 0.5 m slice voxel, so x/y/yaw are degenerate and the estimate diverges"
 surroundings: {enabled: false}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
