@@ -9,6 +9,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "harness/exporter.hpp"
 #include "harness/run_folder.hpp"
@@ -36,7 +37,9 @@ std::string read(const fs::path& p) {
 class ShortRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "limo_run_test");
+    // One folder per process: ctest runs each test of this suite in its own process, in parallel.
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("limo_run_test_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     first_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "a"));
     second_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "b"));
@@ -126,7 +129,8 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
 }
 
 TEST(Export, WritesOneScanPerRevolutionAndEveryImuSample) {
-  const fs::path dir = fs::temp_directory_path() / "limo_export_test";
+  const fs::path dir =
+      fs::temp_directory_path() / ("limo_export_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const h::ScenarioSpec spec =
       h::load_scenario(kRepo / "scenarios/acceleration.yaml",
