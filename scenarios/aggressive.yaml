@@ -2,7 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "the core drifts through the 588 deg/s spin at 21 m/s: rel ~3.4 % > 2 %, max err ~6.4 m > 0.5 m"
+known_failure: "through the 588 deg/s spin at 21 m/s the position drifts: max err ~2.3 m > 0.5 m and map p95 ~2 m > 0.03 m (rel ~0.9 % meets its 2 %)"
 sensors:
   lidar: {model: HDL-32E}
 criteria:
