@@ -1,7 +1,5 @@
 #include "harness/sweep.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,8 +18,6 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/scenario.hpp"
-
-extern char** environ;
 
 namespace limo::sim::sweep {
 
@@ -379,17 +375,12 @@ double median(std::vector<double> v) {
 }
 
 int spawn_and_wait(const std::vector<std::string>& argv, const fs::path& log) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
+  try {
+    pid = spawn_logged(argv, log, false);
+  } catch (const std::runtime_error&) {
+    return -1;
+  }
   int st = 0;
   while (waitpid(pid, &st, 0) < 0) {
     if (errno != EINTR) return -1;
