@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: dt_0p1
 description: "Δt = 0.1 s slices (one per rotation)"
-known_failure: "map p95 ~0.18 m > 0.03 m (trajectory meets its targets): see lap_nominal"
+known_failure: "map p95 0.20 m > 0.03 m (rel 0.40 %, max err 0.13 m meet their targets): see lap_nominal"
 core: {odometry: {dt_schedule: [], final_dt: 0.1}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

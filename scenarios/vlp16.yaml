@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: vlp16
 description: "VLP-16 (16 beams)"
-known_failure: "VLP-16 (16 beams) starves the point-to-plane update of ground/cone matches and the estimate diverges"
+known_failure: "VLP-16 (16 beams) starves the update of ground/cone matches: rel 5.71 % > 1 %, max err 2.15 m, map p95 0.63 m"
 sensors: {lidar: {model: VLP-16}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

@@ -27,6 +27,34 @@ Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const Vector3d& dtheta) {
 
 }  // namespace
 
+std::optional<PlaneFit> PlaneFit::fit(std::span<const Vector3d> points, double min_spread,
+                                      double max_distance) {
+  PlaneFit p;
+  p.n = int(points.size());
+  if (p.n < 3) return std::nullopt;
+  p.centroid.setZero();
+  for (const Vector3d& x : points) p.centroid += x;
+  p.centroid /= double(p.n);
+  Matrix3d C = Matrix3d::Zero();
+  for (const Vector3d& x : points) C += (x - p.centroid) * (x - p.centroid).transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es;
+  es.computeDirect(C);
+  p.axes = es.eigenvectors();
+  p.scatter = es.eigenvalues().cwiseMax(0.0);
+  // Points along a line leave the normal undetermined.
+  if (p.scatter[1] < min_spread * min_spread * double(p.n)) return std::nullopt;
+  for (const Vector3d& x : points) {
+    if (std::abs(p.normal().dot(x - p.centroid)) > max_distance) return std::nullopt;
+  }
+  return p;
+}
+
+double PlaneFit::height_variance(const Vector3d& q, double point_variance) const {
+  const Vector3d d = axes.transpose() * (q - centroid);
+  return point_variance * (1.0 / n + d[1] * d[1] / std::max(scatter[1], 1e-12) +
+                           d[2] * d[2] / std::max(scatter[2], 1e-12));
+}
+
 State boxplus(const State& x, const ErrorState& dx) {
   State y = x;
   y.q_world_imu = rotate(x.q_world_imu, dx.segment<3>(kRot));
@@ -186,6 +214,7 @@ MeasurementRow Localizer::plane_jacobian(const State& x, const Vector3d& p_lidar
 struct Localizer::Matches {
   std::vector<CompactRow> H;  // columns: kMeasuredBlocks
   std::vector<double> r;      // residuals, m
+  std::vector<double> w;      // weights: lidar_noise / (variance of the residual)
 };
 
 Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
@@ -195,33 +224,37 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
   m.r.reserve(points_lidar.size());
   const Eigen::Isometry3d T_world_lidar = x.T_world_imu() * x.T_imu_lidar();
   std::vector<Vector3d> nbrs;
+  const Vector3d origin = T_world_lidar.translation();
+  const double min_incidence_sin = std::sin(params_.min_incidence);
   for (const Vector3d& p : points_lidar) {
     const Vector3d q = T_world_lidar * p;
     map.nearest(q, params_.num_neighbours, params_.max_neighbour_distance, nbrs);
     if (int(nbrs.size()) < params_.num_neighbours) continue;
-    // Plane through the neighbours: centroid and the smallest principal direction.
-    Vector3d c = Vector3d::Zero();
-    for (const Vector3d& n : nbrs) c += n;
-    c /= double(nbrs.size());
-    Matrix3d C = Matrix3d::Zero();
-    for (const Vector3d& n : nbrs) C += (n - c) * (n - c).transpose();
-    Eigen::SelfAdjointEigenSolver<Matrix3d> es;
-    es.computeDirect(C);
-    const Vector3d normal = es.eigenvectors().col(0);
-    // Neighbours along a line (one scan ring) leave the normal undetermined: reject them.
-    const double spread2 = params_.min_plane_spread * params_.min_plane_spread;
-    if (es.eigenvalues()[1] < spread2 * double(nbrs.size())) continue;
-    bool planar = true;
-    for (const Vector3d& n : nbrs)
-      planar = planar && std::abs(normal.dot(n - c)) <= params_.plane_threshold;
-    if (!planar) continue;
-    const double r = normal.dot(q - c);
+    std::optional<PlaneFit> plane =
+        PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
+    if (!plane) {
+      // Neighbours along a line are most often one scan ring of the ground (rings a metre or
+      // more apart far from a low LiDAR): a wider neighbourhood reaches the next ring.
+      if (params_.wide_neighbours <= params_.num_neighbours) continue;
+      map.nearest(q, params_.wide_neighbours, params_.max_neighbour_distance, nbrs);
+      plane = PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
+      if (!plane) continue;
+    }
+    // A plane fitted to one scan ring contains the viewing ray (a ring is a cone about the
+    // LiDAR): such grazing planes are most often false (a ring across a wall looks like a
+    // horizontal plane) and pin the attitude to the ring's height. Keep planes seen at an angle.
+    const Vector3d ray = (q - origin).normalized();
+    const Vector3d normal = plane->normal();
+    if (std::abs(normal.dot(ray)) < min_incidence_sin) continue;
+    const double r = normal.dot(q - plane->centroid);
     if (std::abs(r) > params_.max_residual) continue;
     const MeasurementRow H = plane_jacobian(x, p, normal);
     CompactRow h;
     for (int b = 0; b < 4; ++b) h.segment<3>(3 * b) = H.segment<3>(kMeasuredBlocks[b]);
     m.H.push_back(h);
     m.r.push_back(r);
+    m.w.push_back(params_.lidar_noise /
+                  (params_.lidar_noise + plane->height_variance(q, params_.map_noise)));
   }
   return m;
 }
@@ -247,9 +280,12 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
         Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
     Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
     double sq = 0.0;
+    const double c2 = params_.robust_scale * params_.robust_scale;
     for (std::size_t i = 0; i < m.r.size(); ++i) {
-      HtH.noalias() += m.H[i].transpose() * m.H[i];
-      Htr.noalias() += m.H[i].transpose() * m.r[i];
+      // Cauchy weight (iteratively reweighted): large residuals count less.
+      const double w = m.w[i] * (c2 > 0.0 ? 1.0 / (1.0 + m.r[i] * m.r[i] / c2) : 1.0);
+      HtH.noalias() += w * m.H[i].transpose() * m.H[i];
+      Htr.noalias() += w * m.H[i].transpose() * m.r[i];
       sq += m.r[i] * m.r[i];
     }
     result.residual_rms = std::sqrt(sq / double(m.r.size()));

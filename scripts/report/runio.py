@@ -17,7 +17,8 @@ TIMESERIES_OPTIONAL = ["err_roll_deg", "err_pitch_deg", "lateral_err_m"]
 
 # updates.csv: one row per Localizer update (one LiDAR slice).
 UPDATES_REQUIRED = ["t", "latency_ms", "iterations", "matches", "degenerate_dirs"]
-UPDATES_OPTIONAL = ["residual_m", "points"]
+UPDATES_OPTIONAL = ["residual_m", "points", "corr_rx_deg", "corr_ry_deg", "corr_rz_deg",
+                    "corr_x_m", "corr_y_m", "corr_z_m"]
 
 # Renders the C++ side writes into the run folder (all optional for the report).
 RENDER_FILES = ["top.png", "map.png", "cones.png"]

@@ -39,11 +39,15 @@ void write_timeseries(const fs::path& path, const std::vector<TimeseriesRow>& ro
 
 void write_updates(const fs::path& path, const std::vector<SliceRecord>& slices) {
   std::ofstream out = open_out(path);
-  out << "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points\n";
+  out << "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
+         "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m\n";
   char line[256];
   for (const SliceRecord& s : slices) {
-    std::snprintf(line, sizeof line, "%.5f,%.4f,%d,%d,%d,%.6f,%d\n", s.t, s.latency_ms,
-                  s.iterations, s.matches, s.degenerate_dirs, s.residual_m, s.points);
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    const Eigen::Matrix<double, 6, 1>& c = s.correction;
+    std::snprintf(line, sizeof line, "%.5f,%.4f,%d,%d,%d,%.6f,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+                  s.t, s.latency_ms, s.iterations, s.matches, s.degenerate_dirs, s.residual_m,
+                  s.points, kDeg * c[0], kDeg * c[1], kDeg * c[2], c[3], c[4], c[5]);
     out << line;
   }
 }

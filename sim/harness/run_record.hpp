@@ -30,6 +30,8 @@ struct SliceRecord {
   int degenerate_dirs = 0;  ///< degenerate pose directions
   double residual_m = 0.0;  ///< m, residual RMS at the last iteration
   int points = 0;           ///< points offered to the update
+  Eigen::Matrix<double, 6, 1> correction =
+      Eigen::Matrix<double, 6, 1>::Zero();  ///< rad, m: pose change of the update vs prediction
 };
 
 struct RunRecord {

@@ -190,6 +190,7 @@ void Runner::feedCore() {
         s.degenerate_dirs = u.degenerate_directions;
         s.residual_m = u.residual_rms;
         s.points = u.points;
+        s.correction = u.correction;
       }
       rec_.slices.push_back(s);
     }

@@ -37,7 +37,14 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("plane_threshold", s.plane_threshold, Range::above(0), "m");
   b.field("min_plane_spread", s.min_plane_spread, Range::at_least(0), "m, across the main line");
   b.field("max_residual", s.max_residual, Range::above(0), "m");
+  b.field("wide_neighbours", s.wide_neighbours, Range::at_least(0),
+          "second, wider plane fit when the first neighbours lie on a line (0 = off)");
+  b.field("min_incidence", s.min_incidence, Range::at_least(0),
+          "rad, angle between the ray and a matched plane");
+  b.field("robust_scale", s.robust_scale, Range::at_least(0),
+          "m, Cauchy residual weights (0 = off)");
   b.field("lidar_noise", s.lidar_noise, Range::above(0), "m^2");
+  b.field("map_noise", s.map_noise, Range::at_least(0), "m^2, map points across their surface");
   b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
   b.field("convergence", s.convergence, Range::above(0), "error-state step norm");
   b.field("downsample_voxel", s.downsample_voxel, Range::at_least(0), "m (0 = off)");

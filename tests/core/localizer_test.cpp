@@ -8,8 +8,10 @@
 #include <Eigen/Eigenvalues>
 
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "limo/kinematics.hpp"
 #include "limo/so3.hpp"
@@ -163,6 +165,65 @@ TEST(LocalizerModel, SaturatedAxisInflatesProcessNoise) {
 
 // Plane-only scene: x, y and yaw are unobservable; the update must keep them at the
 // prediction even when the prior correlates them with the observable directions.
+TEST(PlaneFit, RecoversAKnownPlaneAndRejectsLinesAndNonPlanarSets) {
+  // Points of the plane n.x = 2 with n = (1, 2, 2)/3, on a 3 x 3 grid in the plane.
+  const Vector3d n = Vector3d(1, 2, 2) / 3.0;
+  const Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+  std::vector<Vector3d> grid;
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j) grid.push_back(2.0 * n + 0.3 * i * u + 0.5 * j * v);
+  const std::optional<limo::PlaneFit> p = limo::PlaneFit::fit(grid, 0.05, 0.01);
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(std::abs(p->normal().dot(n)), 1.0, 1e-12);
+  EXPECT_NEAR(p->centroid.dot(n), 2.0, 1e-12);
+  // Scatter along the in-plane axes: 9 points at +-0.3 (6 of them) and +-0.5 (6 of them).
+  EXPECT_NEAR(p->scatter[1], 6 * 0.09, 1e-12);
+  EXPECT_NEAR(p->scatter[2], 6 * 0.25, 1e-12);
+  // One scan ring: points on a line (plus 1 cm of sideways wobble) are not a plane.
+  std::vector<Vector3d> line;
+  for (int i = 0; i < 5; ++i) line.push_back(0.2 * i * u + 0.01 * (i % 2) * v);
+  EXPECT_FALSE(limo::PlaneFit::fit(line, 0.05, 0.1));
+  // A point 5 cm off the plane with a 2 cm threshold.
+  grid.push_back(2.05 * n);
+  EXPECT_FALSE(limo::PlaneFit::fit(grid, 0.05, 0.02));
+}
+
+TEST(PlaneFit, HeightVarianceMatchesMonteCarlo) {
+  // Five neighbours in a thin patch (one ring and a stray point), each with noise of
+  // sigma across the plane z = 0; the height of the fitted plane at query points inside and
+  // outside the patch, over many draws, against the closed-form prediction variance.
+  const std::vector<Vector3d> xy = {
+      {0, 0, 0}, {0.2, 0, 0}, {0.4, 0, 0}, {0.6, 0, 0}, {0.3, 0.15, 0}};
+  const std::vector<Vector3d> queries = {{0.3, 0.03, 0}, {0.3, 0.6, 0}, {1.5, 0, 0}};
+  const double sigma = 1e-3;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const int trials = 20000;
+  std::vector<double> sum(queries.size(), 0.0), sum2(queries.size(), 0.0);
+  std::vector<double> predicted(queries.size(), 0.0);
+  for (int t = 0; t < trials; ++t) {
+    std::vector<Vector3d> pts = xy;
+    for (Vector3d& p : pts) p.z() += noise(rng);
+    const std::optional<limo::PlaneFit> p = limo::PlaneFit::fit(pts, 0.01, 0.1);
+    ASSERT_TRUE(p);
+    for (std::size_t k = 0; k < queries.size(); ++k) {
+      // Height of the plane above the query point, along z.
+      const Vector3d nrm = p->normal();
+      const double h = nrm.dot(p->centroid - queries[k]) / nrm.z();
+      sum[k] += h;
+      sum2[k] += h * h;
+      if (t == 0) predicted[k] = p->height_variance(queries[k], sigma * sigma);
+    }
+  }
+  for (std::size_t k = 0; k < queries.size(); ++k) {
+    const double mean = sum[k] / trials;
+    const double var = sum2[k] / trials - mean * mean;
+    EXPECT_NEAR(var / predicted[k], 1.0, 0.05) << "query " << k;
+  }
+  // Extrapolating across the thin patch is far less certain than inside it.
+  EXPECT_GT(predicted[1], 5.0 * predicted[0]);
+}
+
 TEST(LocalizerDegeneracy, PlaneOnlySceneKeepsUnobservableDirectionsAtPrediction) {
   limo::MapperParams mp;
   limo::Mapper map(mp);

@@ -125,7 +125,9 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
             "err_roll_deg,err_pitch_deg,lateral_err_m");
   std::ifstream up(*dir_ / "a/updates.csv");
   std::getline(up, header);
-  EXPECT_EQ(header, "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points");
+  EXPECT_EQ(header,
+            "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
+            "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m");
 }
 
 TEST(Export, WritesOneScanPerRevolutionAndEveryImuSample) {

@@ -7,6 +7,7 @@
 //   extrinsic rotation of L in B, extrinsic translation of L in B.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -38,6 +39,25 @@ using MeasurementRow = Eigen::Matrix<double, 1, kStateDim>;
 State boxplus(const State& x, const ErrorState& dx);
 /// a [-] b: the dx with boxplus(b, dx) == a.
 ErrorState boxminus(const State& a, const State& b);
+
+/// A plane fitted to map neighbours (the point-to-plane measurement's model).
+struct PlaneFit {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< m
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< columns: normal, across, along
+  Eigen::Vector3d scatter = Eigen::Vector3d::Zero();   ///< m^2, sum of squares along each axis
+  int n = 0;                                           ///< points fitted
+
+  /// Least-squares plane; nullopt when the points lie along a line (spread across their main
+  /// line below min_spread, m) or one is farther than max_distance (m) from the plane.
+  static std::optional<PlaneFit> fit(std::span<const Eigen::Vector3d> points, double min_spread,
+                                     double max_distance);
+  Eigen::Vector3d normal() const { return axes.col(0); }
+  /// Variance of the plane's height at q when each fitted point has the given variance across
+  /// the surface: the least-squares prediction variance s^2 (1/n + d1^2/S1 + d2^2/S2), with
+  /// d_k the in-plane offset of q from the centroid along axis k and S_k its scatter. A thin
+  /// patch (one scan ring) extrapolated across its line gets a large variance.
+  double height_variance(const Eigen::Vector3d& q, double point_variance) const;
+};
 
 /// Diagnostics of one update.
 struct LocalizerResult {

@@ -37,8 +37,12 @@ struct LocalizerParams {
   double plane_threshold = 0.1;         ///< m, max distance of any neighbour to the fitted plane
   double min_plane_spread = 0.05;       ///< m, min std of the neighbours across their main line
   double max_residual = 1.0;            ///< m, point-to-plane residuals above this are not matches
-  double lidar_noise = 1e-3;            ///< m^2, variance of one point-to-plane residual
-  int max_iterations = 4;               ///< IEKF iterations (original: 3 + 1)
+  int wide_neighbours = 20;    ///< neighbours of a second, wider fit when the first lie on a line
+  double min_incidence = 0.0;  ///< rad, planes seen closer to edge-on than this are not matched
+  double robust_scale = 0.0;  ///< m, Cauchy scale of the residual weights (0 = plain least squares)
+  double lidar_noise = 1e-3;  ///< m^2, variance of one point-to-plane residual
+  double map_noise = 4e-4;  ///< m^2, variance of a map point across its surface (plane-fit weight)
+  int max_iterations = 4;   ///< IEKF iterations (original: 3 + 1)
   double convergence = 1e-3;      ///< norm of the error-state step below which iterating stops
   double downsample_voxel = 0.5;  ///< m, voxel filter on a slice before matching (0 = off)
   int max_points = 0;    ///< after the voxel filter, keep at most this many (evenly; 0 = all)
