@@ -1050,10 +1050,11 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   const std::int32_t far = diff < 0.f ? n.right : n.left;
   const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
   // The far child is likely needed after the near one: start loading it now.
-  const bool visit_far = far != kNone && far_d2 <= worst * kBoundSlack;
-  if (visit_far) __builtin_prefetch(&nodes_[far]);
-  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
-  if (visit_far) {
+  if (far != kNone && far_d2 <= worst * kBoundSlack) __builtin_prefetch(&nodes_[far]);
+  if (near != kNone && cell_d2 <= worst * kBoundSlack)
+    knn_rec(near, q, k, worst, cell_d2, offset, out);
+  // Decided after the near side: `worst` has shrunk meanwhile.
+  if (far != kNone && far_d2 <= worst * kBoundSlack) {
     const float saved = offset[axis];
     offset[axis] = diff;
     knn_rec(far, q, k, worst, far_d2, offset, out);
