@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -132,6 +133,8 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   nodes_.clear();
   meta_.clear();
   free_.clear();
+  buckets_.clear();
+  free_buckets_.clear();
   stats_ = {};
   std::vector<Eigen::Vector3f> pts;
   pts.reserve(points.size());
@@ -142,8 +145,9 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
       ++stats_.rejected_nonfinite;
     }
   }
-  nodes_.reserve(pts.size());
-  meta_.reserve(pts.size());
+  nodes_.reserve(2 * pts.size() / (kBucket / 2) + 1);
+  meta_.reserve(2 * pts.size() / (kBucket / 2) + 1);
+  buckets_.reserve(pts.size() / (kBucket / 2) + 1);
   voxels_.clear();
   voxels_valid_ = false;  // indexed below in one pass, if the points allow it
   root_ = kNone;
@@ -222,7 +226,16 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vect
                                        const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return idx;
   if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
-  if (hi - lo == 1) return insert_rec(idx, pts[lo]);
+  const auto share = std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo);
+  if (nodes_[idx].leaf) {
+    // A bucket with room takes the points; a full one is split (rebuilt with them,
+    // which also drops its deleted slots).
+    if (buckets_[std::size_t(nodes_[idx].left)].count + share.size() <= kBucket) {
+      append_to_leaf(idx, share);
+      return idx;
+    }
+    return rebuild(idx, share);
+  }
   push_down(idx);
   const int axis = nodes_[idx].axis;
   const float split = nodes_[idx].split;
@@ -232,22 +245,19 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vect
                      [axis, split](const Eigen::Vector3f& p) { return p[axis] < split; }) -
       first);
   const std::int32_t left = nodes_[idx].left, right = nodes_[idx].right;
-  const double added = double(hi - lo);
-  const double size_after = double(meta_[idx].size) + added;
+  const double size_after = double(meta_[idx].size) + double(hi - lo);
   if (size_after >= double(params_.min_rebuild_size)) {
     const double left_after = (left == kNone ? 0.0 : double(meta_[left].size)) + double(mid - lo);
     const double right_after =
         (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
-    const bool unbalanced =
-        std::max(left_after, right_after) > params_.alpha_balance * (size_after - 1.0);
+    const bool unbalanced = std::max(left_after, right_after) > params_.alpha_balance * size_after;
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted)
-      return rebuild(idx, std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo));
+    if (unbalanced || too_deleted) return rebuild(idx, share);
   }
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
-  for (std::size_t i = lo; i < hi; ++i) {
-    bmin = bmin.cwiseMin(pts[i]);
-    bmax = bmax.cwiseMax(pts[i]);
+  for (const auto& p : share) {
+    bmin = bmin.cwiseMin(p);
+    bmax = bmax.cwiseMax(p);
   }
   Eigen::Vector3f left_max = cell_max, right_min = cell_min;
   left_max[axis] = split;
@@ -363,7 +373,7 @@ std::vector<Eigen::Vector3f> IkdTree::points() const {
 
 // ---------------------------------------------------------------- construction
 
-std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
+std::int32_t IkdTree::new_node() {
   std::int32_t idx;
   if (!free_.empty()) {
     idx = free_.back();
@@ -375,29 +385,75 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
     nodes_.emplace_back();
     meta_.emplace_back();
   }
-  Node& n = nodes_[idx];
-  n.left = kNone;
-  n.right = kNone;
-  n.axis = 0;
-  n.deleted = false;
-  n.tree_deleted = false;
-  n.touched = false;
-  n.replaced = false;
-  n.point = p;
+  nodes_[idx] = Node{};
   Meta& m = meta_[idx];
-  m.size = 1;
-  m.invalid = 0;
-  m.box_min = p;
-  m.box_max = p;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  m.cell_min.setConstant(-kInf);
+  m.cell_max.setConstant(kInf);
   m.parent = kNone;
-  index_point(idx);
+  m.size = 0;
+  m.invalid = 0;
   return idx;
 }
 
-/// Balanced build of pts[lo, hi): split at the median of the widest axis.
+/// A leaf over pts (at most kBucket of them) with the cell [cell_min, cell_max].
+std::int32_t IkdTree::new_leaf(std::span<const Eigen::Vector3f> pts,
+                               const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
+  const std::int32_t idx = new_node();
+  std::int32_t b;
+  if (!free_buckets_.empty()) {
+    b = free_buckets_.back();
+    free_buckets_.pop_back();
+  } else {
+    if (buckets_.size() >= std::size_t(std::numeric_limits<Handle>::max() / kBucket))
+      throw std::length_error("IkdTree: too many buckets");
+    b = std::int32_t(buckets_.size());
+    buckets_.emplace_back();
+  }
+  Bucket& bucket = buckets_[std::size_t(b)];
+  bucket = Bucket{};
+  bucket.owner = idx;
+  // Unused slots hold +inf: the kNN scan may compute their (infinite) distance.
+  bucket.x.fill(kInf);
+  bucket.y.fill(kInf);
+  bucket.z.fill(kInf);
+  Node& n = nodes_[idx];
+  n.leaf = true;
+  n.left = b;
+  Meta& m = meta_[idx];
+  m.cell_min = cell_min;
+  m.cell_max = cell_max;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  append_to_leaf(idx, pts);
+  return idx;
+}
+
+/// Appends pts to a leaf with room for them; updates its counts and box, and indexes.
+void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Eigen::Vector3f> pts) {
+  const std::int32_t b = nodes_[leaf].left;
+  Bucket& bucket = buckets_[std::size_t(b)];
+  Meta& m = meta_[leaf];
+  for (const auto& p : pts) {
+    const std::uint32_t s = bucket.count++;
+    bucket.set(s, p);
+    m.box_min = m.box_min.cwiseMin(p);
+    m.box_max = m.box_max.cwiseMax(p);
+    index_point(b * Handle(kBucket) + Handle(s));
+  }
+  m.size = bucket.count;
+  nodes_[leaf].tree_deleted = m.invalid == m.size;
+}
+
+/// Balanced build of pts[lo, hi): split at the median of the widest axis until at
+/// most kBucket points are left for a leaf.
 std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
                                 const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return kNone;
+  if (hi - lo <= kBucket) {
+    return new_leaf(std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo), cell_min, cell_max);
+  }
   Eigen::Vector3f mn = pts[lo], mx = pts[lo];
   for (std::size_t i = lo + 1; i < hi; ++i) {
     mn = mn.cwiseMin(pts[i]);
@@ -410,8 +466,9 @@ std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t l
       pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
       pts.begin() + std::ptrdiff_t(hi),
       [axis](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[axis] < b[axis]; });
-  const std::int32_t idx = new_node(pts[mid]);
+  // [lo, mid) <= split <= [mid, hi) on the axis.
   const float split = pts[mid][axis];
+  const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
   meta_[idx].cell_min = cell_min;
@@ -420,7 +477,7 @@ std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t l
   left_max[axis] = split;
   right_min[axis] = split;
   const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max);
-  const std::int32_t right = build_rec(pts, mid + 1, hi, right_min, cell_max);
+  const std::int32_t right = build_rec(pts, mid, hi, right_min, cell_max);
   set_child(idx, true, left);
   set_child(idx, false, right);
   pull_up(idx);
@@ -441,48 +498,60 @@ void IkdTree::collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out)
   if (idx == kNone) return;
   const Node& n = nodes_[idx];
   if (n.tree_deleted) return;
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1)
+      out.push_back(b.point(std::uint32_t(std::countr_zero(live))));
+    return;
+  }
   collect_valid(n.left, out);
-  if (!n.deleted) out.push_back(n.point);
   collect_valid(n.right, out);
 }
 
 void IkdTree::free_subtree(std::int32_t idx) {
   if (idx == kNone) return;
-  free_subtree(nodes_[idx].left);
-  free_subtree(nodes_[idx].right);
+  if (nodes_[idx].leaf) {
+    buckets_[std::size_t(nodes_[idx].left)].owner = kNone;
+    free_buckets_.push_back(nodes_[idx].left);
+  } else {
+    free_subtree(nodes_[idx].left);
+    free_subtree(nodes_[idx].right);
+  }
   free_.push_back(idx);
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
 std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nodes = meta_[idx].size;
+  const std::size_t slots = meta_[idx].size;
   std::vector<Eigen::Vector3f> pts;
   pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
   collect_valid(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
-  ++stats_.rebuilds;
-  stats_.rebuilt_nodes += nodes;
-  stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
+  if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
+  ++stats_.rebuilds;
+  stats_.rebuilt_nodes += slots;
+  stats_.largest_rebuild = std::max(stats_.largest_rebuild, slots);
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.rebuild_seconds += dt;
-  if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+  if (slots >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
   return root;
 }
 
-/// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated.
+/// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated. A leaf
+/// is rebuilt (compacted) when its deleted slots pass the delete criterion.
 bool IkdTree::needs_rebuild(std::int32_t idx) const {
   const Node& n = nodes_[idx];
   const Meta& m = meta_[idx];
+  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
+  if (n.leaf) return too_deleted;
   if (m.size < params_.min_rebuild_size) return false;
   const double left = n.left == kNone ? 0.0 : double(meta_[n.left].size);
   const double right = n.right == kNone ? 0.0 : double(meta_[n.right].size);
-  const double children = double(m.size) - 1.0;
-  const bool unbalanced = std::max(left, right) > params_.alpha_balance * children;
-  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
+  const bool unbalanced = std::max(left, right) > params_.alpha_balance * double(m.size);
   return unbalanced || too_deleted;
 }
 
@@ -495,7 +564,7 @@ std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
     changed = true;
     return rebuild(idx, {});
   }
-  if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
+  if (nodes_[idx].tree_deleted || nodes_[idx].leaf) return idx;  // nothing to check below
   bool below = false;
   const std::int32_t left = rebalance(nodes_[idx].left, below);
   set_child(idx, true, left);
@@ -511,40 +580,50 @@ std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
 /// Hands the lazy `tree_deleted` label to the children (paper: "push down").
 void IkdTree::push_down(std::int32_t idx) {
   const Node& n = nodes_[idx];
-  if (!n.tree_deleted) return;
+  if (!n.tree_deleted || n.leaf) return;
   for (const std::int32_t c : {n.left, n.right}) {
     if (c != kNone && !nodes_[c].tree_deleted) mark_subtree_deleted(c);
   }
 }
 
-/// Recomputes a node's counts, valid-point box and label from its children ("pull up").
+/// Recomputes a node's counts, valid-point box and label from its children or its
+/// bucket ("pull up").
 void IkdTree::pull_up(std::int32_t idx) {
   Node& n = nodes_[idx];
   Meta& m = meta_[idx];
-  m.size = 1;
-  m.invalid = n.deleted ? 1 : 0;
-  if (n.deleted) {
-    m.box_min.setConstant(kInf);
-    m.box_max.setConstant(-kInf);
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    m.size = b.count;
+    m.invalid = std::uint32_t(std::popcount(b.deleted & b.used_mask()));
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const Eigen::Vector3f p = b.point(std::uint32_t(std::countr_zero(live)));
+      m.box_min = m.box_min.cwiseMin(p);
+      m.box_max = m.box_max.cwiseMax(p);
+    }
   } else {
-    m.box_min = n.point;
-    m.box_max = n.point;
-  }
-  for (const std::int32_t c : {n.left, n.right}) {
-    if (c == kNone) continue;
-    const Meta& child = meta_[c];
-    m.size += child.size;
-    m.invalid += child.invalid;
-    m.box_min = m.box_min.cwiseMin(child.box_min);
-    m.box_max = m.box_max.cwiseMax(child.box_max);
+    m.size = 0;
+    m.invalid = 0;
+    for (const std::int32_t c : {n.left, n.right}) {
+      if (c == kNone) continue;
+      const Meta& child = meta_[c];
+      m.size += child.size;
+      m.invalid += child.invalid;
+      m.box_min = m.box_min.cwiseMin(child.box_min);
+      m.box_max = m.box_max.cwiseMax(child.box_max);
+    }
   }
   n.tree_deleted = m.invalid == m.size;
 }
 
 void IkdTree::mark_subtree_deleted(std::int32_t idx) {
   Node& n = nodes_[idx];
-  n.deleted = true;
   n.tree_deleted = true;
+  if (n.leaf) {
+    Bucket& b = buckets_[std::size_t(n.left)];
+    b.deleted = b.used_mask();
+  }
   Meta& m = meta_[idx];
   m.invalid = m.size;
   m.box_min.setConstant(kInf);
@@ -552,47 +631,6 @@ void IkdTree::mark_subtree_deleted(std::int32_t idx) {
 }
 
 // ---------------------------------------------------------------- updates
-
-/// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
-/// subtree will have after the insertion, so the topmost node that would break them
-/// is rebuilt (with p) at once and nothing below it is touched; on the way back the
-/// counts and box are updated incrementally (a valid point only adds to them).
-std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
-  if (idx == kNone) return new_node(p);
-  push_down(idx);
-  const Node& n = nodes_[idx];
-  const int axis = n.axis;
-  const bool go_left = p[axis] < n.split;
-  const std::int32_t child = go_left ? n.left : n.right;
-  const std::int32_t other = go_left ? n.right : n.left;
-  const double size_after = double(meta_[idx].size) + 1.0;
-  if (size_after >= double(params_.min_rebuild_size)) {
-    const double child_after = (child == kNone ? 0.0 : double(meta_[child].size)) + 1.0;
-    const double other_size = other == kNone ? 0.0 : double(meta_[other].size);
-    const bool unbalanced =
-        std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
-    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted) return rebuild(idx, {&p, 1});
-  }
-  const std::int32_t updated = insert_rec(child, p);
-  if (child == kNone) {
-    // A new leaf: its cell is this node's cell on p's side of the split.
-    Node& leaf = nodes_[updated];
-    leaf.axis = std::uint8_t((axis + 1) % 3);
-    leaf.split = p[leaf.axis];
-    Meta& lm = meta_[updated];
-    lm.cell_min = meta_[idx].cell_min;
-    lm.cell_max = meta_[idx].cell_max;
-    (go_left ? lm.cell_max : lm.cell_min)[axis] = nodes_[idx].split;
-  }
-  set_child(idx, go_left, updated);
-  Meta& m = meta_[idx];
-  m.size += 1;
-  m.box_min = m.box_min.cwiseMin(p);
-  m.box_max = m.box_max.cwiseMax(p);
-  nodes_[idx].tree_deleted = false;
-  return idx;
-}
 
 template <class Classify, class Match>
 std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
@@ -618,15 +656,22 @@ std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const
     nodes_[idx].touched = true;
     return removed;
   }
-  push_down(idx);
   std::size_t removed = 0;
-  if (!nodes_[idx].deleted && match(nodes_[idx].point)) {
-    nodes_[idx].deleted = true;
-    unindex_point(idx);
-    ++removed;
+  if (nodes_[idx].leaf) {
+    const std::int32_t b = nodes_[idx].left;
+    Bucket& bucket = buckets_[std::size_t(b)];
+    for (std::uint32_t live = bucket.live_mask(); live != 0; live &= live - 1) {
+      const auto slot = std::uint32_t(std::countr_zero(live));
+      if (!match(bucket.point(slot))) continue;
+      unindex_point(b * Handle(kBucket) + Handle(slot));
+      bucket.deleted |= std::uint32_t(1) << slot;
+      ++removed;
+    }
+  } else {
+    push_down(idx);
+    removed += erase_rec(nodes_[idx].left, classify, match);
+    removed += erase_rec(nodes_[idx].right, classify, match);
   }
-  removed += erase_rec(nodes_[idx].left, classify, match);
-  removed += erase_rec(nodes_[idx].right, classify, match);
   if (removed > 0) {
     pull_up(idx);
     nodes_[idx].touched = true;
@@ -760,7 +805,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
   std::vector<Eigen::Vector3f> adds, in_voxel;
   std::vector<double> add_d2;
   std::vector<bool> add_from_batch;
-  std::vector<std::int32_t> replaced;  // nodes whose point already came from this batch
+  std::vector<Handle> replaced;  // slots whose point already came from this batch
   const auto queue = [&](const Eigen::Vector3f& p, double d2, bool from_batch) {
     adds.push_back(p);
     add_d2.push_back(d2);
@@ -768,13 +813,14 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     return kQueued - std::int32_t(adds.size() - 1);
   };
   // The look-ups are random accesses into large arrays: start loading the table slot
-  // 16 points ahead and the node 8 points ahead (hints only, never a result).
+  // 16 points ahead and the bucket 8 points ahead (hints only, never a result).
   constexpr std::size_t kSlotAhead = 16, kNodeAhead = 8;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
     if (i + kNodeAhead < points.size()) {
       const std::int32_t* ahead = voxels_.find(keys[i + kNodeAhead]);
-      if (ahead != nullptr && *ahead >= 0) __builtin_prefetch(&nodes_[std::size_t(*ahead)]);
+      if (ahead != nullptr && *ahead >= 0)
+        __builtin_prefetch(&buckets_[std::size_t(*ahead) / kBucket]);
     }
     const Eigen::Vector3f& p = points[i];
     if (!is_finite(p)) {
@@ -809,27 +855,29 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    const std::int32_t idx = *entry;
-    if (!(d2 < squared_distance_to_centre(nodes_[idx].point, cells[i], voxel))) continue;
-    if (!nodes_[idx].replaced) {
+    const Handle h = *entry;
+    if (!(d2 < squared_distance_to_centre(point_at(h), cells[i], voxel))) continue;
+    Bucket& bucket = buckets_[std::size_t(h) / kBucket];
+    const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    if ((bucket.replaced & bit) == 0) {
       ++added;
-      nodes_[idx].replaced = true;
-      replaced.push_back(idx);
+      bucket.replaced |= bit;
+      replaced.push_back(h);
     }
-    if (in_cell(idx, p)) {
-      replace_point(idx, p);
+    if (in_cell(bucket.owner, p)) {
+      replace_point(h, p);
     } else {
-      delete_node(idx);
+      delete_handle(h);
       *entry = queue(p, d2, true);
       ++erased;
     }
   }
-  for (const std::int32_t idx : replaced) nodes_[idx].replaced = false;
+  for (const Handle h : replaced) buckets_[std::size_t(h) / kBucket].replaced = 0;
   if (erased > 0) {
     bool changed = false;
     set_root(rebalance(root_, changed));
   }
-  add_batch(adds);  // new_node() replaces the kQueued entries by the node indices
+  add_batch(adds);  // index_point() replaces the kQueued entries by the handles
   return added;
 }
 
@@ -838,10 +886,15 @@ bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
   return (p.array() >= m.cell_min.array()).all() && (p.array() <= m.cell_max.array()).all();
 }
 
-/// Moves a valid node's point to p (inside its cell) and widens the boxes above it.
-void IkdTree::replace_point(std::int32_t idx, const Eigen::Vector3f& p) {
-  nodes_[idx].point = p;
-  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+Eigen::Vector3f IkdTree::point_at(Handle h) const {
+  return buckets_[std::size_t(h) / kBucket].point(std::uint32_t(h) % kBucket);
+}
+
+/// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
+void IkdTree::replace_point(Handle h, const Eigen::Vector3f& p) {
+  Bucket& b = buckets_[std::size_t(h) / kBucket];
+  b.set(std::uint32_t(h) % kBucket, p);
+  for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
     Meta& m = meta_[i];
     if ((p.array() >= m.box_min.array()).all() && (p.array() <= m.box_max.array()).all())
       break;  // every box above contains this one
@@ -850,11 +903,13 @@ void IkdTree::replace_point(std::int32_t idx, const Eigen::Vector3f& p) {
   }
 }
 
-/// Lazily deletes one valid node: counts and labels up to the root, which is marked
-/// for the rebalance() check (the boxes stay supersets until the next pull_up).
-void IkdTree::delete_node(std::int32_t idx) {
-  nodes_[idx].deleted = true;
-  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+/// Lazily deletes one valid point: counts and labels up to the root, whose path is
+/// marked for the rebalance() check (the boxes stay supersets until the next pull_up).
+/// The caller updates the voxel index.
+void IkdTree::delete_handle(Handle h) {
+  Bucket& b = buckets_[std::size_t(h) / kBucket];
+  b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+  for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
     Meta& m = meta_[i];
     m.invalid += 1;
     nodes_[i].touched = true;
@@ -879,36 +934,42 @@ bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   return true;
 }
 
-void IkdTree::index_point(std::int32_t idx) {
+void IkdTree::index_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
-  if (!voxel_key(nodes_[idx].point, key)) {
+  if (!voxel_key(point_at(h), key)) {
     invalidate_voxels();
     return;
   }
   std::int32_t* entry = voxels_.find(key);
   if (entry == nullptr) {
-    voxels_.assign(key, idx);
+    voxels_.assign(key, h);
   } else if (*entry != kMulti) {
-    *entry = idx;  // a placeholder, or the old node of a point being rebuilt
+    *entry = h;  // a placeholder, or the old slot of a point being rebuilt
   }
 }
 
-/// Drops the entry of a valid node's point that is being deleted (a kMulti entry stays).
-void IkdTree::unindex_point(std::int32_t idx) {
+/// Drops the entry of a valid point that is being deleted (a kMulti entry stays).
+void IkdTree::unindex_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
-  if (!voxel_key(nodes_[idx].point, key)) return;
+  if (!voxel_key(point_at(h), key)) return;
   const std::int32_t* entry = voxels_.find(key);
-  if (entry != nullptr && *entry == idx) voxels_.erase(key);
+  if (entry != nullptr && *entry == h) voxels_.erase(key);
 }
 
 /// Drops the index entries of the valid points below idx (before a lazy delete).
 void IkdTree::unindex_subtree(std::int32_t idx) {
   if (!voxels_valid_ || idx == kNone || nodes_[idx].tree_deleted) return;
-  if (!nodes_[idx].deleted) unindex_point(idx);
-  unindex_subtree(nodes_[idx].left);
-  unindex_subtree(nodes_[idx].right);
+  const Node& n = nodes_[idx];
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1)
+      unindex_point(n.left * Handle(kBucket) + std::countr_zero(live));
+    return;
+  }
+  unindex_subtree(n.left);
+  unindex_subtree(n.right);
 }
 
 void IkdTree::invalidate_voxels() {
@@ -916,21 +977,23 @@ void IkdTree::invalidate_voxels() {
   voxels_.clear();
 }
 
-/// Indexes every point after build() (all nodes live, none free); false (index
-/// cleared) if a point lies beyond the packed key range.
+/// Indexes every point after build() (all buckets live, no slot deleted); false
+/// (index cleared) if a point lies beyond the packed key range.
 bool IkdTree::reindex_all() {
   voxels_.clear();
   if (params_.downsample_voxel <= 0.0) return false;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    std::uint64_t key;
-    if (!voxel_key(nodes_[i].point, key)) {
-      voxels_.clear();
-      return false;
-    }
-    if (std::int32_t* entry = voxels_.find(key)) {
-      *entry = kMulti;
-    } else {
-      voxels_.assign(key, std::int32_t(i));
+  for (std::size_t b = 0; b < buckets_.size(); ++b) {
+    for (std::uint32_t s = 0; s < buckets_[b].count; ++s) {
+      std::uint64_t key;
+      if (!voxel_key(buckets_[b].point(s), key)) {
+        voxels_.clear();
+        return false;
+      }
+      if (std::int32_t* entry = voxels_.find(key)) {
+        *entry = kMulti;
+      } else {
+        voxels_.assign(key, Handle(b) * Handle(kBucket) + Handle(s));
+      }
     }
   }
   return true;
@@ -1023,37 +1086,24 @@ void IkdTree::VoxelTable::grow() {
 /// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
 /// distance from q to the cell of the subtree, built from the per-axis offsets
 /// `offset` to the split planes crossed so far (left subtree <= split <= right
-/// subtree on the node's axis, kept by build and insert). A far child is entered
-/// only if its cell can still hold a point nearer than `worst`, so it is not even
-/// loaded from memory otherwise. `out` is kept sorted.
+/// subtree on the node's axis, kept by build and insert). A child is entered only if
+/// its cell can still hold a point nearer than `worst` (the far one decided after the
+/// near one has shrunk `worst`), so it is not even loaded from memory otherwise.
+/// `out` is kept sorted.
 void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
                       float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
   const Node& n = nodes_[idx];
   if (n.tree_deleted) return;
-  if (!n.deleted) {
-    const float d2 = squared_distance(n.point, q);
-    if (out.size() < k ? d2 <= worst : d2 < worst) {
-      // Insertion sort into the (short) sorted list, dropping the k-th if full.
-      std::size_t i = out.size();
-      if (i < k) {
-        out.push_back(Neighbor{n.point, d2});
-      } else {
-        out[--i] = Neighbor{n.point, d2};
-      }
-      for (; i > 0 && out[i - 1].squared_distance > d2; --i) std::swap(out[i - 1], out[i]);
-      if (out.size() == k) worst = out.back().squared_distance;
-    }
+  if (n.leaf) {
+    knn_leaf(buckets_[std::size_t(n.left)], q, k, worst, out);
+    return;
   }
   const int axis = n.axis;
   const float diff = q[axis] - n.split;
   const std::int32_t near = diff < 0.f ? n.left : n.right;
   const std::int32_t far = diff < 0.f ? n.right : n.left;
   const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
-  // The far child is likely needed after the near one: start loading it now.
-  if (far != kNone && far_d2 <= worst * kBoundSlack) __builtin_prefetch(&nodes_[far]);
-  if (near != kNone && cell_d2 <= worst * kBoundSlack)
-    knn_rec(near, q, k, worst, cell_d2, offset, out);
-  // Decided after the near side: `worst` has shrunk meanwhile.
+  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
   if (far != kNone && far_d2 <= worst * kBoundSlack) {
     const float saved = offset[axis];
     offset[axis] = diff;
@@ -1062,14 +1112,49 @@ void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k,
   }
 }
 
+/// The leaf scan: all kBucket distances at once (unused slots hold +inf and are
+/// masked out with the deleted ones), then the admitted ones into the sorted list.
+void IkdTree::knn_leaf(const Bucket& b, const Eigen::Vector3f& q, std::size_t k, float& worst,
+                       std::vector<Neighbor>& out) const {
+  std::array<float, kBucket> d2;
+  for (std::uint32_t s = 0; s < kBucket; ++s) {
+    const float dx = b.x[s] - q.x(), dy = b.y[s] - q.y(), dz = b.z[s] - q.z();
+    d2[s] = dx * dx + dy * dy + dz * dz;
+  }
+  std::uint32_t admit = 0;
+  for (std::uint32_t s = 0; s < kBucket; ++s) admit |= std::uint32_t(d2[s] <= worst) << s;
+  for (admit &= b.live_mask(); admit != 0; admit &= admit - 1) {
+    const auto s = std::uint32_t(std::countr_zero(admit));
+    const float d = d2[s];
+    // Full list: only strictly nearer than the k-th enters (the first of ties stays).
+    if (out.size() == k && !(d < worst)) continue;
+    std::size_t i = out.size();
+    if (i < k) {
+      out.push_back(Neighbor{b.point(s), d});
+    } else {
+      out[--i] = Neighbor{b.point(s), d};
+    }
+    for (; i > 0 && out[i - 1].squared_distance > d; --i) std::swap(out[i - 1], out[i]);
+    if (out.size() == k) worst = out.back().squared_distance;
+  }
+}
+
 /// Calls fn on every valid point inside `box`. Descends by the split planes only
-/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes.
+/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes
+/// and the buckets of the leaves it reaches.
 template <class Fn>
 void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
   while (idx != kNone) {
     const Node& n = nodes_[idx];
     if (n.tree_deleted) return;
-    if (!n.deleted && inside(n.point, box)) fn(n.point);
+    if (n.leaf) {
+      const Bucket& b = buckets_[std::size_t(n.left)];
+      for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+        const Eigen::Vector3f p = b.point(std::uint32_t(std::countr_zero(live)));
+        if (inside(p, box)) fn(p);
+      }
+      return;
+    }
     const float split = n.split;
     const bool go_left = n.left != kNone && box.min[n.axis] <= split;
     const bool go_right = n.right != kNone && box.max[n.axis] >= split;
@@ -1080,6 +1165,7 @@ void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) c
 
 int IkdTree::depth_rec(std::int32_t idx) const {
   if (idx == kNone) return 0;
+  if (nodes_[idx].leaf) return 1;
   return 1 + std::max(depth_rec(nodes_[idx].left), depth_rec(nodes_[idx].right));
 }
 

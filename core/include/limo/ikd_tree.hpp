@@ -75,6 +75,10 @@ struct IkdTreeStats {
 /// Equal points (with downsampling off) are kept as separate points.
 class IkdTree {
  public:
+  /// Points per leaf bucket at most (a build fills leaves up to this; an insert into a
+  /// full leaf splits it).
+  static constexpr std::uint32_t kBucket = 16;
+
   explicit IkdTree(IkdTreeParams params = {});
 
   /// Replaces the contents by `points` (no downsampling), as one balanced tree.
@@ -115,33 +119,53 @@ class IkdTree {
   static constexpr std::int32_t kMulti = -2;  // voxel index: the voxel may hold several points
   using VoxelCoords = std::array<std::int64_t, 3>;
 
-  // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
-  // cache line) and what the updates and range queries need besides.
-  struct alignas(32) Node {
-    Eigen::Vector3f point;  // anywhere inside the node's cell (Meta::cell_*)
-    float split = 0.f;      // left subtree <= split <= right subtree on `axis`
-    std::int32_t left = kNone;
+  // A node is split in two parallel arrays: what kNN reads (16 bytes, four nodes per
+  // cache line) and what the updates and range queries need besides. Points live in
+  // the leaves only, in buckets of up to kBucket points.
+  struct alignas(16) Node {
+    float split = 0.f;          // internal: left subtree <= split <= right subtree on `axis`
+    std::int32_t left = kNone;  // internal: children (kNone: empty); leaf: the bucket
     std::int32_t right = kNone;
     std::uint8_t axis = 0;      // split axis
-    bool deleted = false;       // this node's point is deleted
+    bool leaf = false;          // a leaf: `left` indexes buckets_
     bool tree_deleted = false;  // lazy label: the whole subtree is deleted
     bool touched = false;       // visited by the current update; checked by rebalance()
-    bool replaced = false;      // the point came from the current downsampled insert
+  };
+  /// A leaf's points, coordinates in separate arrays (the kNN scan computes all
+  /// kBucket distances at once). Slots at and beyond `count` are unused.
+  struct alignas(64) Bucket {
+    std::array<float, kBucket> x{}, y{}, z{};
+    std::uint32_t count = 0;     // slots in use
+    std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
+    std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
+    std::int32_t owner = kNone;  // the leaf node
+    Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
+    void set(std::uint32_t s, const Eigen::Vector3f& p) {
+      x[s] = p.x();
+      y[s] = p.y();
+      z[s] = p.z();
+    }
+    std::uint32_t used_mask() const {
+      return count >= 32 ? ~std::uint32_t(0) : (std::uint32_t(1) << count) - 1u;
+    }
+    std::uint32_t live_mask() const { return used_mask() & ~deleted; }
   };
   struct Meta {
     Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
     Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
-    // (a superset after an in-place replacement or a delete by index; pull_up tightens)
+    // (a superset after an in-place replacement or a delete by handle; pull_up tightens)
     Eigen::Vector3f cell_min;  // the region the split planes of the ancestors leave to
     Eigen::Vector3f cell_max;  // this subtree (+-inf where unbounded)
     std::int32_t parent = kNone;
-    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
-    std::uint32_t invalid = 0;  // deleted nodes in the subtree
+    std::uint32_t size = 0;     // point slots in the subtree, deleted ones included
+    std::uint32_t invalid = 0;  // deleted slots in the subtree
   };
+  /// A point's place: bucket * kBucket + slot (what the voxel index stores).
+  using Handle = std::int32_t;
 
-  /// Open-addressing hash map, packed voxel key -> node index (linear probing,
+  /// Open-addressing hash map, packed voxel key -> point handle (linear probing,
   /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
-  /// valid point; an entry i means node i holds the voxel's only valid point; kMulti
+  /// valid point; an entry h means handle h holds the voxel's only valid point; kMulti
   /// means any number (a box search decides).
   class VoxelTable {
    public:
@@ -165,7 +189,10 @@ class IkdTree {
   enum class Overlap { kNone, kAll, kSome };
 
   // Tree construction and maintenance.
-  std::int32_t new_node(const Eigen::Vector3f& p);
+  std::int32_t new_node();
+  std::int32_t new_leaf(std::span<const Eigen::Vector3f> pts, const Eigen::Vector3f& cell_min,
+                        const Eigen::Vector3f& cell_max);
+  void append_to_leaf(std::int32_t leaf, std::span<const Eigen::Vector3f> pts);
   std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
                          const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
   void set_root(std::int32_t idx);
@@ -181,7 +208,6 @@ class IkdTree {
 
   // Updates.
   void add_batch(std::vector<Eigen::Vector3f>& batch);
-  std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
   std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts, std::size_t lo,
                                 std::size_t hi, const Eigen::Vector3f& cell_min,
                                 const Eigen::Vector3f& cell_max);
@@ -194,15 +220,16 @@ class IkdTree {
   bool settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate, double candidate_d2,
                     std::vector<Eigen::Vector3f>& adds, std::vector<Eigen::Vector3f>& in_voxel,
                     std::size_t& erased);
-  void delete_node(std::int32_t idx);
-  void replace_point(std::int32_t idx, const Eigen::Vector3f& p);
+  void delete_handle(Handle h);
+  void replace_point(Handle h, const Eigen::Vector3f& p);
   bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
+  Eigen::Vector3f point_at(Handle h) const;
 
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
   static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
-  void index_point(std::int32_t idx);
-  void unindex_point(std::int32_t idx);
+  void index_point(Handle h);
+  void unindex_point(Handle h);
   void unindex_subtree(std::int32_t idx);
   void invalidate_voxels();
   bool reindex_all();
@@ -210,6 +237,8 @@ class IkdTree {
   // Queries.
   void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
                float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const;
+  void knn_leaf(const Bucket& b, const Eigen::Vector3f& q, std::size_t k, float& worst,
+                std::vector<Neighbor>& out) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
@@ -217,7 +246,9 @@ class IkdTree {
   IkdTreeParams params_;
   std::vector<Node> nodes_;  // indexed like meta_
   std::vector<Meta> meta_;
-  std::vector<std::int32_t> free_;
+  std::vector<std::int32_t> free_;  // unused node indices
+  std::vector<Bucket> buckets_;
+  std::vector<std::int32_t> free_buckets_;
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
   VoxelTable voxels_;
