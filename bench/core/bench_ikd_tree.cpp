@@ -211,11 +211,17 @@ BENCHMARK(BM_Static_RebuildForBatch)
 
 // ---------------------------------------------------------------- the Localizer's queries
 
+/// max_m: the kNN distance limit in m (0: none); map_kind 0: one build() over the map,
+/// 1: the steady-state map grown by downsampled inserts (the Mapper's tree).
 void BM_Ikd_Knn5(benchmark::State& state) {
   const float max_distance =
       state.range(1) == 0 ? std::numeric_limits<float>::infinity() : float(state.range(1));
   limo::IkdTree tree;
-  tree.build(make_map(map_size(state), 0.f, 1));
+  if (state.range(2) == 0) {
+    tree.build(make_map(map_size(state), 0.f, 1));
+  } else {
+    tree = make_steady_map(map_size(state), 4);
+  }
   auto queries = localizer_queries(map_size(state));
   std::vector<limo::Neighbor> nn;
   for (auto _ : state) {
@@ -225,22 +231,60 @@ void BM_Ikd_Knn5(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(std::int64_t(state.iterations() * kQueries));
+  state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_Knn5)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}})
-    ->ArgNames({"map", "max_m"})
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1, 2}, {0, 1}})
+    ->ArgNames({"map", "max_m", "incremental"})
     ->Unit(benchmark::kMicrosecond);
 
+/// nanoflann's k-NN result set with a distance limit: only points strictly nearer
+/// than the limit (or the current k-th) are admitted, as in IkdTree::knn.
+class LimitedKnn {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  LimitedKnn(std::size_t k, float max_d2, IndexType* idx, float* d2)
+      : k_(k), idx_(idx), d2_(d2), limit_(max_d2) {}
+  std::size_t size() const { return count_; }
+  bool full() const { return count_ == k_; }
+  bool addPoint(float d, IndexType i) {
+    if (!(d <= worstDist())) return true;
+    std::size_t j = count_ < k_ ? count_++ : k_ - 1;
+    for (; j > 0 && d2_[j - 1] > d; --j) {
+      d2_[j] = d2_[j - 1];
+      idx_[j] = idx_[j - 1];
+    }
+    d2_[j] = d;
+    idx_[j] = i;
+    return true;
+  }
+  float worstDist() const { return count_ < k_ ? limit_ : d2_[k_ - 1]; }
+
+ private:
+  std::size_t k_, count_ = 0;
+  IndexType* idx_;
+  float* d2_;
+  float limit_;
+};
+
+/// max_m as for BM_Ikd_Knn5 (0: nanoflann's own knnSearch, no limit).
 void BM_Static_Knn5(benchmark::State& state) {
   Cloud cloud;
   cloud.pts = make_map(map_size(state), 0.f, 1);
   StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   auto queries = localizer_queries(map_size(state));
+  const float max_m = float(state.range(1));
   std::uint32_t idx[5];
   float d2[5];
   for (auto _ : state) {
     for (const Vec& q : queries) {
-      index.knnSearch(q.data(), 5, idx, d2);
+      if (max_m == 0.f) {
+        index.knnSearch(q.data(), 5, idx, d2);
+      } else {
+        LimitedKnn result(5, max_m * max_m, idx, d2);
+        index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+      }
       benchmark::DoNotOptimize(idx);
       benchmark::DoNotOptimize(d2);
     }
@@ -248,10 +292,8 @@ void BM_Static_Knn5(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(state.iterations() * kQueries));
 }
 BENCHMARK(BM_Static_Knn5)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->ArgName("map")
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}})
+    ->ArgNames({"map", "max_m"})
     ->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------- the whole Mapper cycle
@@ -268,7 +310,7 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
   tree.build(make_map(n, 0.f, 1));
   std::vector<std::vector<Vec>> patterns;
   for (unsigned s = 0; s < 8; ++s) patterns.push_back(make_rotation(0.f, 100 + s));
-  std::vector<double> ms;
+  std::vector<double> ms, insert_ms;
   std::vector<Vec> rotation(kRotationPoints);
   float car_x = 0.f;
   for (auto _ : state) {
@@ -277,19 +319,22 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
     for (std::size_t i = 0; i < pat.size(); ++i) rotation[i] = pat[i] + Vec(car_x, 0.f, 0.f);
     const auto t0 = std::chrono::steady_clock::now();
     tree.insert(rotation);
+    const auto t1 = std::chrono::steady_clock::now();
     tree.remove_outside({Vec(car_x - half, -half, -1.f), Vec(car_x + half, half, 1.f)});
-    ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const auto t2 = std::chrono::steady_clock::now();
+    insert_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(t2 - t0).count());
   }
-  std::vector<double> s = ms;
-  std::sort(s.begin(), s.end());
-  const auto at = [&](double q) {
-    return s[std::min(s.size() - 1, std::size_t(q * double(s.size())))];
+  const auto quantile = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
   };
   const double updates = double(ms.size());
-  state.counters["p50_ms"] = at(0.5);
-  state.counters["p99_ms"] = at(0.99);
-  state.counters["max_ms"] = s.back();
+  state.counters["p50_ms"] = quantile(ms, 0.5);
+  state.counters["p99_ms"] = quantile(ms, 0.99);
+  state.counters["max_ms"] = quantile(ms, 1.0);
+  state.counters["insert_p50_ms"] = quantile(insert_ms, 0.5);
+  state.counters["insert_p99_ms"] = quantile(insert_ms, 0.99);
   state.counters["rebuild_ms_per_update"] = 1e3 * tree.stats().rebuild_seconds / updates;
   state.counters["large_rebuild_ms_per_update"] =
       1e3 * tree.stats().large_rebuild_seconds / updates;

@@ -325,9 +325,7 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   for (int a = 0; a < 3; ++a)
     offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
                 std::max(q[a] - meta_[root_].box_max[a], 0.f);
-  const float cell_d2 = offset.squaredNorm();
-  if (cell_d2 <= worst * kBoundSlack)
-    knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
+  knn_search(root_, q, std::size_t(k), worst, offset.squaredNorm(), offset, out);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -1083,32 +1081,53 @@ void IkdTree::VoxelTable::grow() {
 
 // ---------------------------------------------------------------- queries
 
-/// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
-/// distance from q to the cell of the subtree, built from the per-axis offsets
-/// `offset` to the split planes crossed so far (left subtree <= split <= right
-/// subtree on the node's axis, kept by build and insert). A child is entered only if
-/// its cell can still hold a point nearer than `worst` (the far one decided after the
-/// near one has shrunk `worst`), so it is not even loaded from memory otherwise.
-/// `out` is kept sorted.
-void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                      float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
-  const Node& n = nodes_[idx];
-  if (n.tree_deleted) return;
-  if (n.leaf) {
-    knn_leaf(buckets_[std::size_t(n.left)], q, k, worst, out);
-    return;
-  }
-  const int axis = n.axis;
-  const float diff = q[axis] - n.split;
-  const std::int32_t near = diff < 0.f ? n.left : n.right;
-  const std::int32_t far = diff < 0.f ? n.right : n.left;
-  const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
-  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
-  if (far != kNone && far_d2 <= worst * kBoundSlack) {
-    const float saved = offset[axis];
-    offset[axis] = diff;
-    knn_rec(far, q, k, worst, far_d2, offset, out);
-    offset[axis] = saved;
+/// kNN search (Arya & Mount's incremental distance): `d2` of a pending subtree is the
+/// squared distance from q to its cell, built from the per-axis offsets `offset` to
+/// the split planes crossed so far (left subtree <= split <= right subtree on the
+/// node's axis, kept by build and insert). The search walks down to the leaf of q,
+/// keeping each far sibling on a stack, scans the leaf, then takes the deepest
+/// sibling whose cell can still hold a point nearer than `worst` (checked again when
+/// taken: `worst` shrinks meanwhile), so pruned subtrees are never loaded. `out` is
+/// kept sorted.
+void IkdTree::knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_t k, float& worst,
+                         float root_d2, const Eigen::Vector3f& root_offset,
+                         std::vector<Neighbor>& out) const {
+  struct Pending {
+    Eigen::Vector3f offset;
+    float d2;
+    std::int32_t idx;
+  };
+  std::array<Pending, 48> stack;  // deeper trees fall back to a recursive call
+  std::size_t top = 0;
+  stack[top++] = Pending{root_offset, root_d2, root};
+  while (top > 0) {
+    const Pending cur = stack[--top];
+    if (!(cur.d2 <= worst * kBoundSlack)) continue;
+    std::int32_t idx = cur.idx;
+    for (;;) {
+      const Node& n = nodes_[idx];
+      if (n.tree_deleted) break;
+      if (n.leaf) {
+        knn_leaf(buckets_[std::size_t(n.left)], q, k, worst, out);
+        break;
+      }
+      const int axis = n.axis;
+      const float diff = q[axis] - n.split;
+      const std::int32_t near = diff < 0.f ? n.left : n.right;
+      const std::int32_t far = diff < 0.f ? n.right : n.left;
+      const float far_d2 = cur.d2 - cur.offset[axis] * cur.offset[axis] + diff * diff;
+      if (far != kNone && far_d2 <= worst * kBoundSlack) {
+        Pending sibling{cur.offset, far_d2, far};
+        sibling.offset[axis] = diff;
+        if (top < stack.size()) {
+          stack[top++] = sibling;
+        } else {
+          knn_search(far, q, k, worst, far_d2, sibling.offset, out);
+        }
+      }
+      if (near == kNone) break;
+      idx = near;
+    }
   }
 }
 

@@ -235,8 +235,9 @@ class IkdTree {
   bool reindex_all();
 
   // Queries.
-  void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-               float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const;
+  void knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_t k, float& worst,
+                  float root_d2, const Eigen::Vector3f& root_offset,
+                  std::vector<Neighbor>& out) const;
   void knn_leaf(const Bucket& b, const Eigen::Vector3f& q, std::size_t k, float& worst,
                 std::vector<Neighbor>& out) const;
   template <class Fn>
