@@ -136,15 +136,18 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   buckets_.clear();
   free_buckets_.clear();
   stats_ = {};
-  std::vector<Eigen::Vector3f> pts;
+  loc_.clear();
+  free_ids_.clear();
+  std::vector<Item> pts;
   pts.reserve(points.size());
   for (const auto& p : points) {
     if (is_finite(p)) {
-      pts.push_back(p);
+      pts.push_back({p, kNone});
     } else {
       ++stats_.rejected_nonfinite;
     }
   }
+  loc_.reserve(pts.size());
   nodes_.reserve(2 * pts.size() / (kBucket / 2) + 1);
   meta_.reserve(2 * pts.size() / (kBucket / 2) + 1);
   buckets_.reserve(pts.size() / (kBucket / 2) + 1);
@@ -194,13 +197,16 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
 /// Adds finite points. A batch at least as large as half the tree's valid points is
 /// merged by one rebuild of the whole tree; otherwise the batch descends the tree as
 /// a whole (insert_batch_rec), split by each plane on the way.
-void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
-  if (batch.empty()) return;
+void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
+  if (points.empty()) return;
+  std::vector<Item> batch;
+  batch.reserve(points.size());
+  for (const auto& p : points) batch.push_back({p, kNone});
   if (2 * batch.size() >= size()) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t nodes = node_count();
-    collect_valid(root_, batch);
-    free_subtree(root_);
+    collect_items(root_, batch);
+    free_subtree(root_, false);
     set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
                        Eigen::Vector3f::Constant(kInf)));
     ++stats_.rebuilds;
@@ -220,13 +226,12 @@ void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
 /// (paper eqs. 1, 2) are evaluated for the sizes after the whole sub-batch, so the
 /// topmost violating subtree is rebuilt once, together with its share of the batch,
 /// instead of once per point that tips it over.
-std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts,
-                                       std::size_t lo, std::size_t hi,
-                                       const Eigen::Vector3f& cell_min,
+std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts, std::size_t lo,
+                                       std::size_t hi, const Eigen::Vector3f& cell_min,
                                        const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return idx;
   if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
-  const auto share = std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo);
+  const auto share = std::span<const Item>(pts).subspan(lo, hi - lo);
   if (nodes_[idx].leaf) {
     // A bucket with room takes the points; a full one is split (rebuilt with them,
     // which also drops its deleted slots).
@@ -240,10 +245,10 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vect
   const int axis = nodes_[idx].axis;
   const float split = nodes_[idx].split;
   const auto first = pts.begin();
-  const std::size_t mid = std::size_t(
-      std::partition(first + std::ptrdiff_t(lo), first + std::ptrdiff_t(hi),
-                     [axis, split](const Eigen::Vector3f& p) { return p[axis] < split; }) -
-      first);
+  const std::size_t mid =
+      std::size_t(std::partition(first + std::ptrdiff_t(lo), first + std::ptrdiff_t(hi),
+                                 [axis, split](const Item& it) { return it.p[axis] < split; }) -
+                  first);
   const std::int32_t left = nodes_[idx].left, right = nodes_[idx].right;
   const double size_after = double(meta_[idx].size) + double(hi - lo);
   if (size_after >= double(params_.min_rebuild_size)) {
@@ -255,9 +260,9 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vect
     if (unbalanced || too_deleted) return rebuild(idx, share);
   }
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
-  for (const auto& p : share) {
-    bmin = bmin.cwiseMin(p);
-    bmax = bmax.cwiseMax(p);
+  for (const Item& it : share) {
+    bmin = bmin.cwiseMin(it.p);
+    bmax = bmax.cwiseMax(it.p);
   }
   Eigen::Vector3f left_max = cell_max, right_min = cell_min;
   left_max[axis] = split;
@@ -363,9 +368,12 @@ int IkdTree::depth() const {
 }
 
 std::vector<Eigen::Vector3f> IkdTree::points() const {
+  std::vector<Item> items;
+  items.reserve(size());
+  collect_items(root_, items);
   std::vector<Eigen::Vector3f> out;
-  out.reserve(size());
-  collect_valid(root_, out);
+  out.reserve(items.size());
+  for (const Item& it : items) out.push_back(it.p);
   return out;
 }
 
@@ -396,8 +404,8 @@ std::int32_t IkdTree::new_node() {
 }
 
 /// A leaf over pts (at most kBucket of them) with the cell [cell_min, cell_max].
-std::int32_t IkdTree::new_leaf(std::span<const Eigen::Vector3f> pts,
-                               const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
+std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f& cell_min,
+                               const Eigen::Vector3f& cell_max) {
   const std::int32_t idx = new_node();
   std::int32_t b;
   if (!free_buckets_.empty()) {
@@ -428,44 +436,65 @@ std::int32_t IkdTree::new_leaf(std::span<const Eigen::Vector3f> pts,
   return idx;
 }
 
-/// Appends pts to a leaf with room for them; updates its counts and box, and indexes.
-void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Eigen::Vector3f> pts) {
+/// Appends pts to a leaf with room for them; updates its counts and box. A point
+/// that keeps its id (moved by a rebuild) only updates its location; a new one gets
+/// an id and its voxel index entry.
+void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   const std::int32_t b = nodes_[leaf].left;
   Bucket& bucket = buckets_[std::size_t(b)];
   Meta& m = meta_[leaf];
-  for (const auto& p : pts) {
+  for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
-    bucket.set(s, p);
-    m.box_min = m.box_min.cwiseMin(p);
-    m.box_max = m.box_max.cwiseMax(p);
-    index_point(b * Handle(kBucket) + Handle(s));
+    bucket.set(s, it.p);
+    m.box_min = m.box_min.cwiseMin(it.p);
+    m.box_max = m.box_max.cwiseMax(it.p);
+    const Handle h = b * Handle(kBucket) + Handle(s);
+    if (it.id != kNone) {
+      bucket.id[s] = it.id;
+      loc_[std::size_t(it.id)] = h;
+    } else {
+      bucket.id[s] = new_id(h);
+      index_point(h);
+    }
   }
   m.size = bucket.count;
   nodes_[leaf].tree_deleted = m.invalid == m.size;
 }
 
+std::int32_t IkdTree::new_id(Handle h) {
+  if (!free_ids_.empty()) {
+    const std::int32_t id = free_ids_.back();
+    free_ids_.pop_back();
+    loc_[std::size_t(id)] = h;
+    return id;
+  }
+  if (loc_.size() >= std::size_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::length_error("IkdTree: too many points");
+  loc_.push_back(h);
+  return std::int32_t(loc_.size() - 1);
+}
+
 /// Balanced build of pts[lo, hi): split at the median of the widest axis until at
 /// most kBucket points are left for a leaf.
-std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
                                 const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return kNone;
   if (hi - lo <= kBucket) {
-    return new_leaf(std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo), cell_min, cell_max);
+    return new_leaf(std::span<const Item>(pts).subspan(lo, hi - lo), cell_min, cell_max);
   }
-  Eigen::Vector3f mn = pts[lo], mx = pts[lo];
+  Eigen::Vector3f mn = pts[lo].p, mx = pts[lo].p;
   for (std::size_t i = lo + 1; i < hi; ++i) {
-    mn = mn.cwiseMin(pts[i]);
-    mx = mx.cwiseMax(pts[i]);
+    mn = mn.cwiseMin(pts[i].p);
+    mx = mx.cwiseMax(pts[i].p);
   }
   int axis;
   (mx - mn).maxCoeff(&axis);
   const std::size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(
-      pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
-      pts.begin() + std::ptrdiff_t(hi),
-      [axis](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[axis] < b[axis]; });
+  std::nth_element(pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
+                   pts.begin() + std::ptrdiff_t(hi),
+                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
   // [lo, mid) <= split <= [mid, hi) on the axis.
-  const float split = pts[mid][axis];
+  const float split = pts[mid].p[axis];
   const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
@@ -492,42 +521,53 @@ void IkdTree::set_child(std::int32_t parent, bool left, std::int32_t child) {
   if (child != kNone) meta_[child].parent = parent;
 }
 
-void IkdTree::collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const {
+void IkdTree::collect_items(std::int32_t idx, std::vector<Item>& out) const {
   if (idx == kNone) return;
   const Node& n = nodes_[idx];
   if (n.tree_deleted) return;
   if (n.leaf) {
     const Bucket& b = buckets_[std::size_t(n.left)];
-    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1)
-      out.push_back(b.point(std::uint32_t(std::countr_zero(live))));
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      out.push_back({b.point(s), b.id[s]});
+    }
     return;
   }
-  collect_valid(n.left, out);
-  collect_valid(n.right, out);
+  collect_items(n.left, out);
+  collect_items(n.right, out);
 }
 
-void IkdTree::free_subtree(std::int32_t idx) {
+/// Returns the subtree's nodes and buckets to the free lists, and the ids of its
+/// deleted points (all of them below a `tree_deleted` label: `dead`); the valid
+/// points' ids stay with the caller, who re-places them.
+void IkdTree::free_subtree(std::int32_t idx, bool dead) {
   if (idx == kNone) return;
-  if (nodes_[idx].leaf) {
-    buckets_[std::size_t(nodes_[idx].left)].owner = kNone;
-    free_buckets_.push_back(nodes_[idx].left);
+  Node& n = nodes_[idx];
+  dead = dead || n.tree_deleted;
+  if (n.leaf) {
+    Bucket& b = buckets_[std::size_t(n.left)];
+    const std::uint32_t gone = dead ? b.used_mask() : (b.deleted & b.used_mask());
+    for (std::uint32_t m = gone; m != 0; m &= m - 1)
+      free_ids_.push_back(b.id[std::size_t(std::countr_zero(m))]);
+    b.owner = kNone;
+    free_buckets_.push_back(n.left);
   } else {
-    free_subtree(nodes_[idx].left);
-    free_subtree(nodes_[idx].right);
+    free_subtree(n.left, dead);
+    free_subtree(n.right, dead);
   }
   free_.push_back(idx);
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
-std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra) {
+std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t slots = meta_[idx].size;
-  std::vector<Eigen::Vector3f> pts;
+  std::vector<Item> pts;
   pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
-  collect_valid(idx, pts);
+  collect_items(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
-  free_subtree(idx);
+  free_subtree(idx, false);
   const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
   if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
   ++stats_.rebuilds;
@@ -818,7 +858,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     if (i + kNodeAhead < points.size()) {
       const std::int32_t* ahead = voxels_.find(keys[i + kNodeAhead]);
       if (ahead != nullptr && *ahead >= 0)
-        __builtin_prefetch(&buckets_[std::size_t(*ahead) / kBucket]);
+        __builtin_prefetch(&buckets_[std::size_t(loc_[std::size_t(*ahead)]) / kBucket]);
     }
     const Eigen::Vector3f& p = points[i];
     if (!is_finite(p)) {
@@ -853,7 +893,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    const Handle h = *entry;
+    const Handle h = loc_[std::size_t(*entry)];
     if (!(d2 < squared_distance_to_centre(point_at(h), cells[i], voxel))) continue;
     Bucket& bucket = buckets_[std::size_t(h) / kBucket];
     const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
@@ -875,7 +915,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     bool changed = false;
     set_root(rebalance(root_, changed));
   }
-  add_batch(adds);  // index_point() replaces the kQueued entries by the handles
+  add_batch(adds);  // index_point() replaces the kQueued entries by the new ids
   return added;
 }
 
@@ -886,6 +926,10 @@ bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
 
 Eigen::Vector3f IkdTree::point_at(Handle h) const {
   return buckets_[std::size_t(h) / kBucket].point(std::uint32_t(h) % kBucket);
+}
+
+std::int32_t IkdTree::id_at(Handle h) const {
+  return buckets_[std::size_t(h) / kBucket].id[std::size_t(h) % kBucket];
 }
 
 /// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
@@ -932,6 +976,7 @@ bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   return true;
 }
 
+/// Enters a new point (its id set) in the voxel index.
 void IkdTree::index_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
@@ -939,11 +984,12 @@ void IkdTree::index_point(Handle h) {
     invalidate_voxels();
     return;
   }
+  const std::int32_t id = id_at(h);
   std::int32_t* entry = voxels_.find(key);
   if (entry == nullptr) {
-    voxels_.assign(key, h);
+    voxels_.assign(key, id);
   } else if (*entry != kMulti) {
-    *entry = h;  // a placeholder, or the old slot of a point being rebuilt
+    *entry = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
   }
 }
 
@@ -953,7 +999,7 @@ void IkdTree::unindex_point(Handle h) {
   std::uint64_t key;
   if (!voxel_key(point_at(h), key)) return;
   const std::int32_t* entry = voxels_.find(key);
-  if (entry != nullptr && *entry == h) voxels_.erase(key);
+  if (entry != nullptr && *entry == id_at(h)) voxels_.erase(key);
 }
 
 /// Drops the index entries of the valid points below idx (before a lazy delete).
@@ -990,7 +1036,7 @@ bool IkdTree::reindex_all() {
       if (std::int32_t* entry = voxels_.find(key)) {
         *entry = kMulti;
       } else {
-        voxels_.assign(key, Handle(b) * Handle(kBucket) + Handle(s));
+        voxels_.assign(key, buckets_[b].id[s]);
       }
     }
   }

@@ -135,8 +135,9 @@ class IkdTree {
   /// kBucket distances at once). Slots at and beyond `count` are unused.
   struct alignas(64) Bucket {
     std::array<float, kBucket> x{}, y{}, z{};
-    std::uint32_t count = 0;     // slots in use
-    std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
+    std::array<std::int32_t, kBucket> id{};  // the points' ids (see loc_)
+    std::uint32_t count = 0;                 // slots in use
+    std::uint32_t deleted = 0;               // bit s: slot s is (lazily) deleted
     std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
     std::int32_t owner = kNone;  // the leaf node
     Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
@@ -160,12 +161,17 @@ class IkdTree {
     std::uint32_t size = 0;     // point slots in the subtree, deleted ones included
     std::uint32_t invalid = 0;  // deleted slots in the subtree
   };
-  /// A point's place: bucket * kBucket + slot (what the voxel index stores).
+  /// A point's place: bucket * kBucket + slot. A point keeps its id (index into loc_,
+  /// what the voxel index stores) while it moves between buckets in rebuilds.
   using Handle = std::int32_t;
+  struct Item {
+    Eigen::Vector3f p;
+    std::int32_t id;  // kNone: a new point
+  };
 
-  /// Open-addressing hash map, packed voxel key -> point handle (linear probing,
+  /// Open-addressing hash map, packed voxel key -> point id (linear probing,
   /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
-  /// valid point; an entry h means handle h holds the voxel's only valid point; kMulti
+  /// valid point; an entry i means point id i is the voxel's only valid point; kMulti
   /// means any number (a box search decides).
   class VoxelTable {
    public:
@@ -190,16 +196,17 @@ class IkdTree {
 
   // Tree construction and maintenance.
   std::int32_t new_node();
-  std::int32_t new_leaf(std::span<const Eigen::Vector3f> pts, const Eigen::Vector3f& cell_min,
+  std::int32_t new_leaf(std::span<const Item> pts, const Eigen::Vector3f& cell_min,
                         const Eigen::Vector3f& cell_max);
-  void append_to_leaf(std::int32_t leaf, std::span<const Eigen::Vector3f> pts);
-  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+  void append_to_leaf(std::int32_t leaf, std::span<const Item> pts);
+  std::int32_t new_id(Handle h);
+  std::int32_t build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
                          const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
-  void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
-  void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra);
+  void collect_items(std::int32_t idx, std::vector<Item>& out) const;
+  void free_subtree(std::int32_t idx, bool dead);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -207,8 +214,8 @@ class IkdTree {
   void mark_subtree_deleted(std::int32_t idx);
 
   // Updates.
-  void add_batch(std::vector<Eigen::Vector3f>& batch);
-  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts, std::size_t lo,
+  void add_batch(std::span<const Eigen::Vector3f> points);
+  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Item>& pts, std::size_t lo,
                                 std::size_t hi, const Eigen::Vector3f& cell_min,
                                 const Eigen::Vector3f& cell_max);
   template <class Classify, class Match>
@@ -224,6 +231,7 @@ class IkdTree {
   void replace_point(Handle h, const Eigen::Vector3f& p);
   bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
   Eigen::Vector3f point_at(Handle h) const;
+  std::int32_t id_at(Handle h) const;
 
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
@@ -250,6 +258,8 @@ class IkdTree {
   std::vector<std::int32_t> free_;  // unused node indices
   std::vector<Bucket> buckets_;
   std::vector<std::int32_t> free_buckets_;
+  std::vector<Handle> loc_;             // point id -> its place (stale for free ids)
+  std::vector<std::int32_t> free_ids_;  // ids of points no longer stored
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
   VoxelTable voxels_;
