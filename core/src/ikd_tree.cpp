@@ -138,16 +138,17 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   stats_ = {};
   loc_.clear();
   free_ids_.clear();
+  pending_ = {};
   std::vector<Item> pts;
   pts.reserve(points.size());
   for (const auto& p : points) {
     if (is_finite(p)) {
-      pts.push_back({p, kNone});
+      pts.push_back({p, std::int32_t(pts.size())});
     } else {
       ++stats_.rejected_nonfinite;
     }
   }
-  loc_.reserve(pts.size());
+  loc_.assign(pts.size(), kNone);  // set as the points are placed
   nodes_.reserve(2 * pts.size() / (kBucket / 2) + 1);
   meta_.reserve(2 * pts.size() / (kBucket / 2) + 1);
   buckets_.reserve(pts.size() / (kBucket / 2) + 1);
@@ -160,7 +161,16 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
 }
 
 std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
-  if (downsample && params_.downsample_voxel > 0.0) return insert_downsampled(points);
+  const std::size_t added = downsample && params_.downsample_voxel > 0.0
+                                ? insert_downsampled(points)
+                                : insert_raw(points);
+  advance_rebuild();
+  return added;
+}
+
+/// Adds every finite point (no downsampling); the voxel index notes voxels that get
+/// a second point (kMulti).
+std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
   std::vector<Eigen::Vector3f> batch;
   batch.reserve(points.size());
   for (const auto& p : points) {
@@ -186,7 +196,7 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
       if (std::int32_t* entry = voxels_.find(key)) {
         *entry = kMulti;  // a second point in this voxel
       } else {
-        voxels_.assign(key, kNone);  // placeholder until new_node() gives the index
+        voxels_.assign(key, kNone);  // placeholder until add_batch() gives the id
       }
     }
   }
@@ -201,12 +211,16 @@ void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
   if (points.empty()) return;
   std::vector<Item> batch;
   batch.reserve(points.size());
-  for (const auto& p : points) batch.push_back({p, kNone});
+  for (const auto& p : points) {
+    batch.push_back({p, new_id(kNone)});
+    index_point(p, batch.back().id);
+  }
   if (2 * batch.size() >= size()) {
+    cancel_rebuild();  // the whole tree is rebuilt now, the pending subtree with it
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t nodes = node_count();
     collect_items(root_, batch);
-    free_subtree(root_, false);
+    free_subtree(root_);
     set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
                        Eigen::Vector3f::Constant(kInf)));
     ++stats_.rebuilds;
@@ -257,8 +271,9 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
         (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
     const bool unbalanced = std::max(left_after, right_after) > params_.alpha_balance * size_after;
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted) return rebuild(idx, share);
+    if ((unbalanced || too_deleted) && !defer_rebuild(idx)) return rebuild(idx, share);
   }
+  if (idx == pending_.old_root) log_insert(share);
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
   for (const Item& it : share) {
     bmin = bmin.cwiseMin(it.p);
@@ -289,27 +304,32 @@ std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
         },
         [&p](const Eigen::Vector3f& x) { return (x.array() == p.array()).all(); });
   }
+  advance_rebuild();
   return removed;
 }
 
 std::size_t IkdTree::remove_box(const AlignedBox& box) {
   check_box(box, "remove_box");
-  return erase(
+  const std::size_t removed = erase(
       [&box](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
         if (box_disjoint(lo, hi, box)) return Overlap::kNone;
         return box_inside(lo, hi, box) ? Overlap::kAll : Overlap::kSome;
       },
       [&box](const Eigen::Vector3f& x) { return inside(x, box); });
+  advance_rebuild();
+  return removed;
 }
 
 std::size_t IkdTree::remove_outside(const AlignedBox& keep) {
   check_box(keep, "remove_outside");
-  return erase(
+  const std::size_t removed = erase(
       [&keep](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
         if (box_inside(lo, hi, keep)) return Overlap::kNone;
         return box_disjoint(lo, hi, keep) ? Overlap::kAll : Overlap::kSome;
       },
       [&keep](const Eigen::Vector3f& x) { return !inside(x, keep); });
+  advance_rebuild();
+  return removed;
 }
 
 // ---------------------------------------------------------------- public queries
@@ -424,6 +444,7 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
   bucket.x.fill(kInf);
   bucket.y.fill(kInf);
   bucket.z.fill(kInf);
+  if (staging_) pending_.new_buckets.push_back(b);
   Node& n = nodes_[idx];
   n.leaf = true;
   n.left = b;
@@ -436,9 +457,8 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
   return idx;
 }
 
-/// Appends pts to a leaf with room for them; updates its counts and box. A point
-/// that keeps its id (moved by a rebuild) only updates its location; a new one gets
-/// an id and its voxel index entry.
+/// Appends pts to a leaf with room for them; updates its counts and box, and the
+/// points' locations (not while staging a pending rebuild: the old subtree serves).
 void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   const std::int32_t b = nodes_[leaf].left;
   Bucket& bucket = buckets_[std::size_t(b)];
@@ -446,16 +466,10 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
     bucket.set(s, it.p);
+    bucket.id[s] = it.id;
     m.box_min = m.box_min.cwiseMin(it.p);
     m.box_max = m.box_max.cwiseMax(it.p);
-    const Handle h = b * Handle(kBucket) + Handle(s);
-    if (it.id != kNone) {
-      bucket.id[s] = it.id;
-      loc_[std::size_t(it.id)] = h;
-    } else {
-      bucket.id[s] = new_id(h);
-      index_point(h);
-    }
+    if (!staging_) loc_[std::size_t(it.id)] = b * Handle(kBucket) + Handle(s);
   }
   m.size = bucket.count;
   nodes_[leaf].tree_deleted = m.invalid == m.size;
@@ -537,23 +551,17 @@ void IkdTree::collect_items(std::int32_t idx, std::vector<Item>& out) const {
   collect_items(n.right, out);
 }
 
-/// Returns the subtree's nodes and buckets to the free lists, and the ids of its
-/// deleted points (all of them below a `tree_deleted` label: `dead`); the valid
-/// points' ids stay with the caller, who re-places them.
-void IkdTree::free_subtree(std::int32_t idx, bool dead) {
+/// Returns the subtree's nodes and buckets to the free lists (the points' ids stay:
+/// valid points are placed again by the caller, deleted ones freed theirs already).
+void IkdTree::free_subtree(std::int32_t idx) {
   if (idx == kNone) return;
-  Node& n = nodes_[idx];
-  dead = dead || n.tree_deleted;
+  const Node& n = nodes_[idx];
   if (n.leaf) {
-    Bucket& b = buckets_[std::size_t(n.left)];
-    const std::uint32_t gone = dead ? b.used_mask() : (b.deleted & b.used_mask());
-    for (std::uint32_t m = gone; m != 0; m &= m - 1)
-      free_ids_.push_back(b.id[std::size_t(std::countr_zero(m))]);
-    b.owner = kNone;
+    buckets_[std::size_t(n.left)].owner = kNone;
     free_buckets_.push_back(n.left);
   } else {
-    free_subtree(n.left, dead);
-    free_subtree(n.right, dead);
+    free_subtree(n.left);
+    free_subtree(n.right);
   }
   free_.push_back(idx);
 }
@@ -567,7 +575,7 @@ std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
   collect_items(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
-  free_subtree(idx, false);
+  free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
   if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
   ++stats_.rebuilds;
@@ -598,7 +606,7 @@ bool IkdTree::needs_rebuild(std::int32_t idx) const {
 std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(idx)) {
+  if (needs_rebuild(idx) && !defer_rebuild(idx)) {
     changed = true;
     return rebuild(idx, {});
   }
@@ -683,13 +691,15 @@ std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
 /// Deletes (lazily) the valid points matching `match`; `classify` on the subtree's
 /// valid-point box says whether none, all or some of them can match.
 template <class Classify, class Match>
-std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match) {
+std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match,
+                               bool in_pending) {
   if (idx == kNone || nodes_[idx].tree_deleted) return 0;
   const Overlap overlap = classify(meta_[idx].box_min, meta_[idx].box_max);
   if (overlap == Overlap::kNone) return 0;
+  in_pending = in_pending || idx == pending_.old_root;
   if (overlap == Overlap::kAll) {
     const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
-    unindex_subtree(idx);
+    retire_subtree(idx, in_pending);
     mark_subtree_deleted(idx);
     nodes_[idx].touched = true;
     return removed;
@@ -701,14 +711,14 @@ std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const
     for (std::uint32_t live = bucket.live_mask(); live != 0; live &= live - 1) {
       const auto slot = std::uint32_t(std::countr_zero(live));
       if (!match(bucket.point(slot))) continue;
-      unindex_point(b * Handle(kBucket) + Handle(slot));
+      retire_point(b * Handle(kBucket) + Handle(slot), in_pending);
       bucket.deleted |= std::uint32_t(1) << slot;
       ++removed;
     }
   } else {
     push_down(idx);
-    removed += erase_rec(nodes_[idx].left, classify, match);
-    removed += erase_rec(nodes_[idx].right, classify, match);
+    removed += erase_rec(nodes_[idx].left, classify, match, in_pending);
+    removed += erase_rec(nodes_[idx].right, classify, match, in_pending);
   }
   if (removed > 0) {
     pull_up(idx);
@@ -935,6 +945,8 @@ std::int32_t IkdTree::id_at(Handle h) const {
 /// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
 void IkdTree::replace_point(Handle h, const Eigen::Vector3f& p) {
   Bucket& b = buckets_[std::size_t(h) / kBucket];
+  if (pending_.active() && below_pending(b.owner))
+    pending_.log.push_back({LogKind::kReplace, p, id_at(h)});
   b.set(std::uint32_t(h) % kBucket, p);
   for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
     Meta& m = meta_[i];
@@ -950,12 +962,210 @@ void IkdTree::replace_point(Handle h, const Eigen::Vector3f& p) {
 /// The caller updates the voxel index.
 void IkdTree::delete_handle(Handle h) {
   Bucket& b = buckets_[std::size_t(h) / kBucket];
+  const std::int32_t id = id_at(h);
+  free_id(id);
   b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
   for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
+    if (i == pending_.old_root)
+      pending_.log.push_back({LogKind::kDelete, Eigen::Vector3f::Zero(), id});
     Meta& m = meta_[i];
     m.invalid += 1;
     nodes_[i].touched = true;
     nodes_[i].tree_deleted = m.invalid == m.size;
+  }
+}
+
+// ---------------------------------------------------------------- incremental rebuild
+
+/// Whether the rebuild of idx (which breaks a criterion) is left to the incremental
+/// path: a subtree of at least incremental_rebuild_size points starts a pending
+/// rebuild if none is under way; while one is, every such large rebuild waits (the
+/// subtree stays as it is, valid but less balanced, and is checked again by the
+/// next update passing it).
+bool IkdTree::defer_rebuild(std::int32_t idx) {
+  if (params_.incremental_rebuild_size == 0 || meta_[idx].size < params_.incremental_rebuild_size)
+    return false;
+  if (!pending_.active() && !replaying_) start_rebuild(idx);
+  return true;
+}
+
+/// Takes the snapshot of idx's valid points and plans the build of its replacement.
+void IkdTree::start_rebuild(std::int32_t idx) {
+  pending_ = {};
+  pending_.old_root = idx;
+  pending_.slots = meta_[idx].size;
+  pending_.cell_min = meta_[idx].cell_min;
+  pending_.cell_max = meta_[idx].cell_max;
+  pending_.items.reserve(meta_[idx].size - meta_[idx].invalid);
+  collect_items(idx, pending_.items);
+  if (!pending_.items.empty()) {
+    pending_.tasks.push_back(
+        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false});
+  }
+}
+
+/// Drops a pending rebuild (its subtree is going away as a whole).
+void IkdTree::cancel_rebuild() {
+  if (!pending_.active()) return;
+  if (pending_.new_root != kNone) free_subtree(pending_.new_root);
+  free_ids_.insert(free_ids_.end(), pending_.freed_ids.begin(), pending_.freed_ids.end());
+  pending_ = {};
+}
+
+/// Ids freed while a rebuild is pending are held back until it ends: the snapshot
+/// may still hold them, so they must not name another point meanwhile.
+void IkdTree::free_id(std::int32_t id) {
+  (pending_.active() ? pending_.freed_ids : free_ids_).push_back(id);
+}
+
+bool IkdTree::below_pending(std::int32_t idx) const {
+  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent)
+    if (i == pending_.old_root) return true;
+  return false;
+}
+
+void IkdTree::log_insert(std::span<const Item> items) {
+  for (const Item& it : items) pending_.log.push_back({LogKind::kInsert, it.p, it.id});
+}
+
+/// One update's share of a pending rebuild: build tasks worth rebuild_step_work
+/// points (each task costs its point count: a median split or a leaf); when none is
+/// left, the new subtree replaces the old one.
+void IkdTree::advance_rebuild() {
+  if (!pending_.active()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t work = 0;
+  staging_ = true;
+  while (!pending_.tasks.empty() && work < params_.rebuild_step_work) {
+    const BuildTask task = pending_.tasks.back();
+    pending_.tasks.pop_back();
+    work += task.hi - task.lo;
+    run_task(task);
+  }
+  staging_ = false;
+  if (pending_.tasks.empty()) finish_rebuild();
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.rebuild_seconds += dt;
+  stats_.incremental_rebuild_seconds += dt;
+}
+
+/// A leaf over items[lo, hi), or one median split whose halves become new tasks.
+void IkdTree::run_task(const BuildTask& t) {
+  std::vector<Item>& items = pending_.items;
+  std::int32_t idx;
+  if (t.hi - t.lo <= kBucket) {
+    idx = new_leaf(std::span<const Item>(items).subspan(t.lo, t.hi - t.lo), t.cell_min, t.cell_max);
+  } else {
+    Eigen::Vector3f mn = items[t.lo].p, mx = items[t.lo].p;
+    for (std::size_t i = t.lo + 1; i < t.hi; ++i) {
+      mn = mn.cwiseMin(items[i].p);
+      mx = mx.cwiseMax(items[i].p);
+    }
+    int axis;
+    (mx - mn).maxCoeff(&axis);
+    const std::size_t mid = t.lo + (t.hi - t.lo) / 2;
+    const auto first = items.begin();
+    std::nth_element(first + std::ptrdiff_t(t.lo), first + std::ptrdiff_t(mid),
+                     first + std::ptrdiff_t(t.hi),
+                     [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
+    const float split = items[mid].p[axis];
+    idx = new_node();
+    nodes_[idx].axis = std::uint8_t(axis);
+    nodes_[idx].split = split;
+    Meta& m = meta_[idx];
+    m.cell_min = t.cell_min;
+    m.cell_max = t.cell_max;
+    m.box_min = mn;  // all valid: the counts and box are final now
+    m.box_max = mx;
+    m.size = std::uint32_t(t.hi - t.lo);
+    m.invalid = 0;
+    Eigen::Vector3f left_max = t.cell_max, right_min = t.cell_min;
+    left_max[axis] = split;
+    right_min[axis] = split;
+    pending_.tasks.push_back({mid, t.hi, right_min, t.cell_max, idx, false});
+    pending_.tasks.push_back({t.lo, mid, t.cell_min, left_max, idx, true});
+  }
+  if (t.parent == kNone) {
+    pending_.new_root = idx;
+  } else {
+    set_child(t.parent, t.left, idx);
+  }
+}
+
+/// Swaps the new subtree in for the old one: the points' locations move to it, the
+/// logged updates since the snapshot are replayed on it (no voxel index or id
+/// changes: those happened already), the old subtree is freed, and the ancestors'
+/// counts and boxes are recomputed.
+void IkdTree::finish_rebuild() {
+  const std::int32_t old_root = pending_.old_root;
+  const std::int32_t parent = meta_[old_root].parent;
+  const bool is_left = parent != kNone && nodes_[parent].left == old_root;
+  std::int32_t fresh = pending_.new_root;
+  for (const std::int32_t b : pending_.new_buckets) {
+    const Bucket& bucket = buckets_[std::size_t(b)];
+    for (std::uint32_t s = 0; s < bucket.count; ++s)
+      loc_[std::size_t(bucket.id[s])] = b * Handle(kBucket) + Handle(s);
+  }
+  const auto attach = [&](std::int32_t sub) {
+    if (parent == kNone) {
+      set_root(sub);
+    } else {
+      set_child(parent, is_left, sub);
+    }
+  };
+  attach(fresh);
+  free_subtree(old_root);
+  std::vector<LogEntry> log = std::move(pending_.log);
+  free_ids_.insert(free_ids_.end(), pending_.freed_ids.begin(), pending_.freed_ids.end());
+  const Eigen::Vector3f cell_min = pending_.cell_min, cell_max = pending_.cell_max;
+  ++stats_.incremental_rebuilds;
+  stats_.largest_incremental_rebuild = std::max(stats_.largest_incremental_rebuild, pending_.slots);
+  pending_ = {};
+
+  // Replay, in order; consecutive inserts go down as one batch.
+  replaying_ = true;
+  std::vector<Item> batch;
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    fresh = insert_batch_rec(fresh, batch, 0, batch.size(), cell_min, cell_max);
+    attach(fresh);
+    batch.clear();
+  };
+  for (const LogEntry& e : log) {
+    if (e.kind == LogKind::kInsert) {
+      batch.push_back({e.p, e.id});
+      continue;
+    }
+    flush();
+    const Handle h = loc_[std::size_t(e.id)];
+    Bucket& b = buckets_[std::size_t(h) / kBucket];
+    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
+      b.set(std::uint32_t(h) % kBucket, e.p);
+      for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
+        meta_[i].box_min = meta_[i].box_min.cwiseMin(e.p);
+        meta_[i].box_max = meta_[i].box_max.cwiseMax(e.p);
+        if (i == fresh) break;
+      }
+      continue;
+    }
+    // A delete, or a replacement that leaves its leaf's cell: delete the slot (and
+    // insert the point again under the same id).
+    b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
+      meta_[i].invalid += 1;
+      nodes_[i].touched = true;
+      nodes_[i].tree_deleted = meta_[i].invalid == meta_[i].size;
+      if (i == fresh) break;
+    }
+    if (e.kind == LogKind::kReplace) batch.push_back({e.p, e.id});
+  }
+  flush();
+  replaying_ = false;
+  for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
+  if (fresh != kNone && nodes_[fresh].touched) {
+    bool changed = false;
+    attach(rebalance(fresh, changed));
+    for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
   }
 }
 
@@ -976,15 +1186,14 @@ bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   return true;
 }
 
-/// Enters a new point (its id set) in the voxel index.
-void IkdTree::index_point(Handle h) {
+/// Enters a new point in the voxel index.
+void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
   if (!voxels_valid_) return;
   std::uint64_t key;
-  if (!voxel_key(point_at(h), key)) {
+  if (!voxel_key(p, key)) {
     invalidate_voxels();
     return;
   }
-  const std::int32_t id = id_at(h);
   std::int32_t* entry = voxels_.find(key);
   if (entry == nullptr) {
     voxels_.assign(key, id);
@@ -1002,18 +1211,28 @@ void IkdTree::unindex_point(Handle h) {
   if (entry != nullptr && *entry == id_at(h)) voxels_.erase(key);
 }
 
-/// Drops the index entries of the valid points below idx (before a lazy delete).
-void IkdTree::unindex_subtree(std::int32_t idx) {
-  if (!voxels_valid_ || idx == kNone || nodes_[idx].tree_deleted) return;
+/// A valid point is being deleted: its index entry and id go (the slot keeps a stale
+/// id, never read again); a point of the pending subtree is logged for the replay.
+void IkdTree::retire_point(Handle h, bool in_pending) {
+  unindex_point(h);
+  const std::int32_t id = id_at(h);
+  free_id(id);
+  if (in_pending) pending_.log.push_back({LogKind::kDelete, Eigen::Vector3f::Zero(), id});
+}
+
+/// retire_point() for every valid point below idx (before a lazy delete label).
+void IkdTree::retire_subtree(std::int32_t idx, bool in_pending) {
+  if (idx == kNone || nodes_[idx].tree_deleted) return;
+  in_pending = in_pending || idx == pending_.old_root;
   const Node& n = nodes_[idx];
   if (n.leaf) {
     const Bucket& b = buckets_[std::size_t(n.left)];
     for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1)
-      unindex_point(n.left * Handle(kBucket) + std::countr_zero(live));
+      retire_point(n.left * Handle(kBucket) + std::countr_zero(live), in_pending);
     return;
   }
-  unindex_subtree(n.left);
-  unindex_subtree(n.right);
+  retire_subtree(n.left, in_pending);
+  retire_subtree(n.right, in_pending);
 }
 
 void IkdTree::invalidate_voxels() {

@@ -176,9 +176,48 @@ struct CloudGen {
   }
 };
 
+// ------------------------------------------------------------------ rebuild modes
+
+/// How large rebuilds run: the defaults; all at once; or (tiny thresholds) nearly
+/// every rebuild spread over several updates, so most updates and queries meet a
+/// pending rebuild (snapshot, build steps, log replay at the swap).
+enum class Rebuilds { kDefault, kAtOnce, kIncremental };
+
+std::string rebuilds_name(Rebuilds r) {
+  switch (r) {
+    case Rebuilds::kDefault:
+      return "DefaultRebuilds";
+    case Rebuilds::kAtOnce:
+      return "AtOnce";
+    case Rebuilds::kIncremental:
+      return "Incremental";
+  }
+  return "?";
+}
+
+IkdTreeParams with_rebuilds(IkdTreeParams p, Rebuilds r) {
+  if (r == Rebuilds::kAtOnce) p.incremental_rebuild_size = 0;
+  if (r == Rebuilds::kIncremental) {
+    p.incremental_rebuild_size = 64;
+    p.rebuild_step_work = 40;
+  }
+  return p;
+}
+
+/// In the incremental mode the incremental path must have run (else the test
+/// would not cover it).
+void expect_incremental_used(const IkdTree& tree, Rebuilds r) {
+  if (r == Rebuilds::kIncremental) {
+    EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
+  }
+  if (r == Rebuilds::kAtOnce) {
+    EXPECT_EQ(tree.stats().incremental_rebuilds, 0u);
+  }
+}
+
 // ------------------------------------------------------------------ query/delete suite
 
-class IkdTreeVsBruteForce : public ::testing::TestWithParam<Cloud> {};
+class IkdTreeVsBruteForce : public ::testing::TestWithParam<std::tuple<Cloud, Rebuilds>> {};
 
 void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, int n_queries) {
   ASSERT_EQ(tree.size(), ref.pts.size());
@@ -205,8 +244,9 @@ void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, in
 }
 
 TEST_P(IkdTreeVsBruteForce, LongRandomSequenceOfInsertsAndDeletes) {
-  CloudGen gen(GetParam(), 42);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 42);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   ref.pts = gen.batch(3000);
   tree.build(ref.pts);
@@ -238,11 +278,13 @@ TEST_P(IkdTreeVsBruteForce, LongRandomSequenceOfInsertsAndDeletes) {
     if (step % 25 == 0) check_queries(tree, ref, gen, 20);
   }
   check_queries(tree, ref, gen, 100);
+  expect_incremental_used(tree, rebuilds);
 }
 
 TEST_P(IkdTreeVsBruteForce, RemoveOutsideKeepsExactlyTheInside) {
-  CloudGen gen(GetParam(), 7);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 7);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   ref.pts = gen.batch(5000);
   tree.build(ref.pts);
@@ -261,8 +303,9 @@ TEST_P(IkdTreeVsBruteForce, RemoveOutsideKeepsExactlyTheInside) {
 }
 
 TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
-  CloudGen gen(GetParam(), 3);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 3);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   for (int i = 0; i < 20; ++i) {
     const auto b = gen.batch(200);
@@ -285,8 +328,14 @@ TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Clouds, IkdTreeVsBruteForce,
-                         ::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
-                         [](const auto& info) { return cloud_name(info.param); });
+                         ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered,
+                                                              Cloud::kPlanar),
+                                            ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                                              Rebuilds::kIncremental)),
+                         [](const auto& info) {
+                           return cloud_name(std::get<0>(info.param)) +
+                                  rebuilds_name(std::get<1>(info.param));
+                         });
 
 // ------------------------------------------------------------------ downsampling
 
@@ -481,13 +530,14 @@ enum class MapStart { kEmpty, kBuiltOnePerVoxel, kBuiltWithDuplicates };
 /// a kept one and some replace it (in place or by delete + insert); plus the local-map
 /// delete, point deletes and occasional inserts without downsampling. Checked against
 /// the reference after every step, and all queries against brute force at the end.
-class IkdTreeSteadyState : public ::testing::TestWithParam<MapStart> {};
+class IkdTreeSteadyState : public ::testing::TestWithParam<std::tuple<MapStart, Rebuilds>> {};
 
 TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
   constexpr float kVoxel = 0.2f;
+  const auto [start_kind, rebuilds] = GetParam();
   IkdTreeParams params;
   params.downsample_voxel = kVoxel;
-  IkdTree tree(params);
+  IkdTree tree(with_rebuilds(params, rebuilds));
   MultiVoxelReference ref{{kVoxel, {}}, {}};
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -495,7 +545,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
     const float r = radius * std::sqrt(u(rng)), t = 6.2831853f * u(rng);
     return Vec(cx + r * std::cos(t), cy + r * std::sin(t), 0.1f * u(rng));
   };
-  if (GetParam() != MapStart::kEmpty) {
+  if (start_kind != MapStart::kEmpty) {
     std::vector<Vec> start;
     for (int i = 0; i < 80; ++i)
       for (int j = 0; j < 80; ++j) {
@@ -503,7 +553,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
         // Kept off the voxel faces so float rounding cannot move it to a neighbour.
         start.push_back(corner +
                         Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
-        if (GetParam() == MapStart::kBuiltWithDuplicates && u(rng) < 0.3f)
+        if (start_kind == MapStart::kBuiltWithDuplicates && u(rng) < 0.3f)
           start.push_back(corner +
                           Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
       }
@@ -554,21 +604,30 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
     tree.box_search(b, found);
     ASSERT_EQ(sorted(found), sorted(bf.box(b)));
   }
+  expect_incremental_used(tree, rebuilds);
+}
+
+std::string start_name(MapStart s) {
+  switch (s) {
+    case MapStart::kEmpty:
+      return "FromEmpty";
+    case MapStart::kBuiltOnePerVoxel:
+      return "FromBuildOnePerVoxel";
+    case MapStart::kBuiltWithDuplicates:
+      return "FromBuildWithDuplicates";
+  }
+  return "?";
 }
 
 INSTANTIATE_TEST_SUITE_P(Starts, IkdTreeSteadyState,
-                         ::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
-                                           MapStart::kBuiltWithDuplicates),
+                         ::testing::Combine(::testing::Values(MapStart::kEmpty,
+                                                              MapStart::kBuiltOnePerVoxel,
+                                                              MapStart::kBuiltWithDuplicates),
+                                            ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                                              Rebuilds::kIncremental)),
                          [](const auto& info) {
-                           switch (info.param) {
-                             case MapStart::kEmpty:
-                               return std::string("FromEmpty");
-                             case MapStart::kBuiltOnePerVoxel:
-                               return std::string("FromBuildOnePerVoxel");
-                             case MapStart::kBuiltWithDuplicates:
-                               return std::string("FromBuildWithDuplicates");
-                           }
-                           return std::string("?");
+                           return start_name(std::get<0>(info.param)) +
+                                  rebuilds_name(std::get<1>(info.param));
                          });
 
 /// Beyond +-2^20 voxels the packed voxel index cannot hold a point; the tree falls

@@ -37,10 +37,15 @@ struct IkdTreeParams {
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
   std::size_t min_rebuild_size = 16;  ///< nodes, subtrees smaller than this are never rebuilt
-  std::size_t background_rebuild_size = 1500;  ///< nodes, the paper's threshold for a rebuild in
-                                               ///< a second thread; this tree rebuilds
-                                               ///< synchronously (see the header comment) and
-                                               ///< only times such rebuilds separately
+  std::size_t background_rebuild_size = 1500;    ///< points, the paper's threshold for a rebuild
+                                                 ///< in a second thread; here only the size from
+                                                 ///< which IkdTreeStats::large_rebuild_seconds
+                                                 ///< counts a synchronous rebuild
+  std::size_t incremental_rebuild_size = 32768;  ///< points, a subtree at least this large that
+                                                 ///< breaks a criterion is rebuilt over several
+                                                 ///< updates while the old one serves (0: never)
+  std::size_t rebuild_step_work = 400'000;       ///< points, work of a pending rebuild per update
+                                                 ///< (each median split or leaf costs its points)
 };
 
 /// Axis-aligned box, closed on both ends: a point p is inside iff min <= p <= max.
@@ -57,14 +62,16 @@ struct Neighbor {
 
 /// Counters for the caller's diagnostics (cumulative since construction or build()).
 struct IkdTreeStats {
-  std::size_t rejected_nonfinite = 0;  ///< points skipped by build/insert for NaN/inf coordinates
-  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds performed
-  std::size_t rebuilt_nodes = 0;       ///< nodes visited by those rebuilds
-  std::size_t largest_rebuild = 0;     ///< nodes, largest single rebuilt subtree
-  double rebuild_seconds = 0.0;        ///< s (wall), spent in rebuilds (diagnostic only)
-  double large_rebuild_seconds = 0.0;  ///< s (wall), of that in subtrees of at least
-                                       ///< background_rebuild_size nodes: what the paper's
-                                       ///< second thread would take off the caller
+  std::size_t rejected_nonfinite = 0;    ///< points skipped by build/insert for NaN/inf coordinates
+  std::size_t rebuilds = 0;              ///< partial (or full) rebuilds performed
+  std::size_t rebuilt_nodes = 0;         ///< nodes visited by those rebuilds
+  std::size_t largest_rebuild = 0;       ///< nodes, largest single rebuilt subtree
+  double rebuild_seconds = 0.0;          ///< s (wall), spent in rebuilds (diagnostic only)
+  double large_rebuild_seconds = 0.0;    ///< s (wall), of that in synchronous rebuilds of at
+                                         ///< least background_rebuild_size points
+  std::size_t incremental_rebuilds = 0;  ///< rebuilds completed over several updates
+  std::size_t largest_incremental_rebuild = 0;  ///< points (slots), largest such subtree
+  double incremental_rebuild_seconds = 0.0;     ///< s (wall), their steps (in rebuild_seconds)
 };
 
 /// Incremental kd-tree over 3-D points (one point per node, as in the paper).
@@ -205,7 +212,7 @@ class IkdTree {
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_items(std::int32_t idx, std::vector<Item>& out) const;
-  void free_subtree(std::int32_t idx, bool dead);
+  void free_subtree(std::int32_t idx);
   std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
@@ -221,7 +228,9 @@ class IkdTree {
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
   template <class Classify, class Match>
-  std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match);
+  std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match,
+                        bool in_pending = false);
+  std::size_t insert_raw(std::span<const Eigen::Vector3f> points);
   std::size_t insert_downsampled(std::span<const Eigen::Vector3f> points);
   std::size_t insert_downsampled_indexed(std::span<const Eigen::Vector3f> points);
   bool settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate, double candidate_d2,
@@ -236,9 +245,45 @@ class IkdTree {
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
   static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
-  void index_point(Handle h);
+  void index_point(const Eigen::Vector3f& p, std::int32_t id);
   void unindex_point(Handle h);
-  void unindex_subtree(std::int32_t idx);
+  void retire_point(Handle h, bool in_pending);
+  void retire_subtree(std::int32_t idx, bool in_pending);
+
+  // The incremental rebuild of a large subtree (bounded work per update).
+  enum class LogKind : std::uint8_t { kInsert, kDelete, kReplace };
+  struct LogEntry {  // an update of the pending subtree since its snapshot
+    LogKind kind;
+    Eigen::Vector3f p;  // kInsert, kReplace: the point
+    std::int32_t id;
+  };
+  struct BuildTask {  // build items[lo, hi) below `parent` (kNone: the new root)
+    std::size_t lo, hi;
+    Eigen::Vector3f cell_min, cell_max;
+    std::int32_t parent;
+    bool left;
+  };
+  struct PendingRebuild {
+    std::int32_t old_root = kNone;  // the subtree being replaced (still in the tree)
+    std::int32_t new_root = kNone;  // its replacement (detached) as far as built
+    std::size_t slots = 0;          // of the old subtree at the snapshot
+    Eigen::Vector3f cell_min = Eigen::Vector3f::Zero(), cell_max = Eigen::Vector3f::Zero();
+    std::vector<Item> items;  // the snapshot of its valid points
+    std::vector<BuildTask> tasks;
+    std::vector<std::int32_t> new_buckets;  // of the replacement (locations set at the swap)
+    std::vector<LogEntry> log;
+    std::vector<std::int32_t> freed_ids;  // held back until the swap (see free_id())
+    bool active() const { return old_root != kNone; }
+  };
+  bool defer_rebuild(std::int32_t idx);
+  void start_rebuild(std::int32_t idx);
+  void cancel_rebuild();
+  void free_id(std::int32_t id);
+  void advance_rebuild();
+  void run_task(const BuildTask& task);
+  void finish_rebuild();
+  bool below_pending(std::int32_t idx) const;
+  void log_insert(std::span<const Item> items);
   void invalidate_voxels();
   bool reindex_all();
 
@@ -260,6 +305,9 @@ class IkdTree {
   std::vector<std::int32_t> free_buckets_;
   std::vector<Handle> loc_;             // point id -> its place (stale for free ids)
   std::vector<std::int32_t> free_ids_;  // ids of points no longer stored
+  PendingRebuild pending_;
+  bool staging_ = false;    // new leaves belong to pending_'s replacement: no loc_ update
+  bool replaying_ = false;  // finish_rebuild() replays the log: no new pending rebuild
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
   VoxelTable voxels_;
