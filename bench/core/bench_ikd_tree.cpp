@@ -16,6 +16,8 @@
 #include <random>
 #include <vector>
 
+#include <time.h>
+
 #include "limo/ikd_tree.hpp"
 
 namespace {
@@ -87,6 +89,14 @@ struct Cloud {
 };
 using StaticTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud>,
                                                        Cloud, 3, std::uint32_t>;
+
+/// CPU time of this thread (ms): per-update figures free of preemption by other jobs
+/// on a shared machine (the wall-clock p99 there measures the load, not the tree).
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
 
 std::size_t map_size(const benchmark::State& s) {
   return std::size_t(s.range(0));
@@ -299,54 +309,62 @@ BENCHMARK(BM_Static_Knn5)
 // ---------------------------------------------------------------- the whole Mapper cycle
 
 /// The car drives 0.25 m per rotation along x (200 rotations: 50 m, so the map stays
-/// near its initial size); each update inserts the rotation
-/// (downsampled) and deletes outside the local box that follows the car. Reports the
-/// per-update median / p99 / max and the time spent in rebuilds, in particular in
-/// subtrees >= 1500 nodes (the part the paper moves to a second thread).
+/// near its initial size); each update inserts the rotation (downsampled) and deletes
+/// outside the local box that follows the car. Reports the per-update and per-insert
+/// median / p99 / max (thread CPU time; wall_p99_ms: wall clock, load-dependent) and
+/// the time spent in rebuilds. incremental:1 (the default
+/// parameters) spreads rebuilds of subtrees >= 32768 points over several updates;
+/// incremental:0 rebuilds every subtree at once inside the update that needs it.
 void BM_Ikd_MovingMap(benchmark::State& state) {
   const std::size_t n = map_size(state);
   const float half = map_side(n) / 2;
-  limo::IkdTree tree;
+  limo::IkdTreeParams params;
+  if (state.range(1) == 0) params.incremental_rebuild_size = 0;
+  limo::IkdTree tree(params);
   tree.build(make_map(n, 0.f, 1));
   std::vector<std::vector<Vec>> patterns;
   for (unsigned s = 0; s < 8; ++s) patterns.push_back(make_rotation(0.f, 100 + s));
-  std::vector<double> ms, insert_ms;
+  std::vector<double> ms, insert_ms, wall_ms;
   std::vector<Vec> rotation(kRotationPoints);
   float car_x = 0.f;
   for (auto _ : state) {
     car_x += 0.25f;
     const auto& pat = patterns[ms.size() % patterns.size()];
     for (std::size_t i = 0; i < pat.size(); ++i) rotation[i] = pat[i] + Vec(car_x, 0.f, 0.f);
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto w0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_ms();
     tree.insert(rotation);
-    const auto t1 = std::chrono::steady_clock::now();
+    const double t1 = thread_cpu_ms();
     tree.remove_outside({Vec(car_x - half, -half, -1.f), Vec(car_x + half, half, 1.f)});
-    const auto t2 = std::chrono::steady_clock::now();
-    insert_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    ms.push_back(std::chrono::duration<double, std::milli>(t2 - t0).count());
+    const double t2 = thread_cpu_ms();
+    insert_ms.push_back(t1 - t0);
+    ms.push_back(t2 - t0);
+    wall_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count());
   }
   const auto quantile = [](std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
   };
   const double updates = double(ms.size());
+  const auto& st = tree.stats();
   state.counters["p50_ms"] = quantile(ms, 0.5);
   state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["max_ms"] = quantile(ms, 1.0);
   state.counters["insert_p50_ms"] = quantile(insert_ms, 0.5);
   state.counters["insert_p99_ms"] = quantile(insert_ms, 0.99);
-  state.counters["rebuild_ms_per_update"] = 1e3 * tree.stats().rebuild_seconds / updates;
-  state.counters["large_rebuild_ms_per_update"] =
-      1e3 * tree.stats().large_rebuild_seconds / updates;
-  state.counters["largest_rebuild_nodes"] = double(tree.stats().largest_rebuild);
+  state.counters["insert_max_ms"] = quantile(insert_ms, 1.0);
+  state.counters["wall_p99_ms"] = quantile(wall_ms, 0.99);
+  state.counters["rebuild_ms_per_update"] = 1e3 * st.rebuild_seconds / updates;
+  state.counters["largest_sync_rebuild"] = double(st.largest_rebuild);
+  state.counters["incremental_rebuilds"] = double(st.incremental_rebuilds);
+  state.counters["largest_incremental"] = double(st.largest_incremental_rebuild);
   state.counters["map"] = double(tree.size());
   state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_MovingMap)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->ArgName("map")
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}})
+    ->ArgNames({"map", "incremental"})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond);
 

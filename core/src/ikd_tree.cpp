@@ -444,7 +444,6 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
   bucket.x.fill(kInf);
   bucket.y.fill(kInf);
   bucket.z.fill(kInf);
-  if (staging_) pending_.new_buckets.push_back(b);
   Node& n = nodes_[idx];
   n.leaf = true;
   n.left = b;
@@ -469,7 +468,7 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
     bucket.id[s] = it.id;
     m.box_min = m.box_min.cwiseMin(it.p);
     m.box_max = m.box_max.cwiseMax(it.p);
-    if (!staging_) loc_[std::size_t(it.id)] = b * Handle(kBucket) + Handle(s);
+    (staging_ ? pending_.loc : loc_)[std::size_t(it.id)] = b * Handle(kBucket) + Handle(s);
   }
   m.size = bucket.count;
   nodes_[leaf].tree_deleted = m.invalid == m.size;
@@ -485,6 +484,7 @@ std::int32_t IkdTree::new_id(Handle h) {
   if (loc_.size() >= std::size_t(std::numeric_limits<std::int32_t>::max()))
     throw std::length_error("IkdTree: too many points");
   loc_.push_back(h);
+  if (pending_.active()) pending_.loc.push_back(kNone);
   return std::int32_t(loc_.size() - 1);
 }
 
@@ -998,6 +998,7 @@ void IkdTree::start_rebuild(std::int32_t idx) {
   pending_.cell_max = meta_[idx].cell_max;
   pending_.items.reserve(meta_[idx].size - meta_[idx].invalid);
   collect_items(idx, pending_.items);
+  pending_.loc.assign(loc_.size(), kNone);
   if (!pending_.items.empty()) {
     pending_.tasks.push_back(
         {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false});
@@ -1028,11 +1029,13 @@ void IkdTree::log_insert(std::span<const Item> items) {
   for (const Item& it : items) pending_.log.push_back({LogKind::kInsert, it.p, it.id});
 }
 
-/// One update's share of a pending rebuild: build tasks worth rebuild_step_work
-/// points (each task costs its point count: a median split or a leaf); when none is
-/// left, the new subtree replaces the old one.
+/// One update's share of a pending rebuild, rebuild_step_work points of work: first
+/// the build tasks (each costs its point count: a median split or a leaf), then the
+/// replay of the logged updates on the new subtree (kReplayCost each; the log grows
+/// meanwhile, the replay catches up); once it has, the new subtree replaces the old.
 void IkdTree::advance_rebuild() {
   if (!pending_.active()) return;
+  constexpr std::size_t kReplayCost = 16;  // ~ an insert's cost in build work units
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t work = 0;
   staging_ = true;
@@ -1042,8 +1045,22 @@ void IkdTree::advance_rebuild() {
     work += task.hi - task.lo;
     run_task(task);
   }
+  if (pending_.tasks.empty()) {
+    if (!pending_.items.empty()) std::vector<Item>().swap(pending_.items);
+    // At least twice what was logged since the last step, so the replay catches up.
+    const std::size_t grown = pending_.log.size() - pending_.logged_at_step;
+    const std::size_t left = pending_.log.size() - pending_.replayed;
+    const std::size_t budget =
+        work < params_.rebuild_step_work ? (params_.rebuild_step_work - work) / kReplayCost : 0;
+    const std::size_t count = std::min(left, std::max({budget, 2 * grown, std::size_t(1)}));
+    replaying_ = true;
+    replay(pending_.replayed, pending_.replayed + count);
+    replaying_ = false;
+    pending_.replayed += count;
+  }
+  pending_.logged_at_step = pending_.log.size();
   staging_ = false;
-  if (pending_.tasks.empty()) finish_rebuild();
+  if (pending_.tasks.empty() && pending_.replayed == pending_.log.size()) finish_rebuild();
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.rebuild_seconds += dt;
   stats_.incremental_rebuild_seconds += dt;
@@ -1092,20 +1109,55 @@ void IkdTree::run_task(const BuildTask& t) {
   }
 }
 
-/// Swaps the new subtree in for the old one: the points' locations move to it, the
-/// logged updates since the snapshot are replayed on it (no voxel index or id
-/// changes: those happened already), the old subtree is freed, and the ancestors'
-/// counts and boxes are recomputed.
+/// Replays log[begin, end) on the (detached) new subtree. The voxel index and the ids
+/// already reflect these updates; only the new subtree's slots and counts change.
+void IkdTree::replay(std::size_t begin, std::size_t end) {
+  std::vector<Item> batch;
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    pending_.new_root = insert_batch_rec(pending_.new_root, batch, 0, batch.size(),
+                                         pending_.cell_min, pending_.cell_max);
+    if (pending_.new_root != kNone) meta_[pending_.new_root].parent = kNone;
+    batch.clear();
+  };
+  for (std::size_t i = begin; i < end; ++i) {
+    const LogEntry& e = pending_.log[i];
+    if (e.kind == LogKind::kInsert) {  // consecutive inserts go down as one batch
+      batch.push_back({e.p, e.id});
+      continue;
+    }
+    flush();
+    const Handle h = pending_.loc[std::size_t(e.id)];
+    Bucket& b = buckets_[std::size_t(h) / kBucket];
+    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
+      b.set(std::uint32_t(h) % kBucket, e.p);
+      for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
+        meta_[n].box_min = meta_[n].box_min.cwiseMin(e.p);
+        meta_[n].box_max = meta_[n].box_max.cwiseMax(e.p);
+      }
+      continue;
+    }
+    // A delete, or a replacement that leaves its leaf's cell: delete the slot (and
+    // insert the point again under the same id).
+    b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
+      meta_[n].invalid += 1;
+      nodes_[n].touched = true;
+      nodes_[n].tree_deleted = meta_[n].invalid == meta_[n].size;
+    }
+    if (e.kind == LogKind::kReplace) batch.push_back({e.p, e.id});
+  }
+  flush();
+}
+
+/// Swaps the (fully replayed) new subtree in for the old one: the points' locations
+/// move to it, the old subtree is freed, the held-back ids are released, and the
+/// ancestors' labels are pushed down and their counts and boxes recomputed.
 void IkdTree::finish_rebuild() {
   const std::int32_t old_root = pending_.old_root;
   const std::int32_t parent = meta_[old_root].parent;
   const bool is_left = parent != kNone && nodes_[parent].left == old_root;
-  std::int32_t fresh = pending_.new_root;
-  for (const std::int32_t b : pending_.new_buckets) {
-    const Bucket& bucket = buckets_[std::size_t(b)];
-    for (std::uint32_t s = 0; s < bucket.count; ++s)
-      loc_[std::size_t(bucket.id[s])] = b * Handle(kBucket) + Handle(s);
-  }
+  const std::int32_t fresh = pending_.new_root;
   const auto attach = [&](std::int32_t sub) {
     if (parent == kNone) {
       set_root(sub);
@@ -1113,60 +1165,40 @@ void IkdTree::finish_rebuild() {
       set_child(parent, is_left, sub);
     }
   };
+  // Lazy delete labels above must reach the path first, or the pull_up below would
+  // count the stale subtrees beside it as valid again.
+  std::vector<std::int32_t> path;
+  for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) path.push_back(i);
+  for (auto it = path.rbegin(); it != path.rend(); ++it) push_down(*it);
   attach(fresh);
+  relocate_subtree(fresh);
   free_subtree(old_root);
-  std::vector<LogEntry> log = std::move(pending_.log);
   free_ids_.insert(free_ids_.end(), pending_.freed_ids.begin(), pending_.freed_ids.end());
-  const Eigen::Vector3f cell_min = pending_.cell_min, cell_max = pending_.cell_max;
   ++stats_.incremental_rebuilds;
   stats_.largest_incremental_rebuild = std::max(stats_.largest_incremental_rebuild, pending_.slots);
   pending_ = {};
-
-  // Replay, in order; consecutive inserts go down as one batch.
-  replaying_ = true;
-  std::vector<Item> batch;
-  const auto flush = [&] {
-    if (batch.empty()) return;
-    fresh = insert_batch_rec(fresh, batch, 0, batch.size(), cell_min, cell_max);
-    attach(fresh);
-    batch.clear();
-  };
-  for (const LogEntry& e : log) {
-    if (e.kind == LogKind::kInsert) {
-      batch.push_back({e.p, e.id});
-      continue;
-    }
-    flush();
-    const Handle h = loc_[std::size_t(e.id)];
-    Bucket& b = buckets_[std::size_t(h) / kBucket];
-    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
-      b.set(std::uint32_t(h) % kBucket, e.p);
-      for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
-        meta_[i].box_min = meta_[i].box_min.cwiseMin(e.p);
-        meta_[i].box_max = meta_[i].box_max.cwiseMax(e.p);
-        if (i == fresh) break;
-      }
-      continue;
-    }
-    // A delete, or a replacement that leaves its leaf's cell: delete the slot (and
-    // insert the point again under the same id).
-    b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
-    for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
-      meta_[i].invalid += 1;
-      nodes_[i].touched = true;
-      nodes_[i].tree_deleted = meta_[i].invalid == meta_[i].size;
-      if (i == fresh) break;
-    }
-    if (e.kind == LogKind::kReplace) batch.push_back({e.p, e.id});
-  }
-  flush();
-  replaying_ = false;
   for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
   if (fresh != kNone && nodes_[fresh].touched) {
     bool changed = false;
     attach(rebalance(fresh, changed));
     for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
   }
+}
+
+/// Points loc_ at the valid points below idx.
+void IkdTree::relocate_subtree(std::int32_t idx) {
+  if (idx == kNone || nodes_[idx].tree_deleted) return;
+  const Node& n = nodes_[idx];
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      loc_[std::size_t(b.id[s])] = n.left * Handle(kBucket) + Handle(s);
+    }
+    return;
+  }
+  relocate_subtree(n.left);
+  relocate_subtree(n.right);
 }
 
 // ---------------------------------------------------------------- the voxel index

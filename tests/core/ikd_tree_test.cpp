@@ -181,7 +181,7 @@ struct CloudGen {
 /// How large rebuilds run: the defaults; all at once; or (tiny thresholds) nearly
 /// every rebuild spread over several updates, so most updates and queries meet a
 /// pending rebuild (snapshot, build steps, log replay at the swap).
-enum class Rebuilds { kDefault, kAtOnce, kIncremental };
+enum class Rebuilds { kDefault, kAtOnce, kIncremental, kIncrementalCrawl, kIncrementalOneStep };
 
 std::string rebuilds_name(Rebuilds r) {
   switch (r) {
@@ -191,23 +191,32 @@ std::string rebuilds_name(Rebuilds r) {
       return "AtOnce";
     case Rebuilds::kIncremental:
       return "Incremental";
+    case Rebuilds::kIncrementalCrawl:
+      return "IncrementalCrawl";
+    case Rebuilds::kIncrementalOneStep:
+      return "IncrementalOneStep";
   }
   return "?";
 }
 
 IkdTreeParams with_rebuilds(IkdTreeParams p, Rebuilds r) {
   if (r == Rebuilds::kAtOnce) p.incremental_rebuild_size = 0;
-  if (r == Rebuilds::kIncremental) {
+  if (r == Rebuilds::kIncremental || r == Rebuilds::kIncrementalCrawl ||
+      r == Rebuilds::kIncrementalOneStep) {
     p.incremental_rebuild_size = 64;
-    p.rebuild_step_work = 40;
   }
+  if (r == Rebuilds::kIncremental) p.rebuild_step_work = 40;
+  // One point per step: the replay only keeps pace by the "twice the growth" rule.
+  if (r == Rebuilds::kIncrementalCrawl) p.rebuild_step_work = 1;
+  if (r == Rebuilds::kIncrementalOneStep) p.rebuild_step_work = 1'000'000;
   return p;
 }
 
-/// In the incremental mode the incremental path must have run (else the test
+/// In the incremental modes the incremental path must have run (else the test
 /// would not cover it).
 void expect_incremental_used(const IkdTree& tree, Rebuilds r) {
-  if (r == Rebuilds::kIncremental) {
+  // (The crawl may still be building its first one: it checks the pending state.)
+  if (r == Rebuilds::kIncremental || r == Rebuilds::kIncrementalOneStep) {
     EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
   }
   if (r == Rebuilds::kAtOnce) {
@@ -327,15 +336,15 @@ TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
   check_queries(tree, ref, gen, 30);
 }
 
-INSTANTIATE_TEST_SUITE_P(Clouds, IkdTreeVsBruteForce,
-                         ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered,
-                                                              Cloud::kPlanar),
-                                            ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
-                                                              Rebuilds::kIncremental)),
-                         [](const auto& info) {
-                           return cloud_name(std::get<0>(info.param)) +
-                                  rebuilds_name(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Clouds, IkdTreeVsBruteForce,
+    ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
+                       ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                         Rebuilds::kIncremental, Rebuilds::kIncrementalCrawl,
+                                         Rebuilds::kIncrementalOneStep)),
+    [](const auto& info) {
+      return cloud_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
+    });
 
 // ------------------------------------------------------------------ downsampling
 
@@ -619,16 +628,16 @@ std::string start_name(MapStart s) {
   return "?";
 }
 
-INSTANTIATE_TEST_SUITE_P(Starts, IkdTreeSteadyState,
-                         ::testing::Combine(::testing::Values(MapStart::kEmpty,
-                                                              MapStart::kBuiltOnePerVoxel,
-                                                              MapStart::kBuiltWithDuplicates),
-                                            ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
-                                                              Rebuilds::kIncremental)),
-                         [](const auto& info) {
-                           return start_name(std::get<0>(info.param)) +
-                                  rebuilds_name(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Starts, IkdTreeSteadyState,
+    ::testing::Combine(::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
+                                         MapStart::kBuiltWithDuplicates),
+                       ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                         Rebuilds::kIncremental, Rebuilds::kIncrementalCrawl,
+                                         Rebuilds::kIncrementalOneStep)),
+    [](const auto& info) {
+      return start_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
+    });
 
 /// Beyond +-2^20 voxels the packed voxel index cannot hold a point; the tree falls
 /// back to the box search and must still downsample exactly.
@@ -718,15 +727,21 @@ TEST(IkdTreeBalance, DepthStaysNearLog2NUnderMixedOperations) {
   EXPECT_GT(tree.size(), 0u);
 }
 
-// Run by hand: ./core_ikd_tree_test --gtest_also_run_disabled_tests --gtest_filter=*Million*
-TEST(IkdTreeBalance, DISABLED_DepthStaysNearLog2NAfterOneMillionOperations) {
+/// The balance criterion: 1 M mixed operations (about 3 s). With the default
+/// parameters the larger rebuilds of this run go the incremental way.
+TEST(IkdTreeBalance, DepthStaysNearLog2NAfterOneMillionOperations) {
   IkdTree tree;
   int worst_depth = 0;
   double worst_ratio = 0;
   run_mixed_operations(1'000'000, tree, worst_depth, worst_ratio);
-  std::printf("1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu\n",
-              worst_depth, worst_ratio, tree.node_count());
+  std::printf(
+      "1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu, "
+      "incremental rebuilds %zu\n",
+      worst_depth, worst_ratio, tree.node_count(), tree.stats().incremental_rebuilds);
   EXPECT_LE(worst_ratio, 2.5);
+  // Leaves hold up to kBucket points: the tree above them is what alpha_bal bounds.
+  EXPECT_LE(worst_depth, int(1.5 * log2n(tree.node_count() / IkdTree::kBucket)) + 4);
+  EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
 }
 
 TEST(IkdTreeBalance, SortedInsertsDoNotDegenerate) {

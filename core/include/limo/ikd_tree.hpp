@@ -270,7 +270,9 @@ class IkdTree {
     Eigen::Vector3f cell_min = Eigen::Vector3f::Zero(), cell_max = Eigen::Vector3f::Zero();
     std::vector<Item> items;  // the snapshot of its valid points
     std::vector<BuildTask> tasks;
-    std::vector<std::int32_t> new_buckets;  // of the replacement (locations set at the swap)
+    std::vector<Handle> loc;         // id -> place in the replacement (its ids only)
+    std::size_t replayed = 0;        // log entries applied to the replacement
+    std::size_t logged_at_step = 0;  // log size at the last replay step
     std::vector<LogEntry> log;
     std::vector<std::int32_t> freed_ids;  // held back until the swap (see free_id())
     bool active() const { return old_root != kNone; }
@@ -281,7 +283,9 @@ class IkdTree {
   void free_id(std::int32_t id);
   void advance_rebuild();
   void run_task(const BuildTask& task);
+  void replay(std::size_t begin, std::size_t end);
   void finish_rebuild();
+  void relocate_subtree(std::int32_t idx);
   bool below_pending(std::int32_t idx) const;
   void log_insert(std::span<const Item> items);
   void invalidate_voxels();
