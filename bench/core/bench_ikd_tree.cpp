@@ -221,7 +221,7 @@ BENCHMARK(BM_Static_RebuildForBatch)
 
 // ---------------------------------------------------------------- the Localizer's queries
 
-/// max_m: the kNN distance limit in m (0: none); map_kind 0: one build() over the map,
+/// max_m: the kNN distance limit in m (0: none); grown 0: one build() over the map,
 /// 1: the steady-state map grown by downsampled inserts (the Mapper's tree).
 void BM_Ikd_Knn5(benchmark::State& state) {
   const float max_distance =
@@ -245,7 +245,7 @@ void BM_Ikd_Knn5(benchmark::State& state) {
 }
 BENCHMARK(BM_Ikd_Knn5)
     ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1, 2}, {0, 1}})
-    ->ArgNames({"map", "max_m", "incremental"})
+    ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
 /// nanoflann's k-NN result set with a distance limit: only points strictly nearer
@@ -304,6 +304,62 @@ void BM_Static_Knn5(benchmark::State& state) {
 BENCHMARK(BM_Static_Knn5)
     ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}})
     ->ArgNames({"map", "max_m"})
+    ->Unit(benchmark::kMicrosecond);
+
+/// The ratio on a shared machine: each iteration runs the 1500 queries on IkdTree and
+/// on nanoflann (same map, same limit), alternating, and sums each one's thread CPU
+/// time, so a load change hits both alike. ratio = ikd / nanoflann (< 1: ikd faster).
+/// grown as for BM_Ikd_Knn5 (nanoflann always gets the built map's points).
+void BM_Knn5_IkdOverNanoflann(benchmark::State& state) {
+  const std::size_t n = map_size(state);
+  const float max_m = float(state.range(1));
+  const float max_distance = max_m == 0.f ? std::numeric_limits<float>::infinity() : max_m;
+  limo::IkdTree tree;
+  Cloud cloud;
+  if (state.range(2) == 0) {
+    cloud.pts = make_map(n, 0.f, 1);
+    tree.build(cloud.pts);
+  } else {
+    tree = make_steady_map(n, 4);
+    cloud.pts = tree.points();
+  }
+  StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  const auto queries = localizer_queries(n);
+  std::vector<limo::Neighbor> nn;
+  std::uint32_t idx[5];
+  float d2[5];
+  double ikd_ms = 0.0, flann_ms = 0.0;
+  float checksum = 0.f;
+  for (auto _ : state) {
+    const double t0 = thread_cpu_ms();
+    for (const Vec& q : queries) {
+      tree.knn(q, 5, max_distance, nn);
+      checksum += nn.empty() ? 0.f : nn.back().squared_distance;
+    }
+    const double t1 = thread_cpu_ms();
+    for (const Vec& q : queries) {
+      if (max_m == 0.f) {
+        index.knnSearch(q.data(), 5, idx, d2);
+        checksum += d2[4];
+      } else {
+        LimitedKnn result(5, max_m * max_m, idx, d2);
+        index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+        checksum += result.size() == 0 ? 0.f : d2[result.size() - 1];
+      }
+    }
+    const double t2 = thread_cpu_ms();
+    ikd_ms += t1 - t0;
+    flann_ms += t2 - t1;
+  }
+  benchmark::DoNotOptimize(checksum);
+  const double iters = double(state.iterations());
+  state.counters["ikd_us"] = 1e3 * ikd_ms / iters;
+  state.counters["nanoflann_us"] = 1e3 * flann_ms / iters;
+  state.counters["ratio"] = ikd_ms / flann_ms;
+}
+BENCHMARK(BM_Knn5_IkdOverNanoflann)
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}, {0, 1}})
+    ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------- the whole Mapper cycle

@@ -342,15 +342,16 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   if (std::isnan(max_distance) || max_distance < 0.f)
     throw std::invalid_argument("IkdTree::knn: max_distance must be >= 0");
   out.clear();
-  out.reserve(std::size_t(k));
   if (root_ == kNone) return;
-  float worst = max_distance * max_distance;  // +inf stays +inf
+  out.resize(std::size_t(k));
+  KnnState st{q, out.data(), std::size_t(k), 0, max_distance * max_distance};  // inf stays inf
   // Start from the distance to the valid-point box of the whole tree.
   Eigen::Vector3f offset;
   for (int a = 0; a < 3; ++a)
     offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
                 std::max(q[a] - meta_[root_].box_max[a], 0.f);
-  knn_search(root_, q, std::size_t(k), worst, offset.squaredNorm(), offset, out);
+  knn_search(root_, offset.squaredNorm(), offset, st);
+  out.resize(st.count);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -1386,9 +1387,9 @@ void IkdTree::VoxelTable::grow() {
 /// sibling whose cell can still hold a point nearer than `worst` (checked again when
 /// taken: `worst` shrinks meanwhile), so pruned subtrees are never loaded. `out` is
 /// kept sorted.
-void IkdTree::knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                         float root_d2, const Eigen::Vector3f& root_offset,
-                         std::vector<Neighbor>& out) const {
+void IkdTree::knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f& root_offset,
+                         KnnState& st) const {
+  const Eigen::Vector3f& q = st.q;
   struct Pending {
     Eigen::Vector3f offset;
     float d2;
@@ -1399,13 +1400,13 @@ void IkdTree::knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_
   stack[top++] = Pending{root_offset, root_d2, root};
   while (top > 0) {
     const Pending cur = stack[--top];
-    if (!(cur.d2 <= worst * kBoundSlack)) continue;
+    if (!(cur.d2 <= st.worst * kBoundSlack)) continue;
     std::int32_t idx = cur.idx;
     for (;;) {
       const Node& n = nodes_[idx];
       if (n.tree_deleted) break;
       if (n.leaf) {
-        knn_leaf(buckets_[std::size_t(n.left)], q, k, worst, out);
+        knn_leaf(buckets_[std::size_t(n.left)], st);
         break;
       }
       const int axis = n.axis;
@@ -1413,13 +1414,13 @@ void IkdTree::knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_
       const std::int32_t near = diff < 0.f ? n.left : n.right;
       const std::int32_t far = diff < 0.f ? n.right : n.left;
       const float far_d2 = cur.d2 - cur.offset[axis] * cur.offset[axis] + diff * diff;
-      if (far != kNone && far_d2 <= worst * kBoundSlack) {
+      if (far != kNone && far_d2 <= st.worst * kBoundSlack) {
         Pending sibling{cur.offset, far_d2, far};
         sibling.offset[axis] = diff;
         if (top < stack.size()) {
           stack[top++] = sibling;
         } else {
-          knn_search(far, q, k, worst, far_d2, sibling.offset, out);
+          knn_search(far, far_d2, sibling.offset, st);
         }
       }
       if (near == kNone) break;
@@ -1430,29 +1431,33 @@ void IkdTree::knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_
 
 /// The leaf scan: all kBucket distances at once (unused slots hold +inf and are
 /// masked out with the deleted ones), then the admitted ones into the sorted list.
-void IkdTree::knn_leaf(const Bucket& b, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                       std::vector<Neighbor>& out) const {
+void IkdTree::knn_leaf(const Bucket& b, KnnState& st) const {
+  const float qx = st.q.x(), qy = st.q.y(), qz = st.q.z();
   std::array<float, kBucket> d2;
   for (std::uint32_t s = 0; s < kBucket; ++s) {
-    const float dx = b.x[s] - q.x(), dy = b.y[s] - q.y(), dz = b.z[s] - q.z();
+    const float dx = b.x[s] - qx, dy = b.y[s] - qy, dz = b.z[s] - qz;
     d2[s] = dx * dx + dy * dy + dz * dz;
   }
+  float worst = st.worst;
   std::uint32_t admit = 0;
   for (std::uint32_t s = 0; s < kBucket; ++s) admit |= std::uint32_t(d2[s] <= worst) << s;
-  for (admit &= b.live_mask(); admit != 0; admit &= admit - 1) {
+  admit &= b.live_mask();
+  if (admit == 0) return;
+  Neighbor* best = st.best;
+  const std::size_t k = st.k;
+  std::size_t count = st.count;
+  for (; admit != 0; admit &= admit - 1) {
     const auto s = std::uint32_t(std::countr_zero(admit));
     const float d = d2[s];
     // Full list: only strictly nearer than the k-th enters (the first of ties stays).
-    if (out.size() == k && !(d < worst)) continue;
-    std::size_t i = out.size();
-    if (i < k) {
-      out.push_back(Neighbor{b.point(s), d});
-    } else {
-      out[--i] = Neighbor{b.point(s), d};
-    }
-    for (; i > 0 && out[i - 1].squared_distance > d; --i) std::swap(out[i - 1], out[i]);
-    if (out.size() == k) worst = out.back().squared_distance;
+    if (count == k && !(d < worst)) continue;
+    std::size_t i = count < k ? count++ : k - 1;
+    for (; i > 0 && best[i - 1].squared_distance > d; --i) best[i] = best[i - 1];
+    best[i] = Neighbor{b.point(s), d};
+    if (count == k) worst = best[k - 1].squared_distance;
   }
+  st.count = count;
+  st.worst = worst;
 }
 
 /// Calls fn on every valid point inside `box`. Descends by the split planes only

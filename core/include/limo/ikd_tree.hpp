@@ -292,11 +292,16 @@ class IkdTree {
   bool reindex_all();
 
   // Queries.
-  void knn_search(std::int32_t root, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                  float root_d2, const Eigen::Vector3f& root_offset,
-                  std::vector<Neighbor>& out) const;
-  void knn_leaf(const Bucket& b, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                std::vector<Neighbor>& out) const;
+  struct KnnState {  // the search's sorted result list and its admission distance
+    Eigen::Vector3f q;
+    Neighbor* best;  // best[0, count), ascending distance, room for k
+    std::size_t k;
+    std::size_t count;
+    float worst;  // m^2: the k-th distance when full, else the limit
+  };
+  void knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f& root_offset,
+                  KnnState& st) const;
+  void knn_leaf(const Bucket& b, KnnState& st) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
