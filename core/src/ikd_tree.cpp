@@ -284,11 +284,19 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
   right_min[axis] = split;
   set_child(idx, true, insert_batch_rec(left, pts, lo, mid, cell_min, left_max));
   set_child(idx, false, insert_batch_rec(right, pts, mid, hi, right_min, cell_max));
+  // The counts from the children: a child rebuilt with its share dropped its deleted
+  // slots. The box grows by the share only (the children's boxes may be tighter).
   Meta& m = meta_[idx];
-  m.size += std::uint32_t(hi - lo);
+  m.size = 0;
+  m.invalid = 0;
+  for (const std::int32_t c : {nodes_[idx].left, nodes_[idx].right}) {
+    if (c == kNone) continue;
+    m.size += meta_[c].size;
+    m.invalid += meta_[c].invalid;
+  }
   m.box_min = bmin;
   m.box_max = bmax;
-  nodes_[idx].tree_deleted = false;
+  nodes_[idx].tree_deleted = m.invalid == m.size;
   return idx;
 }
 
@@ -946,7 +954,7 @@ std::int32_t IkdTree::id_at(Handle h) const {
 /// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
 void IkdTree::replace_point(Handle h, const Eigen::Vector3f& p) {
   Bucket& b = buckets_[std::size_t(h) / kBucket];
-  if (pending_.active() && below_pending(b.owner))
+  if (pending_.active() && below(b.owner, pending_.old_root))
     pending_.log.push_back({LogKind::kReplace, p, id_at(h)});
   b.set(std::uint32_t(h) % kBucket, p);
   for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
@@ -980,10 +988,19 @@ void IkdTree::delete_handle(Handle h) {
 
 /// Whether the rebuild of idx (which breaks a criterion) is left to the incremental
 /// path: a subtree of at least incremental_rebuild_size points starts a pending
-/// rebuild if none is under way; while one is, every such large rebuild waits (the
-/// subtree stays as it is, valid but less balanced, and is checked again by the
-/// next update passing it).
+/// rebuild if none is under way; otherwise it waits (the subtree stays as it is,
+/// valid but less balanced, and is checked again by the next update passing it).
+/// The pending subtree itself is never rebuilt at once (it may have shrunk below the
+/// size meanwhile); an ancestor of it drops the pending rebuild and goes its own way.
 bool IkdTree::defer_rebuild(std::int32_t idx) {
+  if (pending_.active()) {
+    if (idx == pending_.old_root) return true;  // under way
+    // An ancestor of the pending subtree: its rebuild (at once or pending) covers it.
+    if (below(pending_.old_root, idx)) {
+      cancel_rebuild();
+      ++stats_.superseded_incremental_rebuilds;
+    }
+  }
   if (params_.incremental_rebuild_size == 0 || meta_[idx].size < params_.incremental_rebuild_size)
     return false;
   if (!pending_.active() && !replaying_) start_rebuild(idx);
@@ -992,6 +1009,7 @@ bool IkdTree::defer_rebuild(std::int32_t idx) {
 
 /// Takes the snapshot of idx's valid points and plans the build of its replacement.
 void IkdTree::start_rebuild(std::int32_t idx) {
+  ++stats_.started_incremental_rebuilds;
   pending_ = {};
   pending_.old_root = idx;
   pending_.slots = meta_[idx].size;
@@ -1020,9 +1038,10 @@ void IkdTree::free_id(std::int32_t id) {
   (pending_.active() ? pending_.freed_ids : free_ids_).push_back(id);
 }
 
-bool IkdTree::below_pending(std::int32_t idx) const {
+/// Whether idx lies in the subtree of `top` (idx itself included).
+bool IkdTree::below(std::int32_t idx, std::int32_t top) const {
   for (std::int32_t i = idx; i != kNone; i = meta_[i].parent)
-    if (i == pending_.old_root) return true;
+    if (i == top) return true;
   return false;
 }
 
@@ -1200,6 +1219,69 @@ void IkdTree::relocate_subtree(std::int32_t idx) {
   }
   relocate_subtree(n.left);
   relocate_subtree(n.right);
+}
+
+// ---------------------------------------------------------------- self-check
+
+std::string IkdTree::check_invariants() const {
+  std::string err;
+  if (root_ != kNone && meta_[root_].parent != kNone) return "root has a parent";
+  check_rec(root_, err);
+  return err;
+}
+
+/// Counts, boxes, split planes, parents and point locations below idx (a subtree
+/// under a lazy delete label is skipped: its fields may be stale by design).
+void IkdTree::check_rec(std::int32_t idx, std::string& err) const {
+  if (idx == kNone || !err.empty()) return;
+  const Node& n = nodes_[idx];
+  const Meta& m = meta_[idx];
+  const auto fail = [&](const std::string& what) {
+    if (err.empty()) err = "node " + std::to_string(idx) + ": " + what;
+  };
+  if (n.tree_deleted) {
+    if (m.invalid != m.size) fail("deleted label but invalid != size");
+    return;
+  }
+  const auto contains = [](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
+                           const Eigen::Vector3f& p) {
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    if (b.owner != idx) fail("bucket owner");
+    if (m.size != b.count) fail("leaf size");
+    if (m.invalid != std::uint32_t(std::popcount(b.deleted & b.used_mask()))) fail("leaf invalid");
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      const Eigen::Vector3f p = b.point(s);
+      if (!contains(m.box_min, m.box_max, p)) fail("point outside its leaf box");
+      if (!contains(m.cell_min, m.cell_max, p)) fail("point outside its leaf cell");
+      if (loc_[std::size_t(b.id[s])] != n.left * Handle(kBucket) + Handle(s))
+        fail("loc_ of id " + std::to_string(b.id[s]));
+    }
+    return;
+  }
+  std::uint32_t size = 0, invalid = 0;
+  for (const std::int32_t c : {n.left, n.right}) {
+    if (c == kNone) continue;
+    if (meta_[c].parent != idx) fail("child's parent");
+    size += meta_[c].size;
+    invalid += meta_[c].invalid;
+    if (meta_[c].size > meta_[c].invalid && (!contains(m.box_min, m.box_max, meta_[c].box_min) ||
+                                             !contains(m.box_min, m.box_max, meta_[c].box_max)))
+      fail("child box outside the box");
+  }
+  if (size != m.size) fail("size " + std::to_string(m.size) + " != " + std::to_string(size));
+  if (invalid != m.invalid) fail("invalid");
+  if (n.left != kNone && meta_[n.left].size > meta_[n.left].invalid &&
+      meta_[n.left].box_max[n.axis] > n.split)
+    fail("left side beyond the split");
+  if (n.right != kNone && meta_[n.right].size > meta_[n.right].invalid &&
+      meta_[n.right].box_min[n.axis] < n.split)
+    fail("right side before the split");
+  check_rec(n.left, err);
+  check_rec(n.right, err);
 }
 
 // ---------------------------------------------------------------- the voxel index

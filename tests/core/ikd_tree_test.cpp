@@ -205,7 +205,7 @@ IkdTreeParams with_rebuilds(IkdTreeParams p, Rebuilds r) {
       r == Rebuilds::kIncrementalOneStep) {
     p.incremental_rebuild_size = 64;
   }
-  if (r == Rebuilds::kIncremental) p.rebuild_step_work = 40;
+  if (r == Rebuilds::kIncremental) p.rebuild_step_work = 200;
   // One point per step: the replay only keeps pace by the "twice the growth" rule.
   if (r == Rebuilds::kIncrementalCrawl) p.rebuild_step_work = 1;
   if (r == Rebuilds::kIncrementalOneStep) p.rebuild_step_work = 1'000'000;
@@ -215,8 +215,11 @@ IkdTreeParams with_rebuilds(IkdTreeParams p, Rebuilds r) {
 /// In the incremental modes the incremental path must have run (else the test
 /// would not cover it).
 void expect_incremental_used(const IkdTree& tree, Rebuilds r) {
-  // (The crawl may still be building its first one: it checks the pending state.)
-  if (r == Rebuilds::kIncremental || r == Rebuilds::kIncrementalOneStep) {
+  // (A slow one may be superseded or still pending at the end: started is the check.)
+  if (r != Rebuilds::kDefault && r != Rebuilds::kAtOnce) {
+    EXPECT_GT(tree.stats().started_incremental_rebuilds, 0u);
+  }
+  if (r == Rebuilds::kIncrementalOneStep) {
     EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
   }
   if (r == Rebuilds::kAtOnce) {
@@ -229,6 +232,7 @@ void expect_incremental_used(const IkdTree& tree, Rebuilds r) {
 class IkdTreeVsBruteForce : public ::testing::TestWithParam<std::tuple<Cloud, Rebuilds>> {};
 
 void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, int n_queries) {
+  ASSERT_EQ(tree.check_invariants(), "");
   ASSERT_EQ(tree.size(), ref.pts.size());
   ASSERT_EQ(sorted(tree.points()), sorted(ref.pts));
   std::vector<Neighbor> got;
@@ -346,6 +350,82 @@ INSTANTIATE_TEST_SUITE_P(
       return cloud_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
     });
 
+// ------------------------------------------------------------------ incremental rebuilds
+
+/// Many short random runs with rebuilds always pending (tiny threshold), at several
+/// budgets: from one task per update to whole rebuilds per update. After every
+/// operation the contents must equal the brute-force list, and kNN/box queries
+/// (answered by the old subtree while its replacement is built) must be exact.
+class IkdTreeIncrementalRebuild : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(IkdTreeIncrementalRebuild, RandomOperationsMatchBruteForceWhilePending) {
+  std::size_t finished = 0, superseded = 0;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    IkdTreeParams params;
+    params.incremental_rebuild_size = 48;
+    params.rebuild_step_work = GetParam();
+    IkdTree tree(params);
+    CloudGen gen(
+        seed % 3 == 0 ? Cloud::kUniform : (seed % 3 == 1 ? Cloud::kClustered : Cloud::kPlanar),
+        100 + seed);
+    BruteForce ref;
+    std::uniform_int_distribution<int> op(0, 11);
+    std::uniform_int_distribution<std::size_t> count(1, 150);
+    for (int step = 0; step < 200; ++step) {
+      const int o = op(gen.rng);
+      if (o < 6) {
+        const auto b = gen.batch(count(gen.rng));
+        ASSERT_EQ(tree.insert(b, false), b.size());
+        ref.pts.insert(ref.pts.end(), b.begin(), b.end());
+      } else if (o < 8 && !ref.pts.empty()) {
+        std::vector<Vec> del;
+        for (int i = 0; i < 20; ++i)
+          del.push_back(
+              ref.pts[std::uniform_int_distribution<std::size_t>(0, ref.pts.size() - 1)(gen.rng)]);
+        std::sort(del.begin(), del.end(), less_xyz);
+        del.erase(std::unique(del.begin(), del.end()), del.end());
+        std::size_t expected = 0;
+        for (const Vec& p : del) expected += ref.remove_point(p);
+        ASSERT_EQ(tree.remove_points(del), expected) << "seed " << seed << " step " << step;
+      } else if (o < 10) {
+        const AlignedBox b = gen.random_box(10.f);
+        ASSERT_EQ(tree.remove_box(b), ref.remove_box(b)) << "seed " << seed << " step " << step;
+      } else if (o < 11) {
+        const AlignedBox keep = gen.random_box(25.f);
+        ASSERT_EQ(tree.remove_outside(keep), ref.remove_outside(keep))
+            << "seed " << seed << " step " << step;
+      } else {
+        const AlignedBox all{Vec::Constant(-1e3f), Vec::Constant(1e3f)};
+        if (step % 4 == 0) {
+          ASSERT_EQ(tree.remove_box(all), ref.remove_box(all));
+        }
+      }
+      ASSERT_EQ(tree.check_invariants(), "") << "seed " << seed << " step " << step << " op " << o;
+      ASSERT_EQ(tree.size(), ref.pts.size()) << "seed " << seed << " step " << step << " op " << o;
+      if (step % 10 == 0) {
+        ASSERT_EQ(sorted(tree.points()), sorted(ref.pts)) << "seed " << seed << " step " << step;
+        check_queries(tree, ref, gen, 5);
+      }
+    }
+    check_queries(tree, ref, gen, 20);
+    finished += tree.stats().incremental_rebuilds;
+    superseded += tree.stats().superseded_incremental_rebuilds;
+  }
+  std::printf("step work %zu: %zu incremental rebuilds finished, %zu superseded\n", GetParam(),
+              finished, superseded);
+  RecordProperty("finished", int(finished));
+  RecordProperty("superseded", int(superseded));
+  EXPECT_GT(finished + superseded, 0u);
+  if (GetParam() >= 200) {
+    EXPECT_GT(finished, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(StepWork, IkdTreeIncrementalRebuild,
+                         ::testing::Values(std::size_t(1), std::size_t(30), std::size_t(200),
+                                           std::size_t(100'000)),
+                         [](const auto& info) { return "Work" + std::to_string(info.param); });
+
 // ------------------------------------------------------------------ downsampling
 
 using VoxelKey = std::array<long long, 3>;
@@ -424,6 +504,7 @@ TEST_P(IkdTreeDownsampling, OnePointPerVoxelNearestToCentre) {
       for (const Vec& p : del) ref.cells.erase(ref.key(p));
       ASSERT_EQ(tree.remove_points(del), del.size());
     }
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
   // The queries still agree after all of it.
@@ -595,6 +676,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
       ASSERT_EQ(tree.insert(raw, false), raw.size());
       ref.add_raw(raw);
     }
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
   BruteForce bf{ref.points()};
@@ -653,6 +735,7 @@ TEST(IkdTreeDownsamplingEdges, PointsBeyondTheVoxelIndexRangeStillDownsample) {
     const float x0 = step < 3 ? 10.f : 5000.f;  // inside, then beyond the index range
     for (int i = 0; i < 400; ++i) batch.emplace_back(x0 + u(rng), u(rng), u(rng));
     ASSERT_EQ(tree.insert(batch), ref.insert(batch)) << "step " << step;
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
 }
@@ -738,6 +821,7 @@ TEST(IkdTreeBalance, DepthStaysNearLog2NAfterOneMillionOperations) {
       "1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu, "
       "incremental rebuilds %zu\n",
       worst_depth, worst_ratio, tree.node_count(), tree.stats().incremental_rebuilds);
+  EXPECT_EQ(tree.check_invariants(), "");
   EXPECT_LE(worst_ratio, 2.5);
   // Leaves hold up to kBucket points: the tree above them is what alpha_bal bounds.
   EXPECT_LE(worst_depth, int(1.5 * log2n(tree.node_count() / IkdTree::kBucket)) + 4);

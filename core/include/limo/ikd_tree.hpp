@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -62,16 +63,18 @@ struct Neighbor {
 
 /// Counters for the caller's diagnostics (cumulative since construction or build()).
 struct IkdTreeStats {
-  std::size_t rejected_nonfinite = 0;    ///< points skipped by build/insert for NaN/inf coordinates
-  std::size_t rebuilds = 0;              ///< partial (or full) rebuilds performed
-  std::size_t rebuilt_nodes = 0;         ///< nodes visited by those rebuilds
-  std::size_t largest_rebuild = 0;       ///< nodes, largest single rebuilt subtree
-  double rebuild_seconds = 0.0;          ///< s (wall), spent in rebuilds (diagnostic only)
-  double large_rebuild_seconds = 0.0;    ///< s (wall), of that in synchronous rebuilds of at
-                                         ///< least background_rebuild_size points
-  std::size_t incremental_rebuilds = 0;  ///< rebuilds completed over several updates
-  std::size_t largest_incremental_rebuild = 0;  ///< points (slots), largest such subtree
-  double incremental_rebuild_seconds = 0.0;     ///< s (wall), their steps (in rebuild_seconds)
+  std::size_t rejected_nonfinite = 0;  ///< points skipped by build/insert for NaN/inf coordinates
+  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds performed
+  std::size_t rebuilt_nodes = 0;       ///< nodes visited by those rebuilds
+  std::size_t largest_rebuild = 0;     ///< nodes, largest single rebuilt subtree
+  double rebuild_seconds = 0.0;        ///< s (wall), spent in rebuilds (diagnostic only)
+  double large_rebuild_seconds = 0.0;  ///< s (wall), of that in synchronous rebuilds of at
+                                       ///< least background_rebuild_size points
+  std::size_t started_incremental_rebuilds = 0;     ///< rebuilds begun over several updates
+  std::size_t incremental_rebuilds = 0;             ///< of those, completed (swapped in)
+  std::size_t largest_incremental_rebuild = 0;      ///< points (slots), largest such subtree
+  std::size_t superseded_incremental_rebuilds = 0;  ///< dropped for a rebuild of an ancestor
+  double incremental_rebuild_seconds = 0.0;         ///< s (wall), their steps (in rebuild_seconds)
 };
 
 /// Incremental kd-tree over 3-D points (one point per node, as in the paper).
@@ -119,6 +122,9 @@ class IkdTree {
   std::vector<Eigen::Vector3f> points() const;  ///< all valid points, in tree order
   std::size_t node_count() const;               ///< nodes in the tree, lazily deleted ones included
   const IkdTreeStats& stats() const { return stats_; }
+  /// For tests: "" if the internal invariants hold (counts, boxes, split planes,
+  /// parents, point locations), else a description of the first violation found.
+  std::string check_invariants() const;
   const IkdTreeParams& params() const { return params_; }
 
  private:
@@ -286,7 +292,7 @@ class IkdTree {
   void replay(std::size_t begin, std::size_t end);
   void finish_rebuild();
   void relocate_subtree(std::int32_t idx);
-  bool below_pending(std::int32_t idx) const;
+  bool below(std::int32_t idx, std::int32_t top) const;
   void log_insert(std::span<const Item> items);
   void invalidate_voxels();
   bool reindex_all();
@@ -305,6 +311,7 @@ class IkdTree {
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
+  void check_rec(std::int32_t idx, std::string& err) const;
 
   IkdTreeParams params_;
   std::vector<Node> nodes_;  // indexed like meta_
