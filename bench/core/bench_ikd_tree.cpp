@@ -368,14 +368,17 @@ BENCHMARK(BM_Knn5_IkdOverNanoflann)
 /// near its initial size); each update inserts the rotation (downsampled) and deletes
 /// outside the local box that follows the car. Reports the per-update and per-insert
 /// median / p99 / max (thread CPU time; wall_p99_ms: wall clock, load-dependent) and
-/// the time spent in rebuilds. incremental:1 (the default
-/// parameters) spreads rebuilds of subtrees >= 32768 points over several updates;
+/// the time spent in rebuilds. incremental:1 (the default parameters) spreads
+/// rebuilds of subtrees >= 8192 points (incremental > 1: that many) over several
+/// updates, step_work points of work per update (0: the default 100 k);
 /// incremental:0 rebuilds every subtree at once inside the update that needs it.
 void BM_Ikd_MovingMap(benchmark::State& state) {
   const std::size_t n = map_size(state);
   const float half = map_side(n) / 2;
   limo::IkdTreeParams params;
   if (state.range(1) == 0) params.incremental_rebuild_size = 0;
+  if (state.range(2) > 0) params.rebuild_step_work = std::size_t(state.range(2));
+  if (state.range(1) > 1) params.incremental_rebuild_size = std::size_t(state.range(1));
   limo::IkdTree tree(params);
   tree.build(make_map(n, 0.f, 1));
   std::vector<std::vector<Vec>> patterns;
@@ -419,8 +422,20 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
   state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_MovingMap)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}})
-    ->ArgNames({"map", "incremental"})
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}, {0}})
+    ->ArgNames({"map", "incremental", "step_work"})
+    ->Iterations(200)
+    ->Unit(benchmark::kMillisecond);
+// The per-update budget of the incremental rebuild and (incremental > 1) the subtree
+// size from which rebuilds go the incremental way.
+BENCHMARK(BM_Ikd_MovingMap)
+    ->ArgsProduct({{100'000, 1'000'000}, {1}, {25'000, 400'000}})
+    ->ArgNames({"map", "incremental", "step_work"})
+    ->Iterations(200)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Ikd_MovingMap)
+    ->ArgsProduct({{100'000, 1'000'000}, {32768}, {0}})
+    ->ArgNames({"map", "incremental", "step_work"})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond);
 

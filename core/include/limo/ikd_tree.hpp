@@ -38,15 +38,16 @@ struct IkdTreeParams {
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
   std::size_t min_rebuild_size = 16;  ///< nodes, subtrees smaller than this are never rebuilt
-  std::size_t background_rebuild_size = 1500;    ///< points, the paper's threshold for a rebuild
-                                                 ///< in a second thread; here only the size from
-                                                 ///< which IkdTreeStats::large_rebuild_seconds
-                                                 ///< counts a synchronous rebuild
-  std::size_t incremental_rebuild_size = 32768;  ///< points, a subtree at least this large that
-                                                 ///< breaks a criterion is rebuilt over several
-                                                 ///< updates while the old one serves (0: never)
-  std::size_t rebuild_step_work = 400'000;       ///< points, work of a pending rebuild per update
-                                                 ///< (each median split or leaf costs its points)
+  std::size_t background_rebuild_size = 1500;   ///< points, the paper's threshold for a rebuild
+                                                ///< in a second thread; here only the size from
+                                                ///< which IkdTreeStats::large_rebuild_seconds
+                                                ///< counts a synchronous rebuild
+  std::size_t incremental_rebuild_size = 8192;  ///< points, a subtree at least this large that
+                                                ///< breaks a criterion is rebuilt over several
+                                                ///< updates while the old one serves (0: never)
+  std::size_t rebuild_step_work = 100'000;      ///< points, work of a pending rebuild per update
+                                                ///< (a median split or leaf costs its points, a
+                                                ///< replayed update 16)
 };
 
 /// Axis-aligned box, closed on both ends: a point p is inside iff min <= p <= max.
