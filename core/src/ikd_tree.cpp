@@ -1,18 +1,22 @@
 // Incremental kd-tree (ikd-Tree paper, Cai, Xu, Zhang 2021). See ikd_tree.hpp.
 //
-// Invariants kept by every update:
-//  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
-//    `split` and its right subtree >= it (build splits at the median with
-//    nth_element, insert sends equal values right). The node's own point lies
-//    anywhere in the node's cell (`Meta::cell_*`, the region the ancestors' planes
-//    leave it), which lets a downsampled insert replace it in place. kNN and box
-//    queries prune on these planes and read only the compact `Node` array;
-//  * `Meta` holds each subtree's size, deleted count, parent and a bounding box of
-//    its valid points (tight after pull_up(), a superset after an in-place
-//    replacement or delete_node()); the deletes classify subtrees with that box
-//    (whole subtree inside a deleted region: one lazy label instead of a walk);
+// Invariants kept by every update (check_invariants() verifies most of them):
+//  * split planes: on an interior node's axis, its left subtree holds coordinates
+//    <= the node's `split` and its right subtree >= it (build splits at the median
+//    with nth_element, insert sends equal values right). Points live in leaf buckets;
+//    a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
+//    ancestors' planes leave it), which lets a downsampled insert replace a point in
+//    place. kNN and box queries prune on these planes and read only `Node` and the
+//    buckets;
+//  * `Meta` holds each subtree's size (point slots), deleted count, parent and a
+//    bounding box of its valid points (tight after pull_up(), a superset after an
+//    in-place replacement or delete_handle()); the deletes classify subtrees with that
+//    box (whole subtree inside a deleted region: one lazy label instead of a walk);
+//  * ids: every valid point has an id, loc_[id] its slot (bucket * kBucket + slot);
+//    ids are given by add_batch()/build(), freed when the point is deleted (held back
+//    while a rebuild is pending), and kept while rebuilds move the point;
 //  * the voxel index (`VoxelTable`, while `voxels_valid_`): every valid point's voxel
-//    has an entry, its node or kMulti; deletes drop entries, new_node() sets them;
+//    has an entry, its id or kMulti; deletes drop entries, add_batch() sets them;
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
@@ -23,7 +27,10 @@
 //    sizes after the insertion and rebuilds the topmost violating subtree together
 //    with its share of the batch; a delete marks the nodes it touched and
 //    rebalance() checks them top-down afterwards, rebuilding the topmost violator.
-//    Either way one update rebuilds each subtree at most once.
+//    Either way one update rebuilds each subtree at most once. A large violator goes
+//    to the incremental rebuild instead (defer_rebuild(), at most one pending): while
+//    it is pending, every update of its subtree is logged (log_insert(), retire_point(),
+//    delete_handle(), replace_point()) for the replay on the replacement.
 #include "limo/ikd_tree.hpp"
 
 #include <algorithm>

@@ -5,19 +5,27 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
-// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp): the downsampling
-// finds a voxel's kept point by a hash index (voxel -> node) instead of a box search,
-// and a nearer point replaces it in its node when it lies in that node's cell, so a
-// rotation over mapped ground costs O(1) per point; a batch descends the tree as a
-// whole, so fresh ground rebuilds each tipped subtree once.
+// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp):
+//  * points live in leaf buckets of up to kBucket points, coordinates in separate
+//    arrays, so the kNN scans a leaf in one vectorised pass; interior nodes are 16
+//    bytes. The kNN walks down to the query's leaf, keeps the far siblings on a stack
+//    and enters one only if its cell is still nearer than the current k-th distance;
+//  * the downsampling finds a voxel's kept point by a hash index (voxel -> point id)
+//    instead of a box search, and a nearer point replaces it in its slot when it lies
+//    in that leaf's cell, so a rotation over mapped ground costs O(1) per point; a
+//    point keeps its id while rebuilds move it (id -> slot table), so a rebuild never
+//    touches the hash index; a batch descends the tree as a whole, so fresh ground
+//    rebuilds each tipped subtree once.
 //
-// Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
-// subtrees of >= 1500 points in a second thread. Here every rebuild runs
-// synchronously in the calling thread: the pipeline is single-threaded and
-// lockstep-deterministic, the machine has few cores, and a synchronous tree needs no
-// operation log, no locks and has no data races by construction; the cost is the
-// occasional large rebuild inside one update (reported by the benchmark as the
-// per-update p99/max and IkdTreeStats::large_rebuild_seconds).
+// Large rebuilds (measured, BM_Ikd_MovingMap): the paper rebuilds subtrees of >= 1500
+// points in a second thread. Here a subtree of >= incremental_rebuild_size points is
+// rebuilt incrementally in the calling thread instead: a snapshot of its points, a
+// balanced replacement built by rebuild_step_work points of work per update while the
+// old subtree keeps serving queries and updates (which are logged), the log replayed
+// on the replacement, then the swap. Per-update work is bounded (besides the O(n)
+// copies at the snapshot and the swap), the result is deterministic (counts, not
+// clocks, pace it), and there are no threads, locks or data races. Contents and query
+// results do not depend on when a rebuild happens, only the tree's shape does.
 #pragma once
 
 #include <array>
@@ -37,7 +45,7 @@ struct IkdTreeParams {
                                       ///< fraction of its parent's subtree (paper eq. 1)
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
-  std::size_t min_rebuild_size = 16;  ///< nodes, subtrees smaller than this are never rebuilt
+  std::size_t min_rebuild_size = 16;  ///< points, smaller subtrees are never rebuilt for balance
   std::size_t background_rebuild_size = 1500;   ///< points, the paper's threshold for a rebuild
                                                 ///< in a second thread; here only the size from
                                                 ///< which IkdTreeStats::large_rebuild_seconds
@@ -65,9 +73,10 @@ struct Neighbor {
 /// Counters for the caller's diagnostics (cumulative since construction or build()).
 struct IkdTreeStats {
   std::size_t rejected_nonfinite = 0;  ///< points skipped by build/insert for NaN/inf coordinates
-  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds performed
-  std::size_t rebuilt_nodes = 0;       ///< nodes visited by those rebuilds
-  std::size_t largest_rebuild = 0;     ///< nodes, largest single rebuilt subtree
+  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds at once (leaf splits not
+                                       ///< counted)
+  std::size_t rebuilt_nodes = 0;       ///< point slots visited by those rebuilds
+  std::size_t largest_rebuild = 0;     ///< point slots, largest single rebuilt subtree
   double rebuild_seconds = 0.0;        ///< s (wall), spent in rebuilds (diagnostic only)
   double large_rebuild_seconds = 0.0;  ///< s (wall), of that in synchronous rebuilds of at
                                        ///< least background_rebuild_size points
@@ -78,7 +87,7 @@ struct IkdTreeStats {
   double incremental_rebuild_seconds = 0.0;         ///< s (wall), their steps (in rebuild_seconds)
 };
 
-/// Incremental kd-tree over 3-D points (one point per node, as in the paper).
+/// Incremental kd-tree over 3-D points (in leaf buckets of up to kBucket points).
 ///
 /// Bad input: points with NaN/inf coordinates given to build()/insert() are skipped
 /// and counted in stats().rejected_nonfinite; a non-finite query point, box or
@@ -118,10 +127,10 @@ class IkdTree {
   /// All points inside `box`, in no particular order.
   void box_search(const AlignedBox& box, std::vector<Eigen::Vector3f>& out) const;
 
-  std::size_t size() const;                     ///< valid (non-deleted) points
-  int depth() const;                            ///< longest root-to-leaf path in nodes (0: empty)
+  std::size_t size() const;  ///< valid (non-deleted) points
+  int depth() const;         ///< longest root-to-leaf path in nodes, the leaf counted (0: empty)
   std::vector<Eigen::Vector3f> points() const;  ///< all valid points, in tree order
-  std::size_t node_count() const;               ///< nodes in the tree, lazily deleted ones included
+  std::size_t node_count() const;  ///< point slots in the tree, lazily deleted ones included
   const IkdTreeStats& stats() const { return stats_; }
   /// For tests: "" if the internal invariants hold (counts, boxes, split planes,
   /// parents, point locations), else a description of the first violation found.
