@@ -488,6 +488,7 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   }
   m.size = bucket.count;
   nodes_[leaf].tree_deleted = m.invalid == m.size;
+  sync_live(bucket);
 }
 
 std::int32_t IkdTree::new_id(Handle h) {
@@ -659,6 +660,7 @@ void IkdTree::pull_up(std::int32_t idx) {
     const Bucket& b = buckets_[std::size_t(n.left)];
     m.size = b.count;
     m.invalid = std::uint32_t(std::popcount(b.deleted & b.used_mask()));
+    sync_live(b);
     for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
       const Eigen::Vector3f p = b.point(std::uint32_t(std::countr_zero(live)));
       m.box_min = m.box_min.cwiseMin(p);
@@ -685,6 +687,7 @@ void IkdTree::mark_subtree_deleted(std::int32_t idx) {
   if (n.leaf) {
     Bucket& b = buckets_[std::size_t(n.left)];
     b.deleted = b.used_mask();
+    sync_live(b);
   }
   Meta& m = meta_[idx];
   m.invalid = m.size;
@@ -981,6 +984,7 @@ void IkdTree::delete_handle(Handle h) {
   const std::int32_t id = id_at(h);
   free_id(id);
   b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+  sync_live(b);
   for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
     if (i == pending_.old_root)
       pending_.log.push_back({LogKind::kDelete, Eigen::Vector3f::Zero(), id});
@@ -1167,6 +1171,7 @@ void IkdTree::replay(std::size_t begin, std::size_t end) {
     // A delete, or a replacement that leaves its leaf's cell: delete the slot (and
     // insert the point again under the same id).
     b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    sync_live(b);
     for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
       meta_[n].invalid += 1;
       nodes_[n].touched = true;
@@ -1257,6 +1262,7 @@ void IkdTree::check_rec(std::int32_t idx, std::string& err) const {
   if (n.leaf) {
     const Bucket& b = buckets_[std::size_t(n.left)];
     if (b.owner != idx) fail("bucket owner");
+    if (std::uint32_t(n.right) != b.live_mask()) fail("leaf's live mask");
     if (m.size != b.count) fail("leaf size");
     if (m.invalid != std::uint32_t(std::popcount(b.deleted & b.used_mask()))) fail("leaf invalid");
     for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
@@ -1495,7 +1501,7 @@ void IkdTree::knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f
       const Node& n = nodes_[idx];
       if (n.tree_deleted) break;
       if (n.leaf) {
-        knn_leaf(buckets_[std::size_t(n.left)], st);
+        knn_leaf(buckets_[std::size_t(n.left)], std::uint32_t(n.right), st);
         break;
       }
       const int axis = n.axis;
@@ -1520,7 +1526,7 @@ void IkdTree::knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f
 
 /// The leaf scan: all kBucket distances at once (unused slots hold +inf and are
 /// masked out with the deleted ones), then the admitted ones into the sorted list.
-void IkdTree::knn_leaf(const Bucket& b, KnnState& st) const {
+void IkdTree::knn_leaf(const Bucket& b, std::uint32_t live, KnnState& st) const {
   const float qx = st.q.x(), qy = st.q.y(), qz = st.q.z();
   std::array<float, kBucket> d2;
   for (std::uint32_t s = 0; s < kBucket; ++s) {
@@ -1530,7 +1536,7 @@ void IkdTree::knn_leaf(const Bucket& b, KnnState& st) const {
   float worst = st.worst;
   std::uint32_t admit = 0;
   for (std::uint32_t s = 0; s < kBucket; ++s) admit |= std::uint32_t(d2[s] <= worst) << s;
-  admit &= b.live_mask();
+  admit &= live;
   if (admit == 0) return;
   Neighbor* best = st.best;
   const std::size_t k = st.k;

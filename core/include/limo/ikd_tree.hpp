@@ -146,13 +146,13 @@ class IkdTree {
   // cache line) and what the updates and range queries need besides. Points live in
   // the leaves only, in buckets of up to kBucket points.
   struct alignas(16) Node {
-    float split = 0.f;          // internal: left subtree <= split <= right subtree on `axis`
-    std::int32_t left = kNone;  // internal: children (kNone: empty); leaf: the bucket
-    std::int32_t right = kNone;
-    std::uint8_t axis = 0;      // split axis
-    bool leaf = false;          // a leaf: `left` indexes buckets_
-    bool tree_deleted = false;  // lazy label: the whole subtree is deleted
-    bool touched = false;       // visited by the current update; checked by rebalance()
+    float split = 0.f;           // internal: left subtree <= split <= right subtree on `axis`
+    std::int32_t left = kNone;   // internal: children (kNone: empty); leaf: the bucket
+    std::int32_t right = kNone;  // leaf: the bucket's live_mask() (kNN skips the header)
+    std::uint8_t axis = 0;       // split axis
+    bool leaf = false;           // a leaf: `left` indexes buckets_
+    bool tree_deleted = false;   // lazy label: the whole subtree is deleted
+    bool touched = false;        // visited by the current update; checked by rebalance()
   };
   /// A leaf's points, coordinates in separate arrays (the kNN scan computes all
   /// kBucket distances at once). Slots at and beyond `count` are unused.
@@ -256,6 +256,7 @@ class IkdTree {
   void replace_point(Handle h, const Eigen::Vector3f& p);
   bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
   Eigen::Vector3f point_at(Handle h) const;
+  void sync_live(const Bucket& b) { nodes_[b.owner].right = std::int32_t(b.live_mask()); }
   std::int32_t id_at(Handle h) const;
 
   // The voxel index of the downsampling (see VoxelTable).
@@ -317,7 +318,7 @@ class IkdTree {
   };
   void knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f& root_offset,
                   KnnState& st) const;
-  void knn_leaf(const Bucket& b, KnnState& st) const;
+  void knn_leaf(const Bucket& b, std::uint32_t live, KnnState& st) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
