@@ -141,6 +141,7 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   meta_.clear();
   free_.clear();
   buckets_.clear();
+  slot_id_.clear();
   free_buckets_.clear();
   stats_ = {};
   loc_.clear();
@@ -452,6 +453,7 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
       throw std::length_error("IkdTree: too many buckets");
     b = std::int32_t(buckets_.size());
     buckets_.emplace_back();
+    slot_id_.resize(buckets_.size() * kBucket, kNone);
   }
   Bucket& bucket = buckets_[std::size_t(b)];
   bucket = Bucket{};
@@ -481,7 +483,7 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
     bucket.set(s, it.p);
-    bucket.id[s] = it.id;
+    slot_id_[std::size_t(b) * kBucket + s] = it.id;
     m.box_min = m.box_min.cwiseMin(it.p);
     m.box_max = m.box_max.cwiseMax(it.p);
     (staging_ ? pending_.loc : loc_)[std::size_t(it.id)] = b * Handle(kBucket) + Handle(s);
@@ -560,7 +562,7 @@ void IkdTree::collect_items(std::int32_t idx, std::vector<Item>& out) const {
     const Bucket& b = buckets_[std::size_t(n.left)];
     for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
       const auto s = std::uint32_t(std::countr_zero(live));
-      out.push_back({b.point(s), b.id[s]});
+      out.push_back({b.point(s), slot_id_[std::size_t(n.left) * kBucket + s]});
     }
     return;
   }
@@ -958,7 +960,7 @@ Eigen::Vector3f IkdTree::point_at(Handle h) const {
 }
 
 std::int32_t IkdTree::id_at(Handle h) const {
-  return buckets_[std::size_t(h) / kBucket].id[std::size_t(h) % kBucket];
+  return slot_id_[std::size_t(h)];
 }
 
 /// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
@@ -1225,7 +1227,8 @@ void IkdTree::relocate_subtree(std::int32_t idx) {
     const Bucket& b = buckets_[std::size_t(n.left)];
     for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
       const auto s = std::uint32_t(std::countr_zero(live));
-      loc_[std::size_t(b.id[s])] = n.left * Handle(kBucket) + Handle(s);
+      const Handle h = n.left * Handle(kBucket) + Handle(s);
+      loc_[std::size_t(slot_id_[std::size_t(h)])] = h;
     }
     return;
   }
@@ -1270,8 +1273,9 @@ void IkdTree::check_rec(std::int32_t idx, std::string& err) const {
       const Eigen::Vector3f p = b.point(s);
       if (!contains(m.box_min, m.box_max, p)) fail("point outside its leaf box");
       if (!contains(m.cell_min, m.cell_max, p)) fail("point outside its leaf cell");
-      if (loc_[std::size_t(b.id[s])] != n.left * Handle(kBucket) + Handle(s))
-        fail("loc_ of id " + std::to_string(b.id[s]));
+      const Handle h = n.left * Handle(kBucket) + Handle(s);
+      if (loc_[std::size_t(slot_id_[std::size_t(h)])] != h)
+        fail("loc_ of id " + std::to_string(slot_id_[std::size_t(h)]));
     }
     return;
   }
@@ -1383,7 +1387,7 @@ bool IkdTree::reindex_all() {
       if (std::int32_t* entry = voxels_.find(key)) {
         *entry = kMulti;
       } else {
-        voxels_.assign(key, buckets_[b].id[s]);
+        voxels_.assign(key, slot_id_[b * kBucket + s]);
       }
     }
   }

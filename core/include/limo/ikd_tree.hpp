@@ -158,9 +158,8 @@ class IkdTree {
   /// kBucket distances at once). Slots at and beyond `count` are unused.
   struct alignas(64) Bucket {
     std::array<float, kBucket> x{}, y{}, z{};
-    std::array<std::int32_t, kBucket> id{};  // the points' ids (see loc_)
-    std::uint32_t count = 0;                 // slots in use
-    std::uint32_t deleted = 0;               // bit s: slot s is (lazily) deleted
+    std::uint32_t count = 0;     // slots in use
+    std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
     std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
     std::int32_t owner = kNone;  // the leaf node
     Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
@@ -330,6 +329,7 @@ class IkdTree {
   std::vector<std::int32_t> free_;  // unused node indices
   std::vector<Bucket> buckets_;
   std::vector<std::int32_t> free_buckets_;
+  std::vector<std::int32_t> slot_id_;   // handle -> the id of the point in that slot
   std::vector<Handle> loc_;             // point id -> its place (stale for free ids)
   std::vector<std::int32_t> free_ids_;  // ids of points no longer stored
   PendingRebuild pending_;
