@@ -881,15 +881,30 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
-  // The look-ups are random accesses into large arrays: start loading the table slot
-  // 16 points ahead and the bucket 8 points ahead (hints only, never a result).
-  constexpr std::size_t kSlotAhead = 16, kNodeAhead = 8;
+  // The look-ups are chains of random accesses (table slot -> id's location -> the
+  // slot's coordinates): start loading the table slot 24 points ahead, the location
+  // 12 ahead and the coordinate lines 6 ahead (hints only, never a result).
+  constexpr std::size_t kSlotAhead = 24, kLocAhead = 12, kPointAhead = 6;
+  const auto ahead_id = [&](std::size_t j) {
+    const std::int32_t* e = voxels_.find(keys[j]);
+    return e != nullptr && *e >= 0 ? *e : kNone;
+  };
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
-    if (i + kNodeAhead < points.size()) {
-      const std::int32_t* ahead = voxels_.find(keys[i + kNodeAhead]);
-      if (ahead != nullptr && *ahead >= 0)
-        __builtin_prefetch(&buckets_[std::size_t(loc_[std::size_t(*ahead)]) / kBucket]);
+    if (i + kLocAhead < points.size()) {
+      const std::int32_t id = ahead_id(i + kLocAhead);
+      if (id != kNone) __builtin_prefetch(&loc_[std::size_t(id)]);
+    }
+    if (i + kPointAhead < points.size()) {
+      const std::int32_t id = ahead_id(i + kPointAhead);
+      if (id != kNone) {
+        const Handle h = loc_[std::size_t(id)];
+        const Bucket& b = buckets_[std::size_t(h) / kBucket];
+        const std::size_t s = std::size_t(h) % kBucket;
+        __builtin_prefetch(&b.x[s]);
+        __builtin_prefetch(&b.y[s]);
+        __builtin_prefetch(&b.z[s]);
+      }
     }
     const Eigen::Vector3f& p = points[i];
     if (!is_finite(p)) {
