@@ -417,6 +417,8 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
   state.counters["rebuild_ms_per_update"] = 1e3 * st.rebuild_seconds / updates;
   state.counters["largest_sync_rebuild"] = double(st.largest_rebuild);
   state.counters["incremental_rebuilds"] = double(st.incremental_rebuilds);
+  state.counters["started_incremental"] = double(st.started_incremental_rebuilds);
+  state.counters["superseded_incremental"] = double(st.superseded_incremental_rebuilds);
   state.counters["largest_incremental"] = double(st.largest_incremental_rebuild);
   state.counters["map"] = double(tree.size());
   state.counters["depth"] = double(tree.depth());
