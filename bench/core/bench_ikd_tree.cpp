@@ -16,6 +16,8 @@
 #include <random>
 #include <vector>
 
+#include <time.h>
+
 #include "limo/ikd_tree.hpp"
 
 namespace {
@@ -87,6 +89,14 @@ struct Cloud {
 };
 using StaticTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud>,
                                                        Cloud, 3, std::uint32_t>;
+
+/// CPU time of this thread (ms): per-update figures free of preemption by other jobs
+/// on a shared machine (the wall-clock p99 there measures the load, not the tree).
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
 
 std::size_t map_size(const benchmark::State& s) {
   return std::size_t(s.range(0));
@@ -211,11 +221,17 @@ BENCHMARK(BM_Static_RebuildForBatch)
 
 // ---------------------------------------------------------------- the Localizer's queries
 
+/// max_m: the kNN distance limit in m (0: none); grown 0: one build() over the map,
+/// 1: the steady-state map grown by downsampled inserts (the Mapper's tree).
 void BM_Ikd_Knn5(benchmark::State& state) {
   const float max_distance =
       state.range(1) == 0 ? std::numeric_limits<float>::infinity() : float(state.range(1));
   limo::IkdTree tree;
-  tree.build(make_map(map_size(state), 0.f, 1));
+  if (state.range(2) == 0) {
+    tree.build(make_map(map_size(state), 0.f, 1));
+  } else {
+    tree = make_steady_map(map_size(state), 4);
+  }
   auto queries = localizer_queries(map_size(state));
   std::vector<limo::Neighbor> nn;
   for (auto _ : state) {
@@ -225,22 +241,60 @@ void BM_Ikd_Knn5(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(std::int64_t(state.iterations() * kQueries));
+  state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_Knn5)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}})
-    ->ArgNames({"map", "max_m"})
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1, 2}, {0, 1}})
+    ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
+/// nanoflann's k-NN result set with a distance limit: only points strictly nearer
+/// than the limit (or the current k-th) are admitted, as in IkdTree::knn.
+class LimitedKnn {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  LimitedKnn(std::size_t k, float max_d2, IndexType* idx, float* d2)
+      : k_(k), idx_(idx), d2_(d2), limit_(max_d2) {}
+  std::size_t size() const { return count_; }
+  bool full() const { return count_ == k_; }
+  bool addPoint(float d, IndexType i) {
+    if (!(d <= worstDist())) return true;
+    std::size_t j = count_ < k_ ? count_++ : k_ - 1;
+    for (; j > 0 && d2_[j - 1] > d; --j) {
+      d2_[j] = d2_[j - 1];
+      idx_[j] = idx_[j - 1];
+    }
+    d2_[j] = d;
+    idx_[j] = i;
+    return true;
+  }
+  float worstDist() const { return count_ < k_ ? limit_ : d2_[k_ - 1]; }
+
+ private:
+  std::size_t k_, count_ = 0;
+  IndexType* idx_;
+  float* d2_;
+  float limit_;
+};
+
+/// max_m as for BM_Ikd_Knn5 (0: nanoflann's own knnSearch, no limit).
 void BM_Static_Knn5(benchmark::State& state) {
   Cloud cloud;
   cloud.pts = make_map(map_size(state), 0.f, 1);
   StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   auto queries = localizer_queries(map_size(state));
+  const float max_m = float(state.range(1));
   std::uint32_t idx[5];
   float d2[5];
   for (auto _ : state) {
     for (const Vec& q : queries) {
-      index.knnSearch(q.data(), 5, idx, d2);
+      if (max_m == 0.f) {
+        index.knnSearch(q.data(), 5, idx, d2);
+      } else {
+        LimitedKnn result(5, max_m * max_m, idx, d2);
+        index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+      }
       benchmark::DoNotOptimize(idx);
       benchmark::DoNotOptimize(d2);
     }
@@ -248,60 +302,142 @@ void BM_Static_Knn5(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(state.iterations() * kQueries));
 }
 BENCHMARK(BM_Static_Knn5)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->ArgName("map")
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}})
+    ->ArgNames({"map", "max_m"})
+    ->Unit(benchmark::kMicrosecond);
+
+/// The ratio on a shared machine: each iteration runs the 1500 queries on IkdTree and
+/// on nanoflann (same map, same limit), alternating, and sums each one's thread CPU
+/// time, so a load change hits both alike. ratio = ikd / nanoflann (< 1: ikd faster).
+/// grown as for BM_Ikd_Knn5 (nanoflann always gets the built map's points).
+void BM_Knn5_IkdOverNanoflann(benchmark::State& state) {
+  const std::size_t n = map_size(state);
+  const float max_m = float(state.range(1));
+  const float max_distance = max_m == 0.f ? std::numeric_limits<float>::infinity() : max_m;
+  limo::IkdTree tree;
+  Cloud cloud;
+  if (state.range(2) == 0) {
+    cloud.pts = make_map(n, 0.f, 1);
+    tree.build(cloud.pts);
+  } else {
+    tree = make_steady_map(n, 4);
+    cloud.pts = tree.points();
+  }
+  StaticTree index(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  const auto queries = localizer_queries(n);
+  std::vector<limo::Neighbor> nn;
+  std::uint32_t idx[5];
+  float d2[5];
+  double ikd_ms = 0.0, flann_ms = 0.0;
+  float checksum = 0.f;
+  for (auto _ : state) {
+    const double t0 = thread_cpu_ms();
+    for (const Vec& q : queries) {
+      tree.knn(q, 5, max_distance, nn);
+      checksum += nn.empty() ? 0.f : nn.back().squared_distance;
+    }
+    const double t1 = thread_cpu_ms();
+    for (const Vec& q : queries) {
+      if (max_m == 0.f) {
+        index.knnSearch(q.data(), 5, idx, d2);
+        checksum += d2[4];
+      } else {
+        LimitedKnn result(5, max_m * max_m, idx, d2);
+        index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+        checksum += result.size() == 0 ? 0.f : d2[result.size() - 1];
+      }
+    }
+    const double t2 = thread_cpu_ms();
+    ikd_ms += t1 - t0;
+    flann_ms += t2 - t1;
+  }
+  benchmark::DoNotOptimize(checksum);
+  const double iters = double(state.iterations());
+  state.counters["ikd_us"] = 1e3 * ikd_ms / iters;
+  state.counters["nanoflann_us"] = 1e3 * flann_ms / iters;
+  state.counters["ratio"] = ikd_ms / flann_ms;
+}
+BENCHMARK(BM_Knn5_IkdOverNanoflann)
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}, {0, 1}})
+    ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------- the whole Mapper cycle
 
 /// The car drives 0.25 m per rotation along x (200 rotations: 50 m, so the map stays
-/// near its initial size); each update inserts the rotation
-/// (downsampled) and deletes outside the local box that follows the car. Reports the
-/// per-update median / p99 / max and the time spent in rebuilds, in particular in
-/// subtrees >= 1500 nodes (the part the paper moves to a second thread).
+/// near its initial size); each update inserts the rotation (downsampled) and deletes
+/// outside the local box that follows the car. Reports the per-update and per-insert
+/// median / p99 / max (thread CPU time; wall_p99_ms: wall clock, load-dependent) and
+/// the time spent in rebuilds. incremental:1 (the default parameters) spreads
+/// rebuilds of subtrees >= 8192 points (incremental > 1: that many) over several
+/// updates, step_work points of work per update (0: the default 100 k);
+/// incremental:0 rebuilds every subtree at once inside the update that needs it.
 void BM_Ikd_MovingMap(benchmark::State& state) {
   const std::size_t n = map_size(state);
   const float half = map_side(n) / 2;
-  limo::IkdTree tree;
+  limo::IkdTreeParams params;
+  if (state.range(1) == 0) params.incremental_rebuild_size = 0;
+  if (state.range(2) > 0) params.rebuild_step_work = std::size_t(state.range(2));
+  if (state.range(1) > 1) params.incremental_rebuild_size = std::size_t(state.range(1));
+  limo::IkdTree tree(params);
   tree.build(make_map(n, 0.f, 1));
   std::vector<std::vector<Vec>> patterns;
   for (unsigned s = 0; s < 8; ++s) patterns.push_back(make_rotation(0.f, 100 + s));
-  std::vector<double> ms;
+  std::vector<double> ms, insert_ms, wall_ms;
   std::vector<Vec> rotation(kRotationPoints);
   float car_x = 0.f;
   for (auto _ : state) {
     car_x += 0.25f;
     const auto& pat = patterns[ms.size() % patterns.size()];
     for (std::size_t i = 0; i < pat.size(); ++i) rotation[i] = pat[i] + Vec(car_x, 0.f, 0.f);
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto w0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_ms();
     tree.insert(rotation);
+    const double t1 = thread_cpu_ms();
     tree.remove_outside({Vec(car_x - half, -half, -1.f), Vec(car_x + half, half, 1.f)});
-    ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const double t2 = thread_cpu_ms();
+    insert_ms.push_back(t1 - t0);
+    ms.push_back(t2 - t0);
+    wall_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count());
   }
-  std::vector<double> s = ms;
-  std::sort(s.begin(), s.end());
-  const auto at = [&](double q) {
-    return s[std::min(s.size() - 1, std::size_t(q * double(s.size())))];
+  const auto quantile = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
   };
   const double updates = double(ms.size());
-  state.counters["p50_ms"] = at(0.5);
-  state.counters["p99_ms"] = at(0.99);
-  state.counters["max_ms"] = s.back();
-  state.counters["rebuild_ms_per_update"] = 1e3 * tree.stats().rebuild_seconds / updates;
-  state.counters["large_rebuild_ms_per_update"] =
-      1e3 * tree.stats().large_rebuild_seconds / updates;
-  state.counters["largest_rebuild_nodes"] = double(tree.stats().largest_rebuild);
+  const auto& st = tree.stats();
+  state.counters["p50_ms"] = quantile(ms, 0.5);
+  state.counters["p99_ms"] = quantile(ms, 0.99);
+  state.counters["max_ms"] = quantile(ms, 1.0);
+  state.counters["insert_p50_ms"] = quantile(insert_ms, 0.5);
+  state.counters["insert_p99_ms"] = quantile(insert_ms, 0.99);
+  state.counters["insert_max_ms"] = quantile(insert_ms, 1.0);
+  state.counters["wall_p99_ms"] = quantile(wall_ms, 0.99);
+  state.counters["rebuild_ms_per_update"] = 1e3 * st.rebuild_seconds / updates;
+  state.counters["largest_sync_rebuild"] = double(st.largest_rebuild);
+  state.counters["incremental_rebuilds"] = double(st.incremental_rebuilds);
+  state.counters["started_incremental"] = double(st.started_incremental_rebuilds);
+  state.counters["superseded_incremental"] = double(st.superseded_incremental_rebuilds);
+  state.counters["largest_incremental"] = double(st.largest_incremental_rebuild);
   state.counters["map"] = double(tree.size());
   state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_MovingMap)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->ArgName("map")
+    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}, {0}})
+    ->ArgNames({"map", "incremental", "step_work"})
+    ->Iterations(200)
+    ->Unit(benchmark::kMillisecond);
+// The per-update budget of the incremental rebuild and (incremental > 1) the subtree
+// size from which rebuilds go the incremental way.
+BENCHMARK(BM_Ikd_MovingMap)
+    ->ArgsProduct({{100'000, 1'000'000}, {1}, {25'000, 400'000}})
+    ->ArgNames({"map", "incremental", "step_work"})
+    ->Iterations(200)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Ikd_MovingMap)
+    ->ArgsProduct({{100'000, 1'000'000}, {32768}, {0}})
+    ->ArgNames({"map", "incremental", "step_work"})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond);
 

@@ -1,18 +1,22 @@
 // Incremental kd-tree (ikd-Tree paper, Cai, Xu, Zhang 2021). See ikd_tree.hpp.
 //
-// Invariants kept by every update:
-//  * split planes: on a node's axis, its left subtree holds coordinates <= the node's
-//    `split` and its right subtree >= it (build splits at the median with
-//    nth_element, insert sends equal values right). The node's own point lies
-//    anywhere in the node's cell (`Meta::cell_*`, the region the ancestors' planes
-//    leave it), which lets a downsampled insert replace it in place. kNN and box
-//    queries prune on these planes and read only the compact `Node` array;
-//  * `Meta` holds each subtree's size, deleted count, parent and a bounding box of
-//    its valid points (tight after pull_up(), a superset after an in-place
-//    replacement or delete_node()); the deletes classify subtrees with that box
-//    (whole subtree inside a deleted region: one lazy label instead of a walk);
+// Invariants kept by every update (check_invariants() verifies most of them):
+//  * split planes: on an interior node's axis, its left subtree holds coordinates
+//    <= the node's `split` and its right subtree >= it (build splits at the median
+//    with nth_element, insert sends equal values right). Points live in leaf buckets;
+//    a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
+//    ancestors' planes leave it), which lets a downsampled insert replace a point in
+//    place. kNN and box queries prune on these planes and read only `Node` and the
+//    buckets;
+//  * `Meta` holds each subtree's size (point slots), deleted count, parent and a
+//    bounding box of its valid points (tight after pull_up(), a superset after an
+//    in-place replacement or delete_handle()); the deletes classify subtrees with that
+//    box (whole subtree inside a deleted region: one lazy label instead of a walk);
+//  * ids: every valid point has an id, loc_[id] its slot (bucket * kBucket + slot);
+//    ids are given by add_batch()/build(), freed when the point is deleted (held back
+//    while a rebuild is pending), and kept while rebuilds move the point;
 //  * the voxel index (`VoxelTable`, while `voxels_valid_`): every valid point's voxel
-//    has an entry, its node or kMulti; deletes drop entries, new_node() sets them;
+//    has an entry, its id or kMulti; deletes drop entries, add_batch() sets them;
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
@@ -23,11 +27,15 @@
 //    sizes after the insertion and rebuilds the topmost violating subtree together
 //    with its share of the batch; a delete marks the nodes it touched and
 //    rebalance() checks them top-down afterwards, rebuilding the topmost violator.
-//    Either way one update rebuilds each subtree at most once.
+//    Either way one update rebuilds each subtree at most once. A large violator goes
+//    to the incremental rebuild instead (defer_rebuild(), at most one pending): while
+//    it is pending, every update of its subtree is logged (log_insert(), retire_point(),
+//    delete_handle(), replace_point()) for the replay on the replacement.
 #include "limo/ikd_tree.hpp"
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -132,18 +140,26 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   nodes_.clear();
   meta_.clear();
   free_.clear();
+  buckets_.clear();
+  slot_id_.clear();
+  free_buckets_.clear();
   stats_ = {};
-  std::vector<Eigen::Vector3f> pts;
+  loc_.clear();
+  free_ids_.clear();
+  pending_ = {};
+  std::vector<Item> pts;
   pts.reserve(points.size());
   for (const auto& p : points) {
     if (is_finite(p)) {
-      pts.push_back(p);
+      pts.push_back({p, std::int32_t(pts.size())});
     } else {
       ++stats_.rejected_nonfinite;
     }
   }
-  nodes_.reserve(pts.size());
-  meta_.reserve(pts.size());
+  loc_.assign(pts.size(), kNone);  // set as the points are placed
+  nodes_.reserve(2 * pts.size() / (kBucket / 2) + 1);
+  meta_.reserve(2 * pts.size() / (kBucket / 2) + 1);
+  buckets_.reserve(pts.size() / (kBucket / 2) + 1);
   voxels_.clear();
   voxels_valid_ = false;  // indexed below in one pass, if the points allow it
   root_ = kNone;
@@ -153,7 +169,16 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
 }
 
 std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsample) {
-  if (downsample && params_.downsample_voxel > 0.0) return insert_downsampled(points);
+  const std::size_t added = downsample && params_.downsample_voxel > 0.0
+                                ? insert_downsampled(points)
+                                : insert_raw(points);
+  advance_rebuild();
+  return added;
+}
+
+/// Adds every finite point (no downsampling); the voxel index notes voxels that get
+/// a second point (kMulti).
+std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
   std::vector<Eigen::Vector3f> batch;
   batch.reserve(points.size());
   for (const auto& p : points) {
@@ -179,7 +204,7 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
       if (std::int32_t* entry = voxels_.find(key)) {
         *entry = kMulti;  // a second point in this voxel
       } else {
-        voxels_.assign(key, kNone);  // placeholder until new_node() gives the index
+        voxels_.assign(key, kNone);  // placeholder until add_batch() gives the id
       }
     }
   }
@@ -190,12 +215,19 @@ std::size_t IkdTree::insert(std::span<const Eigen::Vector3f> points, bool downsa
 /// Adds finite points. A batch at least as large as half the tree's valid points is
 /// merged by one rebuild of the whole tree; otherwise the batch descends the tree as
 /// a whole (insert_batch_rec), split by each plane on the way.
-void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
-  if (batch.empty()) return;
+void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
+  if (points.empty()) return;
+  std::vector<Item> batch;
+  batch.reserve(points.size());
+  for (const auto& p : points) {
+    batch.push_back({p, new_id(kNone)});
+    index_point(p, batch.back().id);
+  }
   if (2 * batch.size() >= size()) {
+    cancel_rebuild();  // the whole tree is rebuilt now, the pending subtree with it
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t nodes = node_count();
-    collect_valid(root_, batch);
+    collect_items(root_, batch);
     free_subtree(root_);
     set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
                        Eigen::Vector3f::Constant(kInf)));
@@ -216,49 +248,63 @@ void IkdTree::add_batch(std::vector<Eigen::Vector3f>& batch) {
 /// (paper eqs. 1, 2) are evaluated for the sizes after the whole sub-batch, so the
 /// topmost violating subtree is rebuilt once, together with its share of the batch,
 /// instead of once per point that tips it over.
-std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts,
-                                       std::size_t lo, std::size_t hi,
-                                       const Eigen::Vector3f& cell_min,
+std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts, std::size_t lo,
+                                       std::size_t hi, const Eigen::Vector3f& cell_min,
                                        const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return idx;
   if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
-  if (hi - lo == 1) return insert_rec(idx, pts[lo]);
+  const auto share = std::span<const Item>(pts).subspan(lo, hi - lo);
+  if (nodes_[idx].leaf) {
+    // A bucket with room takes the points; a full one is split (rebuilt with them,
+    // which also drops its deleted slots).
+    if (buckets_[std::size_t(nodes_[idx].left)].count + share.size() <= kBucket) {
+      append_to_leaf(idx, share);
+      return idx;
+    }
+    return rebuild(idx, share);
+  }
   push_down(idx);
   const int axis = nodes_[idx].axis;
   const float split = nodes_[idx].split;
   const auto first = pts.begin();
-  const std::size_t mid = std::size_t(
-      std::partition(first + std::ptrdiff_t(lo), first + std::ptrdiff_t(hi),
-                     [axis, split](const Eigen::Vector3f& p) { return p[axis] < split; }) -
-      first);
+  const std::size_t mid =
+      std::size_t(std::partition(first + std::ptrdiff_t(lo), first + std::ptrdiff_t(hi),
+                                 [axis, split](const Item& it) { return it.p[axis] < split; }) -
+                  first);
   const std::int32_t left = nodes_[idx].left, right = nodes_[idx].right;
-  const double added = double(hi - lo);
-  const double size_after = double(meta_[idx].size) + added;
+  const double size_after = double(meta_[idx].size) + double(hi - lo);
   if (size_after >= double(params_.min_rebuild_size)) {
     const double left_after = (left == kNone ? 0.0 : double(meta_[left].size)) + double(mid - lo);
     const double right_after =
         (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
-    const bool unbalanced =
-        std::max(left_after, right_after) > params_.alpha_balance * (size_after - 1.0);
+    const bool unbalanced = std::max(left_after, right_after) > params_.alpha_balance * size_after;
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted)
-      return rebuild(idx, std::span<const Eigen::Vector3f>(pts).subspan(lo, hi - lo));
+    if ((unbalanced || too_deleted) && !defer_rebuild(idx)) return rebuild(idx, share);
   }
+  if (idx == pending_.old_root) log_insert(share);
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
-  for (std::size_t i = lo; i < hi; ++i) {
-    bmin = bmin.cwiseMin(pts[i]);
-    bmax = bmax.cwiseMax(pts[i]);
+  for (const Item& it : share) {
+    bmin = bmin.cwiseMin(it.p);
+    bmax = bmax.cwiseMax(it.p);
   }
   Eigen::Vector3f left_max = cell_max, right_min = cell_min;
   left_max[axis] = split;
   right_min[axis] = split;
   set_child(idx, true, insert_batch_rec(left, pts, lo, mid, cell_min, left_max));
   set_child(idx, false, insert_batch_rec(right, pts, mid, hi, right_min, cell_max));
+  // The counts from the children: a child rebuilt with its share dropped its deleted
+  // slots. The box grows by the share only (the children's boxes may be tighter).
   Meta& m = meta_[idx];
-  m.size += std::uint32_t(hi - lo);
+  m.size = 0;
+  m.invalid = 0;
+  for (const std::int32_t c : {nodes_[idx].left, nodes_[idx].right}) {
+    if (c == kNone) continue;
+    m.size += meta_[c].size;
+    m.invalid += meta_[c].invalid;
+  }
   m.box_min = bmin;
   m.box_max = bmax;
-  nodes_[idx].tree_deleted = false;
+  nodes_[idx].tree_deleted = m.invalid == m.size;
   return idx;
 }
 
@@ -274,27 +320,32 @@ std::size_t IkdTree::remove_points(std::span<const Eigen::Vector3f> points) {
         },
         [&p](const Eigen::Vector3f& x) { return (x.array() == p.array()).all(); });
   }
+  advance_rebuild();
   return removed;
 }
 
 std::size_t IkdTree::remove_box(const AlignedBox& box) {
   check_box(box, "remove_box");
-  return erase(
+  const std::size_t removed = erase(
       [&box](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
         if (box_disjoint(lo, hi, box)) return Overlap::kNone;
         return box_inside(lo, hi, box) ? Overlap::kAll : Overlap::kSome;
       },
       [&box](const Eigen::Vector3f& x) { return inside(x, box); });
+  advance_rebuild();
+  return removed;
 }
 
 std::size_t IkdTree::remove_outside(const AlignedBox& keep) {
   check_box(keep, "remove_outside");
-  return erase(
+  const std::size_t removed = erase(
       [&keep](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
         if (box_inside(lo, hi, keep)) return Overlap::kNone;
         return box_disjoint(lo, hi, keep) ? Overlap::kAll : Overlap::kSome;
       },
       [&keep](const Eigen::Vector3f& x) { return !inside(x, keep); });
+  advance_rebuild();
+  return removed;
 }
 
 // ---------------------------------------------------------------- public queries
@@ -307,17 +358,16 @@ void IkdTree::knn(const Eigen::Vector3f& q, int k, float max_distance,
   if (std::isnan(max_distance) || max_distance < 0.f)
     throw std::invalid_argument("IkdTree::knn: max_distance must be >= 0");
   out.clear();
-  out.reserve(std::size_t(k));
   if (root_ == kNone) return;
-  float worst = max_distance * max_distance;  // +inf stays +inf
+  out.resize(std::size_t(k));
+  KnnState st{q, out.data(), std::size_t(k), 0, max_distance * max_distance};  // inf stays inf
   // Start from the distance to the valid-point box of the whole tree.
   Eigen::Vector3f offset;
   for (int a = 0; a < 3; ++a)
     offset[a] = std::max(meta_[root_].box_min[a] - q[a], 0.f) +
                 std::max(q[a] - meta_[root_].box_max[a], 0.f);
-  const float cell_d2 = offset.squaredNorm();
-  if (cell_d2 <= worst * kBoundSlack)
-    knn_rec(root_, q, std::size_t(k), worst, cell_d2, offset, out);
+  knn_search(root_, offset.squaredNorm(), offset, st);
+  out.resize(st.count);
 }
 
 void IkdTree::radius_search(const Eigen::Vector3f& q, float radius,
@@ -355,15 +405,18 @@ int IkdTree::depth() const {
 }
 
 std::vector<Eigen::Vector3f> IkdTree::points() const {
+  std::vector<Item> items;
+  items.reserve(size());
+  collect_items(root_, items);
   std::vector<Eigen::Vector3f> out;
-  out.reserve(size());
-  collect_valid(root_, out);
+  out.reserve(items.size());
+  for (const Item& it : items) out.push_back(it.p);
   return out;
 }
 
 // ---------------------------------------------------------------- construction
 
-std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
+std::int32_t IkdTree::new_node() {
   std::int32_t idx;
   if (!free_.empty()) {
     idx = free_.back();
@@ -375,43 +428,107 @@ std::int32_t IkdTree::new_node(const Eigen::Vector3f& p) {
     nodes_.emplace_back();
     meta_.emplace_back();
   }
-  Node& n = nodes_[idx];
-  n.left = kNone;
-  n.right = kNone;
-  n.axis = 0;
-  n.deleted = false;
-  n.tree_deleted = false;
-  n.touched = false;
-  n.replaced = false;
-  n.point = p;
+  nodes_[idx] = Node{};
   Meta& m = meta_[idx];
-  m.size = 1;
-  m.invalid = 0;
-  m.box_min = p;
-  m.box_max = p;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  m.cell_min.setConstant(-kInf);
+  m.cell_max.setConstant(kInf);
   m.parent = kNone;
-  index_point(idx);
+  m.size = 0;
+  m.invalid = 0;
   return idx;
 }
 
-/// Balanced build of pts[lo, hi): split at the median of the widest axis.
-std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+/// A leaf over pts (at most kBucket of them) with the cell [cell_min, cell_max].
+std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f& cell_min,
+                               const Eigen::Vector3f& cell_max) {
+  const std::int32_t idx = new_node();
+  std::int32_t b;
+  if (!free_buckets_.empty()) {
+    b = free_buckets_.back();
+    free_buckets_.pop_back();
+  } else {
+    if (buckets_.size() >= std::size_t(std::numeric_limits<Handle>::max() / kBucket))
+      throw std::length_error("IkdTree: too many buckets");
+    b = std::int32_t(buckets_.size());
+    buckets_.emplace_back();
+    slot_id_.resize(buckets_.size() * kBucket, kNone);
+  }
+  Bucket& bucket = buckets_[std::size_t(b)];
+  bucket = Bucket{};
+  bucket.owner = idx;
+  // Unused slots hold +inf: the kNN scan may compute their (infinite) distance.
+  bucket.x.fill(kInf);
+  bucket.y.fill(kInf);
+  bucket.z.fill(kInf);
+  Node& n = nodes_[idx];
+  n.leaf = true;
+  n.left = b;
+  Meta& m = meta_[idx];
+  m.cell_min = cell_min;
+  m.cell_max = cell_max;
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  append_to_leaf(idx, pts);
+  return idx;
+}
+
+/// Appends pts to a leaf with room for them; updates its counts and box, and the
+/// points' locations (not while staging a pending rebuild: the old subtree serves).
+void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
+  const std::int32_t b = nodes_[leaf].left;
+  Bucket& bucket = buckets_[std::size_t(b)];
+  Meta& m = meta_[leaf];
+  for (const Item& it : pts) {
+    const std::uint32_t s = bucket.count++;
+    bucket.set(s, it.p);
+    slot_id_[std::size_t(b) * kBucket + s] = it.id;
+    m.box_min = m.box_min.cwiseMin(it.p);
+    m.box_max = m.box_max.cwiseMax(it.p);
+    (staging_ ? pending_.loc : loc_)[std::size_t(it.id)] = b * Handle(kBucket) + Handle(s);
+  }
+  m.size = bucket.count;
+  nodes_[leaf].tree_deleted = m.invalid == m.size;
+  sync_live(bucket);
+}
+
+std::int32_t IkdTree::new_id(Handle h) {
+  if (!free_ids_.empty()) {
+    const std::int32_t id = free_ids_.back();
+    free_ids_.pop_back();
+    loc_[std::size_t(id)] = h;
+    return id;
+  }
+  if (loc_.size() >= std::size_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::length_error("IkdTree: too many points");
+  loc_.push_back(h);
+  if (pending_.active()) pending_.loc.push_back(kNone);
+  return std::int32_t(loc_.size() - 1);
+}
+
+/// Balanced build of pts[lo, hi): split at the median of the widest axis until at
+/// most kBucket points are left for a leaf.
+std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
                                 const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return kNone;
-  Eigen::Vector3f mn = pts[lo], mx = pts[lo];
+  if (hi - lo <= kBucket) {
+    return new_leaf(std::span<const Item>(pts).subspan(lo, hi - lo), cell_min, cell_max);
+  }
+  Eigen::Vector3f mn = pts[lo].p, mx = pts[lo].p;
   for (std::size_t i = lo + 1; i < hi; ++i) {
-    mn = mn.cwiseMin(pts[i]);
-    mx = mx.cwiseMax(pts[i]);
+    mn = mn.cwiseMin(pts[i].p);
+    mx = mx.cwiseMax(pts[i].p);
   }
   int axis;
   (mx - mn).maxCoeff(&axis);
   const std::size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(
-      pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
-      pts.begin() + std::ptrdiff_t(hi),
-      [axis](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[axis] < b[axis]; });
-  const std::int32_t idx = new_node(pts[mid]);
-  const float split = pts[mid][axis];
+  std::nth_element(pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
+                   pts.begin() + std::ptrdiff_t(hi),
+                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
+  // [lo, mid) <= split <= [mid, hi) on the axis.
+  const float split = pts[mid].p[axis];
+  const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
   meta_[idx].cell_min = cell_min;
@@ -420,7 +537,7 @@ std::int32_t IkdTree::build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t l
   left_max[axis] = split;
   right_min[axis] = split;
   const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max);
-  const std::int32_t right = build_rec(pts, mid + 1, hi, right_min, cell_max);
+  const std::int32_t right = build_rec(pts, mid, hi, right_min, cell_max);
   set_child(idx, true, left);
   set_child(idx, false, right);
   pull_up(idx);
@@ -437,52 +554,69 @@ void IkdTree::set_child(std::int32_t parent, bool left, std::int32_t child) {
   if (child != kNone) meta_[child].parent = parent;
 }
 
-void IkdTree::collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const {
+void IkdTree::collect_items(std::int32_t idx, std::vector<Item>& out) const {
   if (idx == kNone) return;
   const Node& n = nodes_[idx];
   if (n.tree_deleted) return;
-  collect_valid(n.left, out);
-  if (!n.deleted) out.push_back(n.point);
-  collect_valid(n.right, out);
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      out.push_back({b.point(s), slot_id_[std::size_t(n.left) * kBucket + s]});
+    }
+    return;
+  }
+  collect_items(n.left, out);
+  collect_items(n.right, out);
 }
 
+/// Returns the subtree's nodes and buckets to the free lists (the points' ids stay:
+/// valid points are placed again by the caller, deleted ones freed theirs already).
 void IkdTree::free_subtree(std::int32_t idx) {
   if (idx == kNone) return;
-  free_subtree(nodes_[idx].left);
-  free_subtree(nodes_[idx].right);
+  const Node& n = nodes_[idx];
+  if (n.leaf) {
+    buckets_[std::size_t(n.left)].owner = kNone;
+    free_buckets_.push_back(n.left);
+  } else {
+    free_subtree(n.left);
+    free_subtree(n.right);
+  }
   free_.push_back(idx);
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
-std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra) {
+std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nodes = meta_[idx].size;
-  std::vector<Eigen::Vector3f> pts;
+  const std::size_t slots = meta_[idx].size;
+  std::vector<Item> pts;
   pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
-  collect_valid(idx, pts);
+  collect_items(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
-  ++stats_.rebuilds;
-  stats_.rebuilt_nodes += nodes;
-  stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
+  if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
+  ++stats_.rebuilds;
+  stats_.rebuilt_nodes += slots;
+  stats_.largest_rebuild = std::max(stats_.largest_rebuild, slots);
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.rebuild_seconds += dt;
-  if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
+  if (slots >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
   return root;
 }
 
-/// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated.
+/// Paper eq. 1 (balance) and eq. 2 (delete): rebuild when either is violated. A leaf
+/// is rebuilt (compacted) when its deleted slots pass the delete criterion.
 bool IkdTree::needs_rebuild(std::int32_t idx) const {
   const Node& n = nodes_[idx];
   const Meta& m = meta_[idx];
+  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
+  if (n.leaf) return too_deleted;
   if (m.size < params_.min_rebuild_size) return false;
   const double left = n.left == kNone ? 0.0 : double(meta_[n.left].size);
   const double right = n.right == kNone ? 0.0 : double(meta_[n.right].size);
-  const double children = double(m.size) - 1.0;
-  const bool unbalanced = std::max(left, right) > params_.alpha_balance * children;
-  const bool too_deleted = double(m.invalid) > params_.alpha_delete * double(m.size);
+  const bool unbalanced = std::max(left, right) > params_.alpha_balance * double(m.size);
   return unbalanced || too_deleted;
 }
 
@@ -491,11 +625,11 @@ bool IkdTree::needs_rebuild(std::int32_t idx) const {
 std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(idx)) {
+  if (needs_rebuild(idx) && !defer_rebuild(idx)) {
     changed = true;
     return rebuild(idx, {});
   }
-  if (nodes_[idx].tree_deleted) return idx;  // descendants are stale; nothing to check there
+  if (nodes_[idx].tree_deleted || nodes_[idx].leaf) return idx;  // nothing to check below
   bool below = false;
   const std::int32_t left = rebalance(nodes_[idx].left, below);
   set_child(idx, true, left);
@@ -511,40 +645,52 @@ std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
 /// Hands the lazy `tree_deleted` label to the children (paper: "push down").
 void IkdTree::push_down(std::int32_t idx) {
   const Node& n = nodes_[idx];
-  if (!n.tree_deleted) return;
+  if (!n.tree_deleted || n.leaf) return;
   for (const std::int32_t c : {n.left, n.right}) {
     if (c != kNone && !nodes_[c].tree_deleted) mark_subtree_deleted(c);
   }
 }
 
-/// Recomputes a node's counts, valid-point box and label from its children ("pull up").
+/// Recomputes a node's counts, valid-point box and label from its children or its
+/// bucket ("pull up").
 void IkdTree::pull_up(std::int32_t idx) {
   Node& n = nodes_[idx];
   Meta& m = meta_[idx];
-  m.size = 1;
-  m.invalid = n.deleted ? 1 : 0;
-  if (n.deleted) {
-    m.box_min.setConstant(kInf);
-    m.box_max.setConstant(-kInf);
+  m.box_min.setConstant(kInf);
+  m.box_max.setConstant(-kInf);
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    m.size = b.count;
+    m.invalid = std::uint32_t(std::popcount(b.deleted & b.used_mask()));
+    sync_live(b);
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const Eigen::Vector3f p = b.point(std::uint32_t(std::countr_zero(live)));
+      m.box_min = m.box_min.cwiseMin(p);
+      m.box_max = m.box_max.cwiseMax(p);
+    }
   } else {
-    m.box_min = n.point;
-    m.box_max = n.point;
-  }
-  for (const std::int32_t c : {n.left, n.right}) {
-    if (c == kNone) continue;
-    const Meta& child = meta_[c];
-    m.size += child.size;
-    m.invalid += child.invalid;
-    m.box_min = m.box_min.cwiseMin(child.box_min);
-    m.box_max = m.box_max.cwiseMax(child.box_max);
+    m.size = 0;
+    m.invalid = 0;
+    for (const std::int32_t c : {n.left, n.right}) {
+      if (c == kNone) continue;
+      const Meta& child = meta_[c];
+      m.size += child.size;
+      m.invalid += child.invalid;
+      m.box_min = m.box_min.cwiseMin(child.box_min);
+      m.box_max = m.box_max.cwiseMax(child.box_max);
+    }
   }
   n.tree_deleted = m.invalid == m.size;
 }
 
 void IkdTree::mark_subtree_deleted(std::int32_t idx) {
   Node& n = nodes_[idx];
-  n.deleted = true;
   n.tree_deleted = true;
+  if (n.leaf) {
+    Bucket& b = buckets_[std::size_t(n.left)];
+    b.deleted = b.used_mask();
+    sync_live(b);
+  }
   Meta& m = meta_[idx];
   m.invalid = m.size;
   m.box_min.setConstant(kInf);
@@ -552,47 +698,6 @@ void IkdTree::mark_subtree_deleted(std::int32_t idx) {
 }
 
 // ---------------------------------------------------------------- updates
-
-/// Inserts p below idx. The criteria are evaluated on the way down for the sizes the
-/// subtree will have after the insertion, so the topmost node that would break them
-/// is rebuilt (with p) at once and nothing below it is touched; on the way back the
-/// counts and box are updated incrementally (a valid point only adds to them).
-std::int32_t IkdTree::insert_rec(std::int32_t idx, const Eigen::Vector3f& p) {
-  if (idx == kNone) return new_node(p);
-  push_down(idx);
-  const Node& n = nodes_[idx];
-  const int axis = n.axis;
-  const bool go_left = p[axis] < n.split;
-  const std::int32_t child = go_left ? n.left : n.right;
-  const std::int32_t other = go_left ? n.right : n.left;
-  const double size_after = double(meta_[idx].size) + 1.0;
-  if (size_after >= double(params_.min_rebuild_size)) {
-    const double child_after = (child == kNone ? 0.0 : double(meta_[child].size)) + 1.0;
-    const double other_size = other == kNone ? 0.0 : double(meta_[other].size);
-    const bool unbalanced =
-        std::max(child_after, other_size) > params_.alpha_balance * (size_after - 1.0);
-    const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if (unbalanced || too_deleted) return rebuild(idx, {&p, 1});
-  }
-  const std::int32_t updated = insert_rec(child, p);
-  if (child == kNone) {
-    // A new leaf: its cell is this node's cell on p's side of the split.
-    Node& leaf = nodes_[updated];
-    leaf.axis = std::uint8_t((axis + 1) % 3);
-    leaf.split = p[leaf.axis];
-    Meta& lm = meta_[updated];
-    lm.cell_min = meta_[idx].cell_min;
-    lm.cell_max = meta_[idx].cell_max;
-    (go_left ? lm.cell_max : lm.cell_min)[axis] = nodes_[idx].split;
-  }
-  set_child(idx, go_left, updated);
-  Meta& m = meta_[idx];
-  m.size += 1;
-  m.box_min = m.box_min.cwiseMin(p);
-  m.box_max = m.box_max.cwiseMax(p);
-  nodes_[idx].tree_deleted = false;
-  return idx;
-}
 
 template <class Classify, class Match>
 std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
@@ -607,26 +712,35 @@ std::size_t IkdTree::erase(const Classify& classify, const Match& match) {
 /// Deletes (lazily) the valid points matching `match`; `classify` on the subtree's
 /// valid-point box says whether none, all or some of them can match.
 template <class Classify, class Match>
-std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match) {
+std::size_t IkdTree::erase_rec(std::int32_t idx, const Classify& classify, const Match& match,
+                               bool in_pending) {
   if (idx == kNone || nodes_[idx].tree_deleted) return 0;
   const Overlap overlap = classify(meta_[idx].box_min, meta_[idx].box_max);
   if (overlap == Overlap::kNone) return 0;
+  in_pending = in_pending || idx == pending_.old_root;
   if (overlap == Overlap::kAll) {
     const std::size_t removed = meta_[idx].size - meta_[idx].invalid;
-    unindex_subtree(idx);
+    retire_subtree(idx, in_pending);
     mark_subtree_deleted(idx);
     nodes_[idx].touched = true;
     return removed;
   }
-  push_down(idx);
   std::size_t removed = 0;
-  if (!nodes_[idx].deleted && match(nodes_[idx].point)) {
-    nodes_[idx].deleted = true;
-    unindex_point(idx);
-    ++removed;
+  if (nodes_[idx].leaf) {
+    const std::int32_t b = nodes_[idx].left;
+    Bucket& bucket = buckets_[std::size_t(b)];
+    for (std::uint32_t live = bucket.live_mask(); live != 0; live &= live - 1) {
+      const auto slot = std::uint32_t(std::countr_zero(live));
+      if (!match(bucket.point(slot))) continue;
+      retire_point(b * Handle(kBucket) + Handle(slot), in_pending);
+      bucket.deleted |= std::uint32_t(1) << slot;
+      ++removed;
+    }
+  } else {
+    push_down(idx);
+    removed += erase_rec(nodes_[idx].left, classify, match, in_pending);
+    removed += erase_rec(nodes_[idx].right, classify, match, in_pending);
   }
-  removed += erase_rec(nodes_[idx].left, classify, match);
-  removed += erase_rec(nodes_[idx].right, classify, match);
   if (removed > 0) {
     pull_up(idx);
     nodes_[idx].touched = true;
@@ -760,21 +874,37 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
   std::vector<Eigen::Vector3f> adds, in_voxel;
   std::vector<double> add_d2;
   std::vector<bool> add_from_batch;
-  std::vector<std::int32_t> replaced;  // nodes whose point already came from this batch
+  std::vector<Handle> replaced;  // slots whose point already came from this batch
   const auto queue = [&](const Eigen::Vector3f& p, double d2, bool from_batch) {
     adds.push_back(p);
     add_d2.push_back(d2);
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
-  // The look-ups are random accesses into large arrays: start loading the table slot
-  // 16 points ahead and the node 8 points ahead (hints only, never a result).
-  constexpr std::size_t kSlotAhead = 16, kNodeAhead = 8;
+  // The look-ups are chains of random accesses (table slot -> id's location -> the
+  // slot's coordinates): start loading the table slot 24 points ahead, the location
+  // 12 ahead and the coordinate lines 6 ahead (hints only, never a result).
+  constexpr std::size_t kSlotAhead = 24, kLocAhead = 12, kPointAhead = 6;
+  const auto ahead_id = [&](std::size_t j) {
+    const std::int32_t* e = voxels_.find(keys[j]);
+    return e != nullptr && *e >= 0 ? *e : kNone;
+  };
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
-    if (i + kNodeAhead < points.size()) {
-      const std::int32_t* ahead = voxels_.find(keys[i + kNodeAhead]);
-      if (ahead != nullptr && *ahead >= 0) __builtin_prefetch(&nodes_[std::size_t(*ahead)]);
+    if (i + kLocAhead < points.size()) {
+      const std::int32_t id = ahead_id(i + kLocAhead);
+      if (id != kNone) __builtin_prefetch(&loc_[std::size_t(id)]);
+    }
+    if (i + kPointAhead < points.size()) {
+      const std::int32_t id = ahead_id(i + kPointAhead);
+      if (id != kNone) {
+        const Handle h = loc_[std::size_t(id)];
+        const Bucket& b = buckets_[std::size_t(h) / kBucket];
+        const std::size_t s = std::size_t(h) % kBucket;
+        __builtin_prefetch(&b.x[s]);
+        __builtin_prefetch(&b.y[s]);
+        __builtin_prefetch(&b.z[s]);
+      }
     }
     const Eigen::Vector3f& p = points[i];
     if (!is_finite(p)) {
@@ -809,27 +939,29 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    const std::int32_t idx = *entry;
-    if (!(d2 < squared_distance_to_centre(nodes_[idx].point, cells[i], voxel))) continue;
-    if (!nodes_[idx].replaced) {
+    const Handle h = loc_[std::size_t(*entry)];
+    if (!(d2 < squared_distance_to_centre(point_at(h), cells[i], voxel))) continue;
+    Bucket& bucket = buckets_[std::size_t(h) / kBucket];
+    const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    if ((bucket.replaced & bit) == 0) {
       ++added;
-      nodes_[idx].replaced = true;
-      replaced.push_back(idx);
+      bucket.replaced |= bit;
+      replaced.push_back(h);
     }
-    if (in_cell(idx, p)) {
-      replace_point(idx, p);
+    if (in_cell(bucket.owner, p)) {
+      replace_point(h, p);
     } else {
-      delete_node(idx);
+      delete_handle(h);
       *entry = queue(p, d2, true);
       ++erased;
     }
   }
-  for (const std::int32_t idx : replaced) nodes_[idx].replaced = false;
+  for (const Handle h : replaced) buckets_[std::size_t(h) / kBucket].replaced = 0;
   if (erased > 0) {
     bool changed = false;
     set_root(rebalance(root_, changed));
   }
-  add_batch(adds);  // new_node() replaces the kQueued entries by the node indices
+  add_batch(adds);  // index_point() replaces the kQueued entries by the new ids
   return added;
 }
 
@@ -838,10 +970,21 @@ bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
   return (p.array() >= m.cell_min.array()).all() && (p.array() <= m.cell_max.array()).all();
 }
 
-/// Moves a valid node's point to p (inside its cell) and widens the boxes above it.
-void IkdTree::replace_point(std::int32_t idx, const Eigen::Vector3f& p) {
-  nodes_[idx].point = p;
-  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+Eigen::Vector3f IkdTree::point_at(Handle h) const {
+  return buckets_[std::size_t(h) / kBucket].point(std::uint32_t(h) % kBucket);
+}
+
+std::int32_t IkdTree::id_at(Handle h) const {
+  return slot_id_[std::size_t(h)];
+}
+
+/// Moves a valid point to p (inside its leaf's cell) and widens the boxes above it.
+void IkdTree::replace_point(Handle h, const Eigen::Vector3f& p) {
+  Bucket& b = buckets_[std::size_t(h) / kBucket];
+  if (pending_.active() && below(b.owner, pending_.old_root))
+    pending_.log.push_back({LogKind::kReplace, p, id_at(h)});
+  b.set(std::uint32_t(h) % kBucket, p);
+  for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
     Meta& m = meta_[i];
     if ((p.array() >= m.box_min.array()).all() && (p.array() <= m.box_max.array()).all())
       break;  // every box above contains this one
@@ -850,16 +993,327 @@ void IkdTree::replace_point(std::int32_t idx, const Eigen::Vector3f& p) {
   }
 }
 
-/// Lazily deletes one valid node: counts and labels up to the root, which is marked
-/// for the rebalance() check (the boxes stay supersets until the next pull_up).
-void IkdTree::delete_node(std::int32_t idx) {
-  nodes_[idx].deleted = true;
-  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent) {
+/// Lazily deletes one valid point: counts and labels up to the root, whose path is
+/// marked for the rebalance() check (the boxes stay supersets until the next pull_up).
+/// The caller updates the voxel index.
+void IkdTree::delete_handle(Handle h) {
+  Bucket& b = buckets_[std::size_t(h) / kBucket];
+  const std::int32_t id = id_at(h);
+  free_id(id);
+  b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+  sync_live(b);
+  for (std::int32_t i = b.owner; i != kNone; i = meta_[i].parent) {
+    if (i == pending_.old_root)
+      pending_.log.push_back({LogKind::kDelete, Eigen::Vector3f::Zero(), id});
     Meta& m = meta_[i];
     m.invalid += 1;
     nodes_[i].touched = true;
     nodes_[i].tree_deleted = m.invalid == m.size;
   }
+}
+
+// ---------------------------------------------------------------- incremental rebuild
+
+/// Whether the rebuild of idx (which breaks a criterion) is left to the incremental
+/// path: a subtree of at least incremental_rebuild_size points starts a pending
+/// rebuild if none is under way; otherwise it waits (the subtree stays as it is,
+/// valid but less balanced, and is checked again by the next update passing it).
+/// The pending subtree itself is never rebuilt at once (it may have shrunk below the
+/// size meanwhile); an ancestor of it drops the pending rebuild and goes its own way.
+bool IkdTree::defer_rebuild(std::int32_t idx) {
+  if (pending_.active()) {
+    if (idx == pending_.old_root) return true;  // under way
+    // An ancestor of the pending subtree: its rebuild (at once or pending) covers it.
+    if (below(pending_.old_root, idx)) {
+      cancel_rebuild();
+      ++stats_.superseded_incremental_rebuilds;
+    }
+  }
+  if (params_.incremental_rebuild_size == 0 || meta_[idx].size < params_.incremental_rebuild_size)
+    return false;
+  if (!pending_.active() && !replaying_) start_rebuild(idx);
+  return true;
+}
+
+/// Takes the snapshot of idx's valid points and plans the build of its replacement.
+void IkdTree::start_rebuild(std::int32_t idx) {
+  ++stats_.started_incremental_rebuilds;
+  pending_ = {};
+  pending_.old_root = idx;
+  pending_.slots = meta_[idx].size;
+  pending_.cell_min = meta_[idx].cell_min;
+  pending_.cell_max = meta_[idx].cell_max;
+  pending_.items.reserve(meta_[idx].size - meta_[idx].invalid);
+  collect_items(idx, pending_.items);
+  pending_.loc.assign(loc_.size(), kNone);
+  if (!pending_.items.empty()) {
+    pending_.tasks.push_back(
+        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false});
+  }
+}
+
+/// Drops a pending rebuild (its subtree is going away as a whole).
+void IkdTree::cancel_rebuild() {
+  if (!pending_.active()) return;
+  if (pending_.new_root != kNone) free_subtree(pending_.new_root);
+  free_ids_.insert(free_ids_.end(), pending_.freed_ids.begin(), pending_.freed_ids.end());
+  pending_ = {};
+}
+
+/// Ids freed while a rebuild is pending are held back until it ends: the snapshot
+/// may still hold them, so they must not name another point meanwhile.
+void IkdTree::free_id(std::int32_t id) {
+  (pending_.active() ? pending_.freed_ids : free_ids_).push_back(id);
+}
+
+/// Whether idx lies in the subtree of `top` (idx itself included).
+bool IkdTree::below(std::int32_t idx, std::int32_t top) const {
+  for (std::int32_t i = idx; i != kNone; i = meta_[i].parent)
+    if (i == top) return true;
+  return false;
+}
+
+void IkdTree::log_insert(std::span<const Item> items) {
+  for (const Item& it : items) pending_.log.push_back({LogKind::kInsert, it.p, it.id});
+}
+
+/// One update's share of a pending rebuild, rebuild_step_work points of work: first
+/// the build tasks (each costs its point count: a median split or a leaf), then the
+/// replay of the logged updates on the new subtree (kReplayCost each; the log grows
+/// meanwhile, the replay catches up); once it has, the new subtree replaces the old.
+void IkdTree::advance_rebuild() {
+  if (!pending_.active()) return;
+  constexpr std::size_t kReplayCost = 16;  // ~ an insert's cost in build work units
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t work = 0;
+  staging_ = true;
+  while (!pending_.tasks.empty() && work < params_.rebuild_step_work) {
+    const BuildTask task = pending_.tasks.back();
+    pending_.tasks.pop_back();
+    work += task.hi - task.lo;
+    run_task(task);
+  }
+  if (pending_.tasks.empty()) {
+    if (!pending_.items.empty()) std::vector<Item>().swap(pending_.items);
+    // At least twice what was logged since the last step, so the replay catches up.
+    const std::size_t grown = pending_.log.size() - pending_.logged_at_step;
+    const std::size_t left = pending_.log.size() - pending_.replayed;
+    const std::size_t budget =
+        work < params_.rebuild_step_work ? (params_.rebuild_step_work - work) / kReplayCost : 0;
+    const std::size_t count = std::min(left, std::max({budget, 2 * grown, std::size_t(1)}));
+    replaying_ = true;
+    replay(pending_.replayed, pending_.replayed + count);
+    replaying_ = false;
+    pending_.replayed += count;
+  }
+  pending_.logged_at_step = pending_.log.size();
+  staging_ = false;
+  if (pending_.tasks.empty() && pending_.replayed == pending_.log.size()) finish_rebuild();
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats_.rebuild_seconds += dt;
+  stats_.incremental_rebuild_seconds += dt;
+}
+
+/// A leaf over items[lo, hi), or one median split whose halves become new tasks.
+void IkdTree::run_task(const BuildTask& t) {
+  std::vector<Item>& items = pending_.items;
+  std::int32_t idx;
+  if (t.hi - t.lo <= kBucket) {
+    idx = new_leaf(std::span<const Item>(items).subspan(t.lo, t.hi - t.lo), t.cell_min, t.cell_max);
+  } else {
+    Eigen::Vector3f mn = items[t.lo].p, mx = items[t.lo].p;
+    for (std::size_t i = t.lo + 1; i < t.hi; ++i) {
+      mn = mn.cwiseMin(items[i].p);
+      mx = mx.cwiseMax(items[i].p);
+    }
+    int axis;
+    (mx - mn).maxCoeff(&axis);
+    const std::size_t mid = t.lo + (t.hi - t.lo) / 2;
+    const auto first = items.begin();
+    std::nth_element(first + std::ptrdiff_t(t.lo), first + std::ptrdiff_t(mid),
+                     first + std::ptrdiff_t(t.hi),
+                     [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
+    const float split = items[mid].p[axis];
+    idx = new_node();
+    nodes_[idx].axis = std::uint8_t(axis);
+    nodes_[idx].split = split;
+    Meta& m = meta_[idx];
+    m.cell_min = t.cell_min;
+    m.cell_max = t.cell_max;
+    m.box_min = mn;  // all valid: the counts and box are final now
+    m.box_max = mx;
+    m.size = std::uint32_t(t.hi - t.lo);
+    m.invalid = 0;
+    Eigen::Vector3f left_max = t.cell_max, right_min = t.cell_min;
+    left_max[axis] = split;
+    right_min[axis] = split;
+    pending_.tasks.push_back({mid, t.hi, right_min, t.cell_max, idx, false});
+    pending_.tasks.push_back({t.lo, mid, t.cell_min, left_max, idx, true});
+  }
+  if (t.parent == kNone) {
+    pending_.new_root = idx;
+  } else {
+    set_child(t.parent, t.left, idx);
+  }
+}
+
+/// Replays log[begin, end) on the (detached) new subtree. The voxel index and the ids
+/// already reflect these updates; only the new subtree's slots and counts change.
+void IkdTree::replay(std::size_t begin, std::size_t end) {
+  std::vector<Item> batch;
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    pending_.new_root = insert_batch_rec(pending_.new_root, batch, 0, batch.size(),
+                                         pending_.cell_min, pending_.cell_max);
+    if (pending_.new_root != kNone) meta_[pending_.new_root].parent = kNone;
+    batch.clear();
+  };
+  for (std::size_t i = begin; i < end; ++i) {
+    const LogEntry& e = pending_.log[i];
+    if (e.kind == LogKind::kInsert) {  // consecutive inserts go down as one batch
+      batch.push_back({e.p, e.id});
+      continue;
+    }
+    flush();
+    const Handle h = pending_.loc[std::size_t(e.id)];
+    Bucket& b = buckets_[std::size_t(h) / kBucket];
+    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
+      b.set(std::uint32_t(h) % kBucket, e.p);
+      for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
+        meta_[n].box_min = meta_[n].box_min.cwiseMin(e.p);
+        meta_[n].box_max = meta_[n].box_max.cwiseMax(e.p);
+      }
+      continue;
+    }
+    // A delete, or a replacement that leaves its leaf's cell: delete the slot (and
+    // insert the point again under the same id).
+    b.deleted |= std::uint32_t(1) << (std::uint32_t(h) % kBucket);
+    sync_live(b);
+    for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
+      meta_[n].invalid += 1;
+      nodes_[n].touched = true;
+      nodes_[n].tree_deleted = meta_[n].invalid == meta_[n].size;
+    }
+    if (e.kind == LogKind::kReplace) batch.push_back({e.p, e.id});
+  }
+  flush();
+}
+
+/// Swaps the (fully replayed) new subtree in for the old one: the points' locations
+/// move to it, the old subtree is freed, the held-back ids are released, and the
+/// ancestors' labels are pushed down and their counts and boxes recomputed.
+void IkdTree::finish_rebuild() {
+  const std::int32_t old_root = pending_.old_root;
+  const std::int32_t parent = meta_[old_root].parent;
+  const bool is_left = parent != kNone && nodes_[parent].left == old_root;
+  const std::int32_t fresh = pending_.new_root;
+  const auto attach = [&](std::int32_t sub) {
+    if (parent == kNone) {
+      set_root(sub);
+    } else {
+      set_child(parent, is_left, sub);
+    }
+  };
+  // Lazy delete labels above must reach the path first, or the pull_up below would
+  // count the stale subtrees beside it as valid again.
+  std::vector<std::int32_t> path;
+  for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) path.push_back(i);
+  for (auto it = path.rbegin(); it != path.rend(); ++it) push_down(*it);
+  attach(fresh);
+  relocate_subtree(fresh);
+  free_subtree(old_root);
+  free_ids_.insert(free_ids_.end(), pending_.freed_ids.begin(), pending_.freed_ids.end());
+  ++stats_.incremental_rebuilds;
+  stats_.largest_incremental_rebuild = std::max(stats_.largest_incremental_rebuild, pending_.slots);
+  pending_ = {};
+  for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
+  if (fresh != kNone && nodes_[fresh].touched) {
+    bool changed = false;
+    attach(rebalance(fresh, changed));
+    for (std::int32_t i = parent; i != kNone; i = meta_[i].parent) pull_up(i);
+  }
+}
+
+/// Points loc_ at the valid points below idx.
+void IkdTree::relocate_subtree(std::int32_t idx) {
+  if (idx == kNone || nodes_[idx].tree_deleted) return;
+  const Node& n = nodes_[idx];
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      const Handle h = n.left * Handle(kBucket) + Handle(s);
+      loc_[std::size_t(slot_id_[std::size_t(h)])] = h;
+    }
+    return;
+  }
+  relocate_subtree(n.left);
+  relocate_subtree(n.right);
+}
+
+// ---------------------------------------------------------------- self-check
+
+std::string IkdTree::check_invariants() const {
+  std::string err;
+  if (root_ != kNone && meta_[root_].parent != kNone) return "root has a parent";
+  check_rec(root_, err);
+  return err;
+}
+
+/// Counts, boxes, split planes, parents and point locations below idx (a subtree
+/// under a lazy delete label is skipped: its fields may be stale by design).
+void IkdTree::check_rec(std::int32_t idx, std::string& err) const {
+  if (idx == kNone || !err.empty()) return;
+  const Node& n = nodes_[idx];
+  const Meta& m = meta_[idx];
+  const auto fail = [&](const std::string& what) {
+    if (err.empty()) err = "node " + std::to_string(idx) + ": " + what;
+  };
+  if (n.tree_deleted) {
+    if (m.invalid != m.size) fail("deleted label but invalid != size");
+    return;
+  }
+  const auto contains = [](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
+                           const Eigen::Vector3f& p) {
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    if (b.owner != idx) fail("bucket owner");
+    if (std::uint32_t(n.right) != b.live_mask()) fail("leaf's live mask");
+    if (m.size != b.count) fail("leaf size");
+    if (m.invalid != std::uint32_t(std::popcount(b.deleted & b.used_mask()))) fail("leaf invalid");
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+      const auto s = std::uint32_t(std::countr_zero(live));
+      const Eigen::Vector3f p = b.point(s);
+      if (!contains(m.box_min, m.box_max, p)) fail("point outside its leaf box");
+      if (!contains(m.cell_min, m.cell_max, p)) fail("point outside its leaf cell");
+      const Handle h = n.left * Handle(kBucket) + Handle(s);
+      if (loc_[std::size_t(slot_id_[std::size_t(h)])] != h)
+        fail("loc_ of id " + std::to_string(slot_id_[std::size_t(h)]));
+    }
+    return;
+  }
+  std::uint32_t size = 0, invalid = 0;
+  for (const std::int32_t c : {n.left, n.right}) {
+    if (c == kNone) continue;
+    if (meta_[c].parent != idx) fail("child's parent");
+    size += meta_[c].size;
+    invalid += meta_[c].invalid;
+    if (meta_[c].size > meta_[c].invalid && (!contains(m.box_min, m.box_max, meta_[c].box_min) ||
+                                             !contains(m.box_min, m.box_max, meta_[c].box_max)))
+      fail("child box outside the box");
+  }
+  if (size != m.size) fail("size " + std::to_string(m.size) + " != " + std::to_string(size));
+  if (invalid != m.invalid) fail("invalid");
+  if (n.left != kNone && meta_[n.left].size > meta_[n.left].invalid &&
+      meta_[n.left].box_max[n.axis] > n.split)
+    fail("left side beyond the split");
+  if (n.right != kNone && meta_[n.right].size > meta_[n.right].invalid &&
+      meta_[n.right].box_min[n.axis] < n.split)
+    fail("right side before the split");
+  check_rec(n.left, err);
+  check_rec(n.right, err);
 }
 
 // ---------------------------------------------------------------- the voxel index
@@ -879,36 +1333,53 @@ bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   return true;
 }
 
-void IkdTree::index_point(std::int32_t idx) {
+/// Enters a new point in the voxel index.
+void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
   if (!voxels_valid_) return;
   std::uint64_t key;
-  if (!voxel_key(nodes_[idx].point, key)) {
+  if (!voxel_key(p, key)) {
     invalidate_voxels();
     return;
   }
   std::int32_t* entry = voxels_.find(key);
   if (entry == nullptr) {
-    voxels_.assign(key, idx);
+    voxels_.assign(key, id);
   } else if (*entry != kMulti) {
-    *entry = idx;  // a placeholder, or the old node of a point being rebuilt
+    *entry = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
   }
 }
 
-/// Drops the entry of a valid node's point that is being deleted (a kMulti entry stays).
-void IkdTree::unindex_point(std::int32_t idx) {
+/// Drops the entry of a valid point that is being deleted (a kMulti entry stays).
+void IkdTree::unindex_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
-  if (!voxel_key(nodes_[idx].point, key)) return;
+  if (!voxel_key(point_at(h), key)) return;
   const std::int32_t* entry = voxels_.find(key);
-  if (entry != nullptr && *entry == idx) voxels_.erase(key);
+  if (entry != nullptr && *entry == id_at(h)) voxels_.erase(key);
 }
 
-/// Drops the index entries of the valid points below idx (before a lazy delete).
-void IkdTree::unindex_subtree(std::int32_t idx) {
-  if (!voxels_valid_ || idx == kNone || nodes_[idx].tree_deleted) return;
-  if (!nodes_[idx].deleted) unindex_point(idx);
-  unindex_subtree(nodes_[idx].left);
-  unindex_subtree(nodes_[idx].right);
+/// A valid point is being deleted: its index entry and id go (the slot keeps a stale
+/// id, never read again); a point of the pending subtree is logged for the replay.
+void IkdTree::retire_point(Handle h, bool in_pending) {
+  unindex_point(h);
+  const std::int32_t id = id_at(h);
+  free_id(id);
+  if (in_pending) pending_.log.push_back({LogKind::kDelete, Eigen::Vector3f::Zero(), id});
+}
+
+/// retire_point() for every valid point below idx (before a lazy delete label).
+void IkdTree::retire_subtree(std::int32_t idx, bool in_pending) {
+  if (idx == kNone || nodes_[idx].tree_deleted) return;
+  in_pending = in_pending || idx == pending_.old_root;
+  const Node& n = nodes_[idx];
+  if (n.leaf) {
+    const Bucket& b = buckets_[std::size_t(n.left)];
+    for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1)
+      retire_point(n.left * Handle(kBucket) + std::countr_zero(live), in_pending);
+    return;
+  }
+  retire_subtree(n.left, in_pending);
+  retire_subtree(n.right, in_pending);
 }
 
 void IkdTree::invalidate_voxels() {
@@ -916,21 +1387,23 @@ void IkdTree::invalidate_voxels() {
   voxels_.clear();
 }
 
-/// Indexes every point after build() (all nodes live, none free); false (index
-/// cleared) if a point lies beyond the packed key range.
+/// Indexes every point after build() (all buckets live, no slot deleted); false
+/// (index cleared) if a point lies beyond the packed key range.
 bool IkdTree::reindex_all() {
   voxels_.clear();
   if (params_.downsample_voxel <= 0.0) return false;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    std::uint64_t key;
-    if (!voxel_key(nodes_[i].point, key)) {
-      voxels_.clear();
-      return false;
-    }
-    if (std::int32_t* entry = voxels_.find(key)) {
-      *entry = kMulti;
-    } else {
-      voxels_.assign(key, std::int32_t(i));
+  for (std::size_t b = 0; b < buckets_.size(); ++b) {
+    for (std::uint32_t s = 0; s < buckets_[b].count; ++s) {
+      std::uint64_t key;
+      if (!voxel_key(buckets_[b].point(s), key)) {
+        voxels_.clear();
+        return false;
+      }
+      if (std::int32_t* entry = voxels_.find(key)) {
+        *entry = kMulti;
+      } else {
+        voxels_.assign(key, slot_id_[b * kBucket + s]);
+      }
     }
   }
   return true;
@@ -1020,55 +1493,103 @@ void IkdTree::VoxelTable::grow() {
 
 // ---------------------------------------------------------------- queries
 
-/// kNN descent (Arya & Mount's incremental distance): `cell_d2` is the squared
-/// distance from q to the cell of the subtree, built from the per-axis offsets
-/// `offset` to the split planes crossed so far (left subtree <= split <= right
-/// subtree on the node's axis, kept by build and insert). A far child is entered
-/// only if its cell can still hold a point nearer than `worst`, so it is not even
-/// loaded from memory otherwise. `out` is kept sorted.
-void IkdTree::knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-                      float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const {
-  const Node& n = nodes_[idx];
-  if (n.tree_deleted) return;
-  if (!n.deleted) {
-    const float d2 = squared_distance(n.point, q);
-    if (out.size() < k ? d2 <= worst : d2 < worst) {
-      // Insertion sort into the (short) sorted list, dropping the k-th if full.
-      std::size_t i = out.size();
-      if (i < k) {
-        out.push_back(Neighbor{n.point, d2});
-      } else {
-        out[--i] = Neighbor{n.point, d2};
+/// kNN search (Arya & Mount's incremental distance): `d2` of a pending subtree is the
+/// squared distance from q to its cell, built from the per-axis offsets `offset` to
+/// the split planes crossed so far (left subtree <= split <= right subtree on the
+/// node's axis, kept by build and insert). The search walks down to the leaf of q,
+/// keeping each far sibling on a stack, scans the leaf, then takes the deepest
+/// sibling whose cell can still hold a point nearer than `worst` (checked again when
+/// taken: `worst` shrinks meanwhile), so pruned subtrees are never loaded. `out` is
+/// kept sorted.
+void IkdTree::knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f& root_offset,
+                         KnnState& st) const {
+  const Eigen::Vector3f& q = st.q;
+  struct Pending {
+    Eigen::Vector3f offset;
+    float d2;
+    std::int32_t idx;
+  };
+  std::array<Pending, 48> stack;  // deeper trees fall back to a recursive call
+  std::size_t top = 0;
+  stack[top++] = Pending{root_offset, root_d2, root};
+  while (top > 0) {
+    const Pending cur = stack[--top];
+    if (!(cur.d2 <= st.worst * kBoundSlack)) continue;
+    std::int32_t idx = cur.idx;
+    for (;;) {
+      const Node& n = nodes_[idx];
+      if (n.tree_deleted) break;
+      if (n.leaf) {
+        knn_leaf(buckets_[std::size_t(n.left)], std::uint32_t(n.right), st);
+        break;
       }
-      for (; i > 0 && out[i - 1].squared_distance > d2; --i) std::swap(out[i - 1], out[i]);
-      if (out.size() == k) worst = out.back().squared_distance;
+      const int axis = n.axis;
+      const float diff = q[axis] - n.split;
+      const std::int32_t near = diff < 0.f ? n.left : n.right;
+      const std::int32_t far = diff < 0.f ? n.right : n.left;
+      const float far_d2 = cur.d2 - cur.offset[axis] * cur.offset[axis] + diff * diff;
+      if (far != kNone && far_d2 <= st.worst * kBoundSlack) {
+        Pending sibling{cur.offset, far_d2, far};
+        sibling.offset[axis] = diff;
+        if (top < stack.size()) {
+          stack[top++] = sibling;
+        } else {
+          knn_search(far, far_d2, sibling.offset, st);
+        }
+      }
+      if (near == kNone) break;
+      idx = near;
     }
-  }
-  const int axis = n.axis;
-  const float diff = q[axis] - n.split;
-  const std::int32_t near = diff < 0.f ? n.left : n.right;
-  const std::int32_t far = diff < 0.f ? n.right : n.left;
-  const float far_d2 = cell_d2 - offset[axis] * offset[axis] + diff * diff;
-  // The far child is likely needed after the near one: start loading it now.
-  const bool visit_far = far != kNone && far_d2 <= worst * kBoundSlack;
-  if (visit_far) __builtin_prefetch(&nodes_[far]);
-  if (near != kNone) knn_rec(near, q, k, worst, cell_d2, offset, out);
-  if (visit_far) {
-    const float saved = offset[axis];
-    offset[axis] = diff;
-    knn_rec(far, q, k, worst, far_d2, offset, out);
-    offset[axis] = saved;
   }
 }
 
+/// The leaf scan: all kBucket distances at once (unused slots hold +inf and are
+/// masked out with the deleted ones), then the admitted ones into the sorted list.
+void IkdTree::knn_leaf(const Bucket& b, std::uint32_t live, KnnState& st) const {
+  const float qx = st.q.x(), qy = st.q.y(), qz = st.q.z();
+  std::array<float, kBucket> d2;
+  for (std::uint32_t s = 0; s < kBucket; ++s) {
+    const float dx = b.x[s] - qx, dy = b.y[s] - qy, dz = b.z[s] - qz;
+    d2[s] = dx * dx + dy * dy + dz * dz;
+  }
+  float worst = st.worst;
+  std::uint32_t admit = 0;
+  for (std::uint32_t s = 0; s < kBucket; ++s) admit |= std::uint32_t(d2[s] <= worst) << s;
+  admit &= live;
+  if (admit == 0) return;
+  Neighbor* best = st.best;
+  const std::size_t k = st.k;
+  std::size_t count = st.count;
+  for (; admit != 0; admit &= admit - 1) {
+    const auto s = std::uint32_t(std::countr_zero(admit));
+    const float d = d2[s];
+    // Full list: only strictly nearer than the k-th enters (the first of ties stays).
+    if (count == k && !(d < worst)) continue;
+    std::size_t i = count < k ? count++ : k - 1;
+    for (; i > 0 && best[i - 1].squared_distance > d; --i) best[i] = best[i - 1];
+    best[i] = Neighbor{b.point(s), d};
+    if (count == k) worst = best[k - 1].squared_distance;
+  }
+  st.count = count;
+  st.worst = worst;
+}
+
 /// Calls fn on every valid point inside `box`. Descends by the split planes only
-/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes.
+/// (left subtree <= split <= right subtree), so it reads just the compact hot nodes
+/// and the buckets of the leaves it reaches.
 template <class Fn>
 void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const {
   while (idx != kNone) {
     const Node& n = nodes_[idx];
     if (n.tree_deleted) return;
-    if (!n.deleted && inside(n.point, box)) fn(n.point);
+    if (n.leaf) {
+      const Bucket& b = buckets_[std::size_t(n.left)];
+      for (std::uint32_t live = b.live_mask(); live != 0; live &= live - 1) {
+        const Eigen::Vector3f p = b.point(std::uint32_t(std::countr_zero(live)));
+        if (inside(p, box)) fn(p);
+      }
+      return;
+    }
     const float split = n.split;
     const bool go_left = n.left != kNone && box.min[n.axis] <= split;
     const bool go_right = n.right != kNone && box.max[n.axis] >= split;
@@ -1079,6 +1600,7 @@ void IkdTree::box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) c
 
 int IkdTree::depth_rec(std::int32_t idx) const {
   if (idx == kNone) return 0;
+  if (nodes_[idx].leaf) return 1;
   return 1 + std::max(depth_rec(nodes_[idx].left), depth_rec(nodes_[idx].right));
 }
 

@@ -176,11 +176,63 @@ struct CloudGen {
   }
 };
 
+// ------------------------------------------------------------------ rebuild modes
+
+/// How large rebuilds run: the defaults; all at once; or (tiny thresholds) nearly
+/// every rebuild spread over several updates, so most updates and queries meet a
+/// pending rebuild (snapshot, build steps, log replay at the swap).
+enum class Rebuilds { kDefault, kAtOnce, kIncremental, kIncrementalCrawl, kIncrementalOneStep };
+
+std::string rebuilds_name(Rebuilds r) {
+  switch (r) {
+    case Rebuilds::kDefault:
+      return "DefaultRebuilds";
+    case Rebuilds::kAtOnce:
+      return "AtOnce";
+    case Rebuilds::kIncremental:
+      return "Incremental";
+    case Rebuilds::kIncrementalCrawl:
+      return "IncrementalCrawl";
+    case Rebuilds::kIncrementalOneStep:
+      return "IncrementalOneStep";
+  }
+  return "?";
+}
+
+IkdTreeParams with_rebuilds(IkdTreeParams p, Rebuilds r) {
+  if (r == Rebuilds::kAtOnce) p.incremental_rebuild_size = 0;
+  if (r == Rebuilds::kIncremental || r == Rebuilds::kIncrementalCrawl ||
+      r == Rebuilds::kIncrementalOneStep) {
+    p.incremental_rebuild_size = 64;
+  }
+  if (r == Rebuilds::kIncremental) p.rebuild_step_work = 200;
+  // One point per step: the replay only keeps pace by the "twice the growth" rule.
+  if (r == Rebuilds::kIncrementalCrawl) p.rebuild_step_work = 1;
+  if (r == Rebuilds::kIncrementalOneStep) p.rebuild_step_work = 1'000'000;
+  return p;
+}
+
+/// In the incremental modes the incremental path must have run (else the test
+/// would not cover it).
+void expect_incremental_used(const IkdTree& tree, Rebuilds r) {
+  // (A slow one may be superseded or still pending at the end: started is the check.)
+  if (r != Rebuilds::kDefault && r != Rebuilds::kAtOnce) {
+    EXPECT_GT(tree.stats().started_incremental_rebuilds, 0u);
+  }
+  if (r == Rebuilds::kIncrementalOneStep) {
+    EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
+  }
+  if (r == Rebuilds::kAtOnce) {
+    EXPECT_EQ(tree.stats().incremental_rebuilds, 0u);
+  }
+}
+
 // ------------------------------------------------------------------ query/delete suite
 
-class IkdTreeVsBruteForce : public ::testing::TestWithParam<Cloud> {};
+class IkdTreeVsBruteForce : public ::testing::TestWithParam<std::tuple<Cloud, Rebuilds>> {};
 
 void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, int n_queries) {
+  ASSERT_EQ(tree.check_invariants(), "");
   ASSERT_EQ(tree.size(), ref.pts.size());
   ASSERT_EQ(sorted(tree.points()), sorted(ref.pts));
   std::vector<Neighbor> got;
@@ -205,8 +257,9 @@ void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& gen, in
 }
 
 TEST_P(IkdTreeVsBruteForce, LongRandomSequenceOfInsertsAndDeletes) {
-  CloudGen gen(GetParam(), 42);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 42);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   ref.pts = gen.batch(3000);
   tree.build(ref.pts);
@@ -238,11 +291,13 @@ TEST_P(IkdTreeVsBruteForce, LongRandomSequenceOfInsertsAndDeletes) {
     if (step % 25 == 0) check_queries(tree, ref, gen, 20);
   }
   check_queries(tree, ref, gen, 100);
+  expect_incremental_used(tree, rebuilds);
 }
 
 TEST_P(IkdTreeVsBruteForce, RemoveOutsideKeepsExactlyTheInside) {
-  CloudGen gen(GetParam(), 7);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 7);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   ref.pts = gen.batch(5000);
   tree.build(ref.pts);
@@ -261,8 +316,9 @@ TEST_P(IkdTreeVsBruteForce, RemoveOutsideKeepsExactlyTheInside) {
 }
 
 TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
-  CloudGen gen(GetParam(), 3);
-  IkdTree tree;
+  const auto [cloud, rebuilds] = GetParam();
+  CloudGen gen(cloud, 3);
+  IkdTree tree(with_rebuilds({}, rebuilds));
   BruteForce ref;
   for (int i = 0; i < 20; ++i) {
     const auto b = gen.batch(200);
@@ -284,9 +340,91 @@ TEST_P(IkdTreeVsBruteForce, InsertIntoEmptyTreeAndDeleteEverything) {
   check_queries(tree, ref, gen, 30);
 }
 
-INSTANTIATE_TEST_SUITE_P(Clouds, IkdTreeVsBruteForce,
-                         ::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
-                         [](const auto& info) { return cloud_name(info.param); });
+INSTANTIATE_TEST_SUITE_P(
+    Clouds, IkdTreeVsBruteForce,
+    ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
+                       ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                         Rebuilds::kIncremental, Rebuilds::kIncrementalCrawl,
+                                         Rebuilds::kIncrementalOneStep)),
+    [](const auto& info) {
+      return cloud_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
+    });
+
+// ------------------------------------------------------------------ incremental rebuilds
+
+/// Many short random runs with rebuilds always pending (tiny threshold), at several
+/// budgets: from one task per update to whole rebuilds per update. After every
+/// operation the contents must equal the brute-force list, and kNN/box queries
+/// (answered by the old subtree while its replacement is built) must be exact.
+class IkdTreeIncrementalRebuild : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(IkdTreeIncrementalRebuild, RandomOperationsMatchBruteForceWhilePending) {
+  std::size_t finished = 0, superseded = 0;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    IkdTreeParams params;
+    params.incremental_rebuild_size = 48;
+    params.rebuild_step_work = GetParam();
+    IkdTree tree(params);
+    CloudGen gen(
+        seed % 3 == 0 ? Cloud::kUniform : (seed % 3 == 1 ? Cloud::kClustered : Cloud::kPlanar),
+        100 + seed);
+    BruteForce ref;
+    std::uniform_int_distribution<int> op(0, 11);
+    std::uniform_int_distribution<std::size_t> count(1, 150);
+    for (int step = 0; step < 200; ++step) {
+      const int o = op(gen.rng);
+      if (o < 6) {
+        const auto b = gen.batch(count(gen.rng));
+        ASSERT_EQ(tree.insert(b, false), b.size());
+        ref.pts.insert(ref.pts.end(), b.begin(), b.end());
+      } else if (o < 8 && !ref.pts.empty()) {
+        std::vector<Vec> del;
+        for (int i = 0; i < 20; ++i)
+          del.push_back(
+              ref.pts[std::uniform_int_distribution<std::size_t>(0, ref.pts.size() - 1)(gen.rng)]);
+        std::sort(del.begin(), del.end(), less_xyz);
+        del.erase(std::unique(del.begin(), del.end()), del.end());
+        std::size_t expected = 0;
+        for (const Vec& p : del) expected += ref.remove_point(p);
+        ASSERT_EQ(tree.remove_points(del), expected) << "seed " << seed << " step " << step;
+      } else if (o < 10) {
+        const AlignedBox b = gen.random_box(10.f);
+        ASSERT_EQ(tree.remove_box(b), ref.remove_box(b)) << "seed " << seed << " step " << step;
+      } else if (o < 11) {
+        const AlignedBox keep = gen.random_box(25.f);
+        ASSERT_EQ(tree.remove_outside(keep), ref.remove_outside(keep))
+            << "seed " << seed << " step " << step;
+      } else {
+        const AlignedBox all{Vec::Constant(-1e3f), Vec::Constant(1e3f)};
+        if (step % 4 == 0) {
+          ASSERT_EQ(tree.remove_box(all), ref.remove_box(all));
+        }
+      }
+      ASSERT_EQ(tree.check_invariants(), "") << "seed " << seed << " step " << step << " op " << o;
+      ASSERT_EQ(tree.size(), ref.pts.size()) << "seed " << seed << " step " << step << " op " << o;
+      if (step % 10 == 0) {
+        ASSERT_EQ(sorted(tree.points()), sorted(ref.pts)) << "seed " << seed << " step " << step;
+        check_queries(tree, ref, gen, 5);
+      }
+    }
+    check_queries(tree, ref, gen, 20);
+    finished += tree.stats().incremental_rebuilds;
+    superseded += tree.stats().superseded_incremental_rebuilds;
+  }
+  std::printf("step work %zu: %zu incremental rebuilds finished, %zu superseded\n", GetParam(),
+              finished, superseded);
+  RecordProperty("finished", int(finished));
+  RecordProperty("superseded", int(superseded));
+  EXPECT_GT(finished + superseded, 0u);
+  if (GetParam() >= 200) {
+    EXPECT_GT(finished, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(StepWork, IkdTreeIncrementalRebuild,
+                         ::testing::Values(std::size_t(1), std::size_t(30), std::size_t(200),
+                                           std::size_t(100'000)),
+                         [](const auto& info) { return "Work" + std::to_string(info.param); });
 
 // ------------------------------------------------------------------ downsampling
 
@@ -366,6 +504,7 @@ TEST_P(IkdTreeDownsampling, OnePointPerVoxelNearestToCentre) {
       for (const Vec& p : del) ref.cells.erase(ref.key(p));
       ASSERT_EQ(tree.remove_points(del), del.size());
     }
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
   // The queries still agree after all of it.
@@ -481,13 +620,14 @@ enum class MapStart { kEmpty, kBuiltOnePerVoxel, kBuiltWithDuplicates };
 /// a kept one and some replace it (in place or by delete + insert); plus the local-map
 /// delete, point deletes and occasional inserts without downsampling. Checked against
 /// the reference after every step, and all queries against brute force at the end.
-class IkdTreeSteadyState : public ::testing::TestWithParam<MapStart> {};
+class IkdTreeSteadyState : public ::testing::TestWithParam<std::tuple<MapStart, Rebuilds>> {};
 
 TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
   constexpr float kVoxel = 0.2f;
+  const auto [start_kind, rebuilds] = GetParam();
   IkdTreeParams params;
   params.downsample_voxel = kVoxel;
-  IkdTree tree(params);
+  IkdTree tree(with_rebuilds(params, rebuilds));
   MultiVoxelReference ref{{kVoxel, {}}, {}};
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -495,7 +635,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
     const float r = radius * std::sqrt(u(rng)), t = 6.2831853f * u(rng);
     return Vec(cx + r * std::cos(t), cy + r * std::sin(t), 0.1f * u(rng));
   };
-  if (GetParam() != MapStart::kEmpty) {
+  if (start_kind != MapStart::kEmpty) {
     std::vector<Vec> start;
     for (int i = 0; i < 80; ++i)
       for (int j = 0; j < 80; ++j) {
@@ -503,7 +643,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
         // Kept off the voxel faces so float rounding cannot move it to a neighbour.
         start.push_back(corner +
                         Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
-        if (GetParam() == MapStart::kBuiltWithDuplicates && u(rng) < 0.3f)
+        if (start_kind == MapStart::kBuiltWithDuplicates && u(rng) < 0.3f)
           start.push_back(corner +
                           Vec(0.02f + 0.16f * u(rng), 0.02f + 0.16f * u(rng), 0.1f * u(rng)));
       }
@@ -536,6 +676,7 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
       ASSERT_EQ(tree.insert(raw, false), raw.size());
       ref.add_raw(raw);
     }
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
   BruteForce bf{ref.points()};
@@ -554,22 +695,31 @@ TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
     tree.box_search(b, found);
     ASSERT_EQ(sorted(found), sorted(bf.box(b)));
   }
+  expect_incremental_used(tree, rebuilds);
 }
 
-INSTANTIATE_TEST_SUITE_P(Starts, IkdTreeSteadyState,
-                         ::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
-                                           MapStart::kBuiltWithDuplicates),
-                         [](const auto& info) {
-                           switch (info.param) {
-                             case MapStart::kEmpty:
-                               return std::string("FromEmpty");
-                             case MapStart::kBuiltOnePerVoxel:
-                               return std::string("FromBuildOnePerVoxel");
-                             case MapStart::kBuiltWithDuplicates:
-                               return std::string("FromBuildWithDuplicates");
-                           }
-                           return std::string("?");
-                         });
+std::string start_name(MapStart s) {
+  switch (s) {
+    case MapStart::kEmpty:
+      return "FromEmpty";
+    case MapStart::kBuiltOnePerVoxel:
+      return "FromBuildOnePerVoxel";
+    case MapStart::kBuiltWithDuplicates:
+      return "FromBuildWithDuplicates";
+  }
+  return "?";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Starts, IkdTreeSteadyState,
+    ::testing::Combine(::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
+                                         MapStart::kBuiltWithDuplicates),
+                       ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                         Rebuilds::kIncremental, Rebuilds::kIncrementalCrawl,
+                                         Rebuilds::kIncrementalOneStep)),
+    [](const auto& info) {
+      return start_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
+    });
 
 /// Beyond +-2^20 voxels the packed voxel index cannot hold a point; the tree falls
 /// back to the box search and must still downsample exactly.
@@ -585,6 +735,7 @@ TEST(IkdTreeDownsamplingEdges, PointsBeyondTheVoxelIndexRangeStillDownsample) {
     const float x0 = step < 3 ? 10.f : 5000.f;  // inside, then beyond the index range
     for (int i = 0; i < 400; ++i) batch.emplace_back(x0 + u(rng), u(rng), u(rng));
     ASSERT_EQ(tree.insert(batch), ref.insert(batch)) << "step " << step;
+    ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
     ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
   }
 }
@@ -659,15 +810,22 @@ TEST(IkdTreeBalance, DepthStaysNearLog2NUnderMixedOperations) {
   EXPECT_GT(tree.size(), 0u);
 }
 
-// Run by hand: ./core_ikd_tree_test --gtest_also_run_disabled_tests --gtest_filter=*Million*
-TEST(IkdTreeBalance, DISABLED_DepthStaysNearLog2NAfterOneMillionOperations) {
+/// The balance criterion: 1 M mixed operations (about 3 s). With the default
+/// parameters the larger rebuilds of this run go the incremental way.
+TEST(IkdTreeBalance, DepthStaysNearLog2NAfterOneMillionOperations) {
   IkdTree tree;
   int worst_depth = 0;
   double worst_ratio = 0;
   run_mixed_operations(1'000'000, tree, worst_depth, worst_ratio);
-  std::printf("1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu\n",
-              worst_depth, worst_ratio, tree.node_count());
+  std::printf(
+      "1M mixed ops: worst depth %d, worst depth/log2(nodes) %.2f, nodes %zu, "
+      "incremental rebuilds %zu\n",
+      worst_depth, worst_ratio, tree.node_count(), tree.stats().incremental_rebuilds);
+  EXPECT_EQ(tree.check_invariants(), "");
   EXPECT_LE(worst_ratio, 2.5);
+  // Leaves hold up to kBucket points: the tree above them is what alpha_bal bounds.
+  EXPECT_LE(worst_depth, int(1.5 * log2n(tree.node_count() / IkdTree::kBucket)) + 4);
+  EXPECT_GT(tree.stats().incremental_rebuilds, 0u);
 }
 
 TEST(IkdTreeBalance, SortedInsertsDoNotDegenerate) {

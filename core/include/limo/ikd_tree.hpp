@@ -5,25 +5,34 @@
 // subtree that breaks the balance criterion (paper eq. 1, alpha_bal) or the delete
 // criterion (paper eq. 2, alpha_del).
 //
-// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp): the downsampling
-// finds a voxel's kept point by a hash index (voxel -> node) instead of a box search,
-// and a nearer point replaces it in its node when it lies in that node's cell, so a
-// rotation over mapped ground costs O(1) per point; a batch descends the tree as a
-// whole, so fresh ground rebuilds each tipped subtree once.
+// Beyond the paper (measured, see bench/core/bench_ikd_tree.cpp):
+//  * points live in leaf buckets of up to kBucket points, coordinates in separate
+//    arrays, so the kNN scans a leaf in one vectorised pass; interior nodes are 16
+//    bytes. The kNN walks down to the query's leaf, keeps the far siblings on a stack
+//    and enters one only if its cell is still nearer than the current k-th distance;
+//  * the downsampling finds a voxel's kept point by a hash index (voxel -> point id)
+//    instead of a box search, and a nearer point replaces it in its slot when it lies
+//    in that leaf's cell, so a rotation over mapped ground costs O(1) per point; a
+//    point keeps its id while rebuilds move it (id -> slot table), so a rebuild never
+//    touches the hash index; a batch descends the tree as a whole, so fresh ground
+//    rebuilds each tipped subtree once.
 //
-// Design choice (measured, see bench/core/bench_ikd_tree.cpp): the paper rebuilds
-// subtrees of >= 1500 points in a second thread. Here every rebuild runs
-// synchronously in the calling thread: the pipeline is single-threaded and
-// lockstep-deterministic, the machine has few cores, and a synchronous tree needs no
-// operation log, no locks and has no data races by construction; the cost is the
-// occasional large rebuild inside one update (reported by the benchmark as the
-// per-update p99/max and IkdTreeStats::large_rebuild_seconds).
+// Large rebuilds (measured, BM_Ikd_MovingMap): the paper rebuilds subtrees of >= 1500
+// points in a second thread. Here a subtree of >= incremental_rebuild_size points is
+// rebuilt incrementally in the calling thread instead: a snapshot of its points, a
+// balanced replacement built by rebuild_step_work points of work per update while the
+// old subtree keeps serving queries and updates (which are logged), the log replayed
+// on the replacement, then the swap. Per-update work is bounded (besides the O(n)
+// copies at the snapshot and the swap), the result is deterministic (counts, not
+// clocks, pace it), and there are no threads, locks or data races. Contents and query
+// results do not depend on when a rebuild happens, only the tree's shape does.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,11 +45,17 @@ struct IkdTreeParams {
                                       ///< fraction of its parent's subtree (paper eq. 1)
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
-  std::size_t min_rebuild_size = 16;  ///< nodes, subtrees smaller than this are never rebuilt
-  std::size_t background_rebuild_size = 1500;  ///< nodes, the paper's threshold for a rebuild in
-                                               ///< a second thread; this tree rebuilds
-                                               ///< synchronously (see the header comment) and
-                                               ///< only times such rebuilds separately
+  std::size_t min_rebuild_size = 16;  ///< points, smaller subtrees are never rebuilt for balance
+  std::size_t background_rebuild_size = 1500;   ///< points, the paper's threshold for a rebuild
+                                                ///< in a second thread; here only the size from
+                                                ///< which IkdTreeStats::large_rebuild_seconds
+                                                ///< counts a synchronous rebuild
+  std::size_t incremental_rebuild_size = 8192;  ///< points, a subtree at least this large that
+                                                ///< breaks a criterion is rebuilt over several
+                                                ///< updates while the old one serves (0: never)
+  std::size_t rebuild_step_work = 100'000;      ///< points, work of a pending rebuild per update
+                                                ///< (a median split or leaf costs its points, a
+                                                ///< replayed update 16)
 };
 
 /// Axis-aligned box, closed on both ends: a point p is inside iff min <= p <= max.
@@ -58,16 +73,21 @@ struct Neighbor {
 /// Counters for the caller's diagnostics (cumulative since construction or build()).
 struct IkdTreeStats {
   std::size_t rejected_nonfinite = 0;  ///< points skipped by build/insert for NaN/inf coordinates
-  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds performed
-  std::size_t rebuilt_nodes = 0;       ///< nodes visited by those rebuilds
-  std::size_t largest_rebuild = 0;     ///< nodes, largest single rebuilt subtree
+  std::size_t rebuilds = 0;            ///< partial (or full) rebuilds at once (leaf splits not
+                                       ///< counted)
+  std::size_t rebuilt_nodes = 0;       ///< point slots visited by those rebuilds
+  std::size_t largest_rebuild = 0;     ///< point slots, largest single rebuilt subtree
   double rebuild_seconds = 0.0;        ///< s (wall), spent in rebuilds (diagnostic only)
-  double large_rebuild_seconds = 0.0;  ///< s (wall), of that in subtrees of at least
-                                       ///< background_rebuild_size nodes: what the paper's
-                                       ///< second thread would take off the caller
+  double large_rebuild_seconds = 0.0;  ///< s (wall), of that in synchronous rebuilds of at
+                                       ///< least background_rebuild_size points
+  std::size_t started_incremental_rebuilds = 0;     ///< rebuilds begun over several updates
+  std::size_t incremental_rebuilds = 0;             ///< of those, completed (swapped in)
+  std::size_t largest_incremental_rebuild = 0;      ///< points (slots), largest such subtree
+  std::size_t superseded_incremental_rebuilds = 0;  ///< dropped for a rebuild of an ancestor
+  double incremental_rebuild_seconds = 0.0;         ///< s (wall), their steps (in rebuild_seconds)
 };
 
-/// Incremental kd-tree over 3-D points (one point per node, as in the paper).
+/// Incremental kd-tree over 3-D points (in leaf buckets of up to kBucket points).
 ///
 /// Bad input: points with NaN/inf coordinates given to build()/insert() are skipped
 /// and counted in stats().rejected_nonfinite; a non-finite query point, box or
@@ -75,6 +95,10 @@ struct IkdTreeStats {
 /// Equal points (with downsampling off) are kept as separate points.
 class IkdTree {
  public:
+  /// Points per leaf bucket at most (a build fills leaves up to this; an insert into a
+  /// full leaf splits it).
+  static constexpr std::uint32_t kBucket = 16;
+
   explicit IkdTree(IkdTreeParams params = {});
 
   /// Replaces the contents by `points` (no downsampling), as one balanced tree.
@@ -103,11 +127,14 @@ class IkdTree {
   /// All points inside `box`, in no particular order.
   void box_search(const AlignedBox& box, std::vector<Eigen::Vector3f>& out) const;
 
-  std::size_t size() const;                     ///< valid (non-deleted) points
-  int depth() const;                            ///< longest root-to-leaf path in nodes (0: empty)
+  std::size_t size() const;  ///< valid (non-deleted) points
+  int depth() const;         ///< longest root-to-leaf path in nodes, the leaf counted (0: empty)
   std::vector<Eigen::Vector3f> points() const;  ///< all valid points, in tree order
-  std::size_t node_count() const;               ///< nodes in the tree, lazily deleted ones included
+  std::size_t node_count() const;  ///< point slots in the tree, lazily deleted ones included
   const IkdTreeStats& stats() const { return stats_; }
+  /// For tests: "" if the internal invariants hold (counts, boxes, split planes,
+  /// parents, point locations), else a description of the first violation found.
+  std::string check_invariants() const;
   const IkdTreeParams& params() const { return params_; }
 
  private:
@@ -115,33 +142,58 @@ class IkdTree {
   static constexpr std::int32_t kMulti = -2;  // voxel index: the voxel may hold several points
   using VoxelCoords = std::array<std::int64_t, 3>;
 
-  // A node is split in two parallel arrays: what kNN reads (32 bytes, two nodes per
-  // cache line) and what the updates and range queries need besides.
-  struct alignas(32) Node {
-    Eigen::Vector3f point;  // anywhere inside the node's cell (Meta::cell_*)
-    float split = 0.f;      // left subtree <= split <= right subtree on `axis`
-    std::int32_t left = kNone;
-    std::int32_t right = kNone;
-    std::uint8_t axis = 0;      // split axis
-    bool deleted = false;       // this node's point is deleted
-    bool tree_deleted = false;  // lazy label: the whole subtree is deleted
-    bool touched = false;       // visited by the current update; checked by rebalance()
-    bool replaced = false;      // the point came from the current downsampled insert
+  // A node is split in two parallel arrays: what kNN reads (16 bytes, four nodes per
+  // cache line) and what the updates and range queries need besides. Points live in
+  // the leaves only, in buckets of up to kBucket points.
+  struct alignas(16) Node {
+    float split = 0.f;           // internal: left subtree <= split <= right subtree on `axis`
+    std::int32_t left = kNone;   // internal: children (kNone: empty); leaf: the bucket
+    std::int32_t right = kNone;  // leaf: the bucket's live_mask() (kNN skips the header)
+    std::uint8_t axis = 0;       // split axis
+    bool leaf = false;           // a leaf: `left` indexes buckets_
+    bool tree_deleted = false;   // lazy label: the whole subtree is deleted
+    bool touched = false;        // visited by the current update; checked by rebalance()
+  };
+  /// A leaf's points, coordinates in separate arrays (the kNN scan computes all
+  /// kBucket distances at once). Slots at and beyond `count` are unused.
+  struct alignas(64) Bucket {
+    std::array<float, kBucket> x{}, y{}, z{};
+    std::uint32_t count = 0;     // slots in use
+    std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
+    std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
+    std::int32_t owner = kNone;  // the leaf node
+    Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
+    void set(std::uint32_t s, const Eigen::Vector3f& p) {
+      x[s] = p.x();
+      y[s] = p.y();
+      z[s] = p.z();
+    }
+    std::uint32_t used_mask() const {
+      return count >= 32 ? ~std::uint32_t(0) : (std::uint32_t(1) << count) - 1u;
+    }
+    std::uint32_t live_mask() const { return used_mask() & ~deleted; }
   };
   struct Meta {
     Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
     Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
-    // (a superset after an in-place replacement or a delete by index; pull_up tightens)
+    // (a superset after an in-place replacement or a delete by handle; pull_up tightens)
     Eigen::Vector3f cell_min;  // the region the split planes of the ancestors leave to
     Eigen::Vector3f cell_max;  // this subtree (+-inf where unbounded)
     std::int32_t parent = kNone;
-    std::uint32_t size = 1;     // nodes in the subtree, deleted ones included
-    std::uint32_t invalid = 0;  // deleted nodes in the subtree
+    std::uint32_t size = 0;     // point slots in the subtree, deleted ones included
+    std::uint32_t invalid = 0;  // deleted slots in the subtree
+  };
+  /// A point's place: bucket * kBucket + slot. A point keeps its id (index into loc_,
+  /// what the voxel index stores) while it moves between buckets in rebuilds.
+  using Handle = std::int32_t;
+  struct Item {
+    Eigen::Vector3f p;
+    std::int32_t id;  // kNone: a new point
   };
 
-  /// Open-addressing hash map, packed voxel key -> node index (linear probing,
+  /// Open-addressing hash map, packed voxel key -> point id (linear probing,
   /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
-  /// valid point; an entry i means node i holds the voxel's only valid point; kMulti
+  /// valid point; an entry i means point id i is the voxel's only valid point; kMulti
   /// means any number (a box search decides).
   class VoxelTable {
    public:
@@ -165,14 +217,18 @@ class IkdTree {
   enum class Overlap { kNone, kAll, kSome };
 
   // Tree construction and maintenance.
-  std::int32_t new_node(const Eigen::Vector3f& p);
-  std::int32_t build_rec(std::vector<Eigen::Vector3f>& pts, std::size_t lo, std::size_t hi,
+  std::int32_t new_node();
+  std::int32_t new_leaf(std::span<const Item> pts, const Eigen::Vector3f& cell_min,
+                        const Eigen::Vector3f& cell_max);
+  void append_to_leaf(std::int32_t leaf, std::span<const Item> pts);
+  std::int32_t new_id(Handle h);
+  std::int32_t build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
                          const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
-  void collect_valid(std::int32_t idx, std::vector<Eigen::Vector3f>& out) const;
+  void collect_items(std::int32_t idx, std::vector<Item>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, std::span<const Eigen::Vector3f> extra);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -180,44 +236,105 @@ class IkdTree {
   void mark_subtree_deleted(std::int32_t idx);
 
   // Updates.
-  void add_batch(std::vector<Eigen::Vector3f>& batch);
-  std::int32_t insert_rec(std::int32_t idx, const Eigen::Vector3f& p);
-  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Eigen::Vector3f>& pts, std::size_t lo,
+  void add_batch(std::span<const Eigen::Vector3f> points);
+  std::int32_t insert_batch_rec(std::int32_t idx, std::vector<Item>& pts, std::size_t lo,
                                 std::size_t hi, const Eigen::Vector3f& cell_min,
                                 const Eigen::Vector3f& cell_max);
   template <class Classify, class Match>
   std::size_t erase(const Classify& classify, const Match& match);
   template <class Classify, class Match>
-  std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match);
+  std::size_t erase_rec(std::int32_t idx, const Classify& classify, const Match& match,
+                        bool in_pending = false);
+  std::size_t insert_raw(std::span<const Eigen::Vector3f> points);
   std::size_t insert_downsampled(std::span<const Eigen::Vector3f> points);
   std::size_t insert_downsampled_indexed(std::span<const Eigen::Vector3f> points);
   bool settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candidate, double candidate_d2,
                     std::vector<Eigen::Vector3f>& adds, std::vector<Eigen::Vector3f>& in_voxel,
                     std::size_t& erased);
-  void delete_node(std::int32_t idx);
-  void replace_point(std::int32_t idx, const Eigen::Vector3f& p);
+  void delete_handle(Handle h);
+  void replace_point(Handle h, const Eigen::Vector3f& p);
   bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
+  Eigen::Vector3f point_at(Handle h) const;
+  void sync_live(const Bucket& b) { nodes_[b.owner].right = std::int32_t(b.live_mask()); }
+  std::int32_t id_at(Handle h) const;
 
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
   static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
-  void index_point(std::int32_t idx);
-  void unindex_point(std::int32_t idx);
-  void unindex_subtree(std::int32_t idx);
+  void index_point(const Eigen::Vector3f& p, std::int32_t id);
+  void unindex_point(Handle h);
+  void retire_point(Handle h, bool in_pending);
+  void retire_subtree(std::int32_t idx, bool in_pending);
+
+  // The incremental rebuild of a large subtree (bounded work per update).
+  enum class LogKind : std::uint8_t { kInsert, kDelete, kReplace };
+  struct LogEntry {  // an update of the pending subtree since its snapshot
+    LogKind kind;
+    Eigen::Vector3f p;  // kInsert, kReplace: the point
+    std::int32_t id;
+  };
+  struct BuildTask {  // build items[lo, hi) below `parent` (kNone: the new root)
+    std::size_t lo, hi;
+    Eigen::Vector3f cell_min, cell_max;
+    std::int32_t parent;
+    bool left;
+  };
+  struct PendingRebuild {
+    std::int32_t old_root = kNone;  // the subtree being replaced (still in the tree)
+    std::int32_t new_root = kNone;  // its replacement (detached) as far as built
+    std::size_t slots = 0;          // of the old subtree at the snapshot
+    Eigen::Vector3f cell_min = Eigen::Vector3f::Zero(), cell_max = Eigen::Vector3f::Zero();
+    std::vector<Item> items;  // the snapshot of its valid points
+    std::vector<BuildTask> tasks;
+    std::vector<Handle> loc;         // id -> place in the replacement (its ids only)
+    std::size_t replayed = 0;        // log entries applied to the replacement
+    std::size_t logged_at_step = 0;  // log size at the last replay step
+    std::vector<LogEntry> log;
+    std::vector<std::int32_t> freed_ids;  // held back until the swap (see free_id())
+    bool active() const { return old_root != kNone; }
+  };
+  bool defer_rebuild(std::int32_t idx);
+  void start_rebuild(std::int32_t idx);
+  void cancel_rebuild();
+  void free_id(std::int32_t id);
+  void advance_rebuild();
+  void run_task(const BuildTask& task);
+  void replay(std::size_t begin, std::size_t end);
+  void finish_rebuild();
+  void relocate_subtree(std::int32_t idx);
+  bool below(std::int32_t idx, std::int32_t top) const;
+  void log_insert(std::span<const Item> items);
   void invalidate_voxels();
   bool reindex_all();
 
   // Queries.
-  void knn_rec(std::int32_t idx, const Eigen::Vector3f& q, std::size_t k, float& worst,
-               float cell_d2, Eigen::Vector3f& offset, std::vector<Neighbor>& out) const;
+  struct KnnState {  // the search's sorted result list and its admission distance
+    Eigen::Vector3f q;
+    Neighbor* best;  // best[0, count), ascending distance, room for k
+    std::size_t k;
+    std::size_t count;
+    float worst;  // m^2: the k-th distance when full, else the limit
+  };
+  void knn_search(std::int32_t root, float root_d2, const Eigen::Vector3f& root_offset,
+                  KnnState& st) const;
+  void knn_leaf(const Bucket& b, std::uint32_t live, KnnState& st) const;
   template <class Fn>
   void box_visit(std::int32_t idx, const AlignedBox& box, const Fn& fn) const;
   int depth_rec(std::int32_t idx) const;
+  void check_rec(std::int32_t idx, std::string& err) const;
 
   IkdTreeParams params_;
   std::vector<Node> nodes_;  // indexed like meta_
   std::vector<Meta> meta_;
-  std::vector<std::int32_t> free_;
+  std::vector<std::int32_t> free_;  // unused node indices
+  std::vector<Bucket> buckets_;
+  std::vector<std::int32_t> free_buckets_;
+  std::vector<std::int32_t> slot_id_;   // handle -> the id of the point in that slot
+  std::vector<Handle> loc_;             // point id -> its place (stale for free ids)
+  std::vector<std::int32_t> free_ids_;  // ids of points no longer stored
+  PendingRebuild pending_;
+  bool staging_ = false;    // new leaves belong to pending_'s replacement: no loc_ update
+  bool replaying_ = false;  // finish_rebuild() replays the log: no new pending rebuild
   std::int32_t root_ = kNone;
   IkdTreeStats stats_;
   VoxelTable voxels_;
