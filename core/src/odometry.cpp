@@ -107,7 +107,7 @@ void Odometry::initialize_if_ready() {
   localizer_.initialize(init_samples_, T_imu_lidar);
   init_samples_.clear();
   init_samples_.shrink_to_fit();
-  t_start_ = t_last_ = t_mapped_ = realtime_next_ = localizer_.state().t;
+  t_start_ = t_last_ = t_mapped_ = t_last_update_ = realtime_next_ = localizer_.state().t;
   counters_.points_before_start += accumulator_.num_points(-1e300, t_start_);
   State x0 = localizer_.state();
   x0.corrected = true;
@@ -160,7 +160,9 @@ std::vector<State> Odometry::step() {
         spread_correction(propagated, corrected, slice->t_begin);
     for (const State& x : slice_states) accumulator_.add(x);
     // 6. Map: keep doubtful slices out, then map what is due (offline: ended rotations).
-    if (!trusted(result)) unmappable_.emplace_back(slice->t_begin, slice->t_end);
+    const bool trust = trusted(result, slice->t_end);
+    if (!trust) unmappable_.emplace_back(slice->t_begin, slice->t_end);
+    if (result.updated) t_last_update_ = slice->t_end;
     t_last_ = slice->t_end;
     map_ended_rotations();
     // 7. Output and book-keeping (diagnostics, memory, real-time budget).
@@ -174,10 +176,14 @@ std::vector<State> Odometry::step() {
   return out;
 }
 
-bool Odometry::trusted(const LocalizerResult& r) const {
+bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
   if (mapper_.empty()) return true;  // the first rotation builds the map
-  const bool diverged =
-      !r.updated || (!r.converged && r.residual_rms > params_.localizer.max_rms_reliable);
+  if (!r.updated) {
+    // Nothing matched: no evidence either way. A long starvation maps the prediction.
+    const double after = params_.odometry.map_unmatched_after;
+    return after >= 0.0 && t_slice_end - t_last_update_ >= after;
+  }
+  const bool diverged = !r.converged && r.residual_rms > params_.localizer.max_rms_reliable;
   const bool degenerate = r.degenerate_directions > 0 && !params_.odometry.map_degenerate;
   return !diverged && !degenerate;
 }
@@ -190,7 +196,7 @@ void Odometry::record(const Slice& slice, const LocalizerResult& result,
   diagnostics_.updates += result.updated;
   diagnostics_.updates_skipped += !result.updated;
   diagnostics_.updates_degenerate += result.degenerate_directions > 0;
-  diagnostics_.updates_unreliable += !trusted(result);
+  diagnostics_.updates_unreliable += !trusted(result, slice.t_end);
   if (result.updated) diagnostics_.last_update = result;
   // Bounded memory: data older than the horizon before the last mapped rotation goes.
   accumulator_.release(t_mapped_);

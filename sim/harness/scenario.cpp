@@ -85,6 +85,8 @@ void describe(Binder& b, OdometryParams& s) {
   b.field("output_imu_rate", s.output_imu_rate, "also output IMU-rate states");
   b.field("max_wait", s.max_wait, Range::above(0), "s, a stream this late counts as lost");
   b.field("map_degenerate", s.map_degenerate, "map the points of degenerate updates");
+  b.field("map_unmatched_after", s.map_unmatched_after, Range{},
+          "s without updates after which unmatched slices are mapped (< 0: never)");
   // realtime follows the scenario's mode; the extrinsic prior follows the mount.
 }
 void describe(Binder& b, Params& s) {

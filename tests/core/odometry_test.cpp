@@ -133,6 +133,26 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
   EXPECT_LT(pos_cm, 8.0);
 }
 
+TEST(OdometryMapping, UnmatchedSlicesAreMappedOnlyAfterTheConfiguredStarvation) {
+  // No point ever finds neighbours (the neighbour radius is 1 mm), so every update is
+  // skipped: by default the map keeps its first rotation only; with map_unmatched_after the
+  // slices are mapped with the prediction once updates have been missing that long.
+  const Eigen::Isometry3d T_il = make_pose(Vector3d(0, 0, 0), Vector3d(0.3, 0.0, 0.5));
+  limo::Params p;
+  p.localizer.estimate_extrinsics = false;
+  p.localizer.max_neighbour_distance = 1e-3;
+  p.odometry.p_imu_lidar = T_il.translation();
+  const RunResult never = run(p, 3.0, T_il);
+  p.odometry.map_unmatched_after = 0.5;
+  const RunResult late = run(p, 3.0, T_il);
+  EXPECT_EQ(never.diag.updates, 0u);
+  EXPECT_EQ(late.diag.updates, 0u);
+  // Rotations mapped: the first one, then (late) each one that ends after 0.5 s of skips.
+  EXPECT_GT(late.map_points, 3 * never.map_points / 2);
+  EXPECT_GT(never.diag.updates_unreliable, 0u);
+  EXPECT_LT(late.diag.updates_unreliable, never.diag.updates_unreliable);
+}
+
 TEST(OdometryInput, BadSamplesAreRejectedAndCounted) {
   limo::Odometry odom;
   std::vector<std::string> log;

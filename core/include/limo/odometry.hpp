@@ -90,7 +90,7 @@ class Odometry {
   std::vector<Eigen::Vector3d> downsample(const std::vector<Eigen::Vector3d>& points) const;
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
-  bool trusted(const LocalizerResult& result) const;
+  bool trusted(const LocalizerResult& result, double t_slice_end) const;
   void record(const Slice& slice, const LocalizerResult& result,
               std::chrono::steady_clock::duration elapsed);
   void map_ended_rotations();
@@ -117,6 +117,7 @@ class Odometry {
   double t_last_ = 0.0;         // end of the last processed slice
   double realtime_next_ = 0.0;  // earliest end of the next slice under the real-time rule
   double t_mapped_ = 0.0;       // end of the last mapped rotation
+  double t_last_update_ = 0.0;  // end of the last slice with a Localizer update
   std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map
 };
 

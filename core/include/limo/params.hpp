@@ -82,6 +82,10 @@ struct OdometryParams {
   bool output_imu_rate = false;  ///< step() also returns the IMU-rate propagated states
   double max_wait = 0.2;         ///< s, a stream this far behind the other is treated as lost
   bool map_degenerate = false;   ///< false: points of degenerate updates are kept out of the map
+  /// s: once updates have been skipped (too few matches: the map has nothing there yet) for
+  /// this long, the slices are mapped with the predicted pose so that a starving map can grow
+  /// again; shorter gaps (e.g. a fast spin) stay out of the map. Negative: never.
+  double map_unmatched_after = -1.0;
   /// LiDAR-IMU extrinsic prior: pose of L in B.
   Eigen::Vector3d p_imu_lidar = Eigen::Vector3d::Zero();       ///< m
   Eigen::Vector3d rotvec_imu_lidar = Eigen::Vector3d::Zero();  ///< rad, rotation vector of L in B
