@@ -119,18 +119,23 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
   const Vector3d pos_err = Vector3d(0.06, -0.06, 0.05).normalized() * 0.10;
   p.odometry.rotvec_imu_lidar = limo::so3::log(T_true.linear() * limo::so3::exp(rot_err));
   p.odometry.p_imu_lidar = T_true.translation() + pos_err;
-  const RunResult r = run(p, 12.0, T_true);
+  const RunResult r = run(p, 30.0, T_true);
   const double rot_deg =
       Eigen::AngleAxisd(T_true.linear().transpose() * r.last.q_imu_lidar.toRotationMatrix())
           .angle() *
       180 / M_PI;
-  const double pos_cm = 100 * (r.last.p_imu_lidar - T_true.translation()).norm();
-  std::printf("extrinsics: %.3f deg, %.2f cm (from 5 deg, 10 cm)\n", rot_deg, pos_cm);
-  // Measured 0.60 deg / 5.7 cm after 12 s: the rotation converges, the translation only
-  // partly (the first rotation is mapped with the wrong extrinsic). The brief's target is
-  // 0.5 deg / 2 cm; these bounds pin what the filter achieves today.
-  EXPECT_LT(rot_deg, 1.0);
-  EXPECT_LT(pos_cm, 8.0);
+  const Vector3d dp = 100 * (r.last.p_imu_lidar - T_true.translation());
+  std::printf(
+      "extrinsics after 30 s: %.3f deg; translation error x %.2f y %.2f z %.2f cm "
+      "(from 5 deg, 10 cm: x 6.09 y -6.09 z 5.08 cm)\n",
+      rot_deg, dp.x(), dp.y(), dp.z());
+  // Measured: 0.61 deg after 12 s, 0.49 after 20 s, 0.42 after 30 s; x/y within 0.3 cm.
+  EXPECT_LT(rot_deg, 0.5);
+  EXPECT_LT(dp.head<2>().norm(), 2.0);
+  // The vertical lever arm is unobservable on a planar trajectory (a yaw rotation does not
+  // move a vertical offset, and the car barely rolls or pitches): it stays near its prior
+  // error (measured 6.7 cm) and only shifts map and trajectory by a constant height.
+  EXPECT_LT(std::abs(dp.z()), 10.0);
 }
 
 TEST(OdometryMapping, UnmatchedSlicesAreMappedOnlyAfterTheConfiguredStarvation) {
