@@ -1,7 +1,7 @@
 # FS acceleration event (rules D5): 75 m flat out from a standing start, then braking.
 name: acceleration
 description: "FS acceleration: 75 m at full throttle to > 20 m/s, then braking to a stop"
-known_failure: "max err 1.21 m > 0.3 m and rel 1.16 % > 1 % (longitudinal drift on the 75 m straight between parallel barriers, degenerate along the motion), map p95 0.058 m > 0.03 m"
+known_failure: "max err 0.55 m > 0.3 m and map p95 0.48 m > 0.03 m (rel 0.29 % meets 1 %): drift along the 75 m straight between parallel barriers"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

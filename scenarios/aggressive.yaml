@@ -2,7 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "through the 588 deg/s spin at 21 m/s: max err 0.74 m > 0.5 m and map p95 0.26 m > 0.03 m (rel 0.39 % meets its 2 %)"
+known_failure: "through the 588 deg/s spin at 21 m/s: max err 0.502 m > 0.5 m (z drift before and in the spin) and map p95 0.47 m > 0.03 m (rel 0.37 % meets its 2 %)"
 sensors:
   lidar: {model: HDL-32E}
 criteria:

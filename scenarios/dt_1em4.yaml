@@ -1,7 +1,7 @@
 # Δt = 1e-4 s slices (after the start-up schedule): ~60 points per update at 10 kHz. Short run.
 name: dt_1em4
 description: "Δt = 1e-4 s (10 kHz updates), short acceleration run"
-known_failure: "rel 1.83 % > 1.5 % and map p95 0.060 m > 0.03 m: see lap_nominal"
+known_failure: "map p95 0.066 m > 0.03 m (rel 1.09 %, max err 0.25 m meet their targets): see lap_nominal"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

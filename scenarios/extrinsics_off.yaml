@@ -3,7 +3,7 @@
 base: base/lap.yaml
 name: extrinsics_off
 description: "extrinsic prior off by 5 deg / 10 cm, estimated online"
-known_failure: "online extrinsics started 5 deg / 10 cm off end 0.14 m off in translation (target 5 cm); the pose drifts with them: rel 2.74 %, max err 3.19 m"
+known_failure: "online extrinsics started 5 deg / 10 cm off end 0.15 m off in translation (target 5 cm; the vertical lever arm is unobservable on planar motion); the pose drifts with them: rel 2.74 %, max err 3.13 m"
 extrinsic_error: {rotation_deg: 5.0, translation: 0.10}
 core: {localizer: {estimate_extrinsics: true}}
 criteria:

@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: imu_50hz
 description: "IMU reduced to 50 Hz by averaging"
-known_failure: "map p95 0.13 m > 0.03 m (rel 0.49 %, max err 0.10 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.18 m > 0.03 m (rel 0.29 %, max err 0.16 m meet their targets): see lap_nominal"
 faults: {imu_rate: 50.0}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

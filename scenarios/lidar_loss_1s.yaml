@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: lidar_loss_1s
 description: "1 s without LiDAR points mid-lap (IMU-only dead reckoning)"
-known_failure: "map p95 0.14 m > 0.03 m (rel 0.35 %, max err 0.14 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.19 m > 0.03 m (rel 0.44 %, max err 0.10 m meet their targets): see lap_nominal"
 faults: {lidar_loss: [[8.0, 9.0]]}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

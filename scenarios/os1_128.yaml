@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: os1_128
 description: "Ouster OS1-128 (128 beams x 1024 columns)"
-known_failure: "map p95 0.049 m > 0.03 m (rel 0.12 %, max err 0.02 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.050 m > 0.03 m (rel 0.11 %, max err 0.02 m meet their targets): see lap_nominal"
 sensors: {lidar: {model: OS1-128}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

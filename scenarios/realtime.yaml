@@ -3,7 +3,7 @@
 base: base/lap.yaml
 name: realtime
 description: "realtime mode: the core drops what it cannot process in time"
-known_failure: "map p95 0.14 m > 0.03 m (rel 0.31 %, max err 0.11 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.18 m > 0.03 m (rel 0.41 %, max err 0.10 m meet their targets): see lap_nominal"
 mode: realtime
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

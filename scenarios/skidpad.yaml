@@ -1,7 +1,7 @@
 # FS skidpad (rules D6, generated layout): two laps right, two laps left, at the grip limit.
 name: skidpad
 description: "FS skidpad: 2 laps per circle at the lateral-grip limit"
-known_failure: "map p95 0.060 m > 0.03 m (rel 0.25 %, max err 0.05 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.053 m > 0.03 m (rel 0.23 %, max err 0.04 m meet their targets): see lap_nominal"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

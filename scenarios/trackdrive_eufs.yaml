@@ -1,7 +1,7 @@
 # One lap of the EUFS small track (EUFS CSV track file).
 name: trackdrive_eufs
 description: "EUFS small track (CSV track file), one lap, HDL-32E"
-known_failure: "map p95 0.074 m > 0.03 m (rel 0.29 %, max err 0.06 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.070 m > 0.03 m (rel 0.28 %, max err 0.05 m meet their targets): see lap_nominal"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

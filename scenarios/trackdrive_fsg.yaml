@@ -1,7 +1,7 @@
 # Trackdrive on the FSG layout (AMZ FSSIM track file), two laps.
 name: trackdrive_fsg
 description: "FSG trackdrive (FSSIM track file), two laps, HDL-32E"
-known_failure: "map p95 0.13 m > 0.03 m (rel 0.36 %, max err 0.10 m meet their targets): see lap_nominal"
+known_failure: "map p95 0.16 m > 0.03 m (rel 0.37 %, max err 0.13 m meet their targets): see lap_nominal"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

@@ -2,7 +2,7 @@
 base: base/lap.yaml
 name: vlp16
 description: "VLP-16 (16 beams)"
-known_failure: "VLP-16 (16 beams) starves the update of ground/cone matches: rel 5.71 % > 1 %, max err 2.15 m, map p95 0.63 m"
+known_failure: "map p95 0.17 m > 0.03 m (rel 0.33 %, max err 0.17 m meet their targets): see lap_nominal"
 sensors: {lidar: {model: VLP-16}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

@@ -47,8 +47,11 @@ struct LocalizerParams {
   double downsample_voxel = 0.5;  ///< m, voxel filter on a slice before matching (0 = off)
   int max_points = 0;    ///< after the voxel filter, keep at most this many (evenly; 0 = all)
   int min_matches = 10;  ///< fewer matches: the update is skipped (state = prediction)
-  double degeneracy_threshold =
-      0.02;  ///< eigenvalue of the pose block of H^T H / matches (seed §5.1.1)
+  /// eigenvalue of the pose block of H^T H / matches below which a direction counts as
+  /// degenerate and is taken from the prediction (seed §5.1.1). 0.02 flagged directions that
+  /// the low-mounted LiDAR does observe (a third of the spin run's updates) and let z drift;
+  /// 0.001 keeps truly unobservable directions (plane-only scenes: ~0).
+  double degeneracy_threshold = 0.001;
   bool estimate_extrinsics = true;  ///< online LiDAR-IMU extrinsic estimation
   double init_rot_std = 1e-3;       ///< rad, initial attitude uncertainty
   double init_pos_std = 1e-3;       ///< m, initial position uncertainty
