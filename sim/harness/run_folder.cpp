@@ -64,6 +64,19 @@ void write_ply(const fs::path& path, const std::vector<Eigen::Vector3f>& points)
   if (!out) throw std::runtime_error(path.string() + ": write failed");
 }
 
+void remove_stale_report(const fs::path& run_dir) {
+  // A report of an earlier run in the same folder would otherwise describe the old run.
+  for (const fs::directory_entry& e : fs::directory_iterator(run_dir)) {
+    const std::string name = e.path().filename().string();
+    const bool ours_png = e.path().extension() == ".png" &&
+                          (name.rfind("plot_", 0) == 0 || name.rfind("chase_", 0) == 0 ||
+                           name == "top.png" || name == "map.png" || name == "cones.png");
+    if (ours_png || name == "report.html" || name == "report.log" || name == "plots.log") {
+      fs::remove(e.path());
+    }
+  }
+}
+
 RunOutcome run_scenario(const ScenarioSpec& spec, const fs::path& out_dir,
                         const RunnerOptions& options) {
   std::error_code ec;
@@ -71,6 +84,7 @@ RunOutcome run_scenario(const ScenarioSpec& spec, const fs::path& out_dir,
   if (!fs::is_directory(out_dir)) {
     throw std::runtime_error(out_dir.string() + ": cannot create the run folder");
   }
+  remove_stale_report(out_dir);
   Runner runner(spec, options);
   RunRecord record = runner.run();
 

@@ -30,6 +30,8 @@ RunOutcome run_scenario(const ScenarioSpec& spec, const std::filesystem::path& o
                         const RunnerOptions& options = {});
 
 /// Binary little-endian PLY with float x, y, z.
+/// Removes the report files (report.html, its PNGs and logs) of an earlier run in run_dir.
+void remove_stale_report(const std::filesystem::path& run_dir);
 void write_ply(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
 
 }  // namespace limo::sim::harness

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -38,8 +39,8 @@ class ShortRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // One folder per process: ctest runs each test of this suite in its own process, in parallel.
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("limo_run_test_" + std::to_string(::getpid())));
+    dir_ =
+        new fs::path(fs::temp_directory_path() / ("limo_run_test_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     first_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "a"));
     second_ = new h::RunOutcome(h::run_scenario(short_scenario(), *dir_ / "b"));
@@ -128,6 +129,23 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
   EXPECT_EQ(header,
             "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
             "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m");
+}
+
+TEST(RunFolder, AnEarlierRunsReportIsRemovedButOtherFilesStay) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("limo_stale_report_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::vector<std::string> stale = {"report.html",     "report.log",  "plots.log",
+                                          "plot_errors.png", "chase_1.png", "top.png",
+                                          "map.png",         "cones.png"};
+  const std::vector<std::string> kept = {"notes.txt", "photo.png", "metrics.json"};
+  for (const auto& n : stale) std::ofstream(dir / n) << "old";
+  for (const auto& n : kept) std::ofstream(dir / n) << "mine";
+  h::remove_stale_report(dir);
+  for (const auto& n : stale) EXPECT_FALSE(fs::exists(dir / n)) << n;
+  for (const auto& n : kept) EXPECT_TRUE(fs::exists(dir / n)) << n;
+  fs::remove_all(dir);
 }
 
 TEST(Export, WritesOneScanPerRevolutionAndEveryImuSample) {
