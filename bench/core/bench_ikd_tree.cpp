@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -27,6 +28,8 @@ constexpr float kVoxel = 0.2f;
 constexpr std::size_t kRotationPoints = 10'000;
 constexpr std::size_t kQueries = 1500;
 constexpr float kRotationRadius = 25.f;
+/// Map sizes of every comparison (the 10 k .. 1 M).
+const std::vector<std::int64_t> kMapSizes = {10'000, 100'000, 1'000'000};
 
 float map_side(std::size_t n) {
   return std::sqrt(float(n)) * kVoxel;
@@ -122,7 +125,7 @@ void BM_Ikd_InsertRotation(benchmark::State& state) {
   state.counters["added"] = double(added);
 }
 BENCHMARK(BM_Ikd_InsertRotation)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}})
+    ->ArgsProduct({kMapSizes, {0, 1}})
     ->ArgNames({"map", "downsample"})
     ->Unit(benchmark::kMillisecond);
 
@@ -141,9 +144,7 @@ void BM_Static_RebuildForInsert(benchmark::State& state) {
   state.counters["map"] = double(map.size());
 }
 BENCHMARK(BM_Static_RebuildForInsert)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
+    ->ArgsProduct({kMapSizes})
     ->ArgName("map")
     ->Unit(benchmark::kMillisecond);
 
@@ -173,7 +174,7 @@ void BM_Ikd_InsertSteadyState(benchmark::State& state) {
   state.counters["added_per_rotation"] = double(added) / double(state.iterations());
 }
 BENCHMARK(BM_Ikd_InsertSteadyState)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {5'000, 20'000}})
+    ->ArgsProduct({kMapSizes, {5'000, 20'000}})
     ->ArgNames({"map", "batch"})
     ->Unit(benchmark::kMillisecond);
 
@@ -195,9 +196,7 @@ void BM_Ikd_InsertFreshGround(benchmark::State& state) {
   state.counters["added"] = double(added);
 }
 BENCHMARK(BM_Ikd_InsertFreshGround)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(1'000'000)
+    ->ArgsProduct({kMapSizes})
     ->ArgName("map")
     ->Unit(benchmark::kMillisecond);
 
@@ -215,7 +214,7 @@ void BM_Static_RebuildForBatch(benchmark::State& state) {
   state.counters["map"] = double(cloud.pts.size() - batch);
 }
 BENCHMARK(BM_Static_RebuildForBatch)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {5'000, 20'000}})
+    ->ArgsProduct({kMapSizes, {5'000, 20'000}})
     ->ArgNames({"map", "batch"})
     ->Unit(benchmark::kMillisecond);
 
@@ -244,7 +243,7 @@ void BM_Ikd_Knn5(benchmark::State& state) {
   state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_Knn5)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1, 2}, {0, 1}})
+    ->ArgsProduct({kMapSizes, {0, 1, 2}, {0, 1}})
     ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
@@ -302,7 +301,7 @@ void BM_Static_Knn5(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(state.iterations() * kQueries));
 }
 BENCHMARK(BM_Static_Knn5)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}})
+    ->ArgsProduct({kMapSizes, {0, 2}})
     ->ArgNames({"map", "max_m"})
     ->Unit(benchmark::kMicrosecond);
 
@@ -358,7 +357,7 @@ void BM_Knn5_IkdOverNanoflann(benchmark::State& state) {
   state.counters["ratio"] = ikd_ms / flann_ms;
 }
 BENCHMARK(BM_Knn5_IkdOverNanoflann)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 2}, {0, 1}})
+    ->ArgsProduct({kMapSizes, {0, 2}, {0, 1}})
     ->ArgNames({"map", "max_m", "grown"})
     ->Unit(benchmark::kMicrosecond);
 
@@ -424,7 +423,7 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
   state.counters["depth"] = double(tree.depth());
 }
 BENCHMARK(BM_Ikd_MovingMap)
-    ->ArgsProduct({{10'000, 100'000, 1'000'000}, {0, 1}, {0}})
+    ->ArgsProduct({kMapSizes, {0, 1}, {0}})
     ->ArgNames({"map", "incremental", "step_work"})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond);

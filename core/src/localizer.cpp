@@ -243,9 +243,11 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
     // A plane fitted to one scan ring contains the viewing ray (a ring is a cone about the
     // LiDAR): such grazing planes are most often false (a ring across a wall looks like a
     // horizontal plane) and pin the attitude to the ring's height. Keep planes seen at an angle.
-    const Vector3d ray = (q - origin).normalized();
     const Vector3d normal = plane->normal();
-    if (std::abs(normal.dot(ray)) < min_incidence_sin) continue;
+    if (min_incidence_sin > 0.0 &&
+        std::abs(normal.dot((q - origin).normalized())) < min_incidence_sin) {
+      continue;
+    }
     const double r = normal.dot(q - plane->centroid);
     if (std::abs(r) > params_.max_residual) continue;
     const MeasurementRow H = plane_jacobian(x, p, normal);

@@ -171,7 +171,7 @@ std::vector<State> Odometry::step() {
     } else {
       out.push_back(slice_states.back());
     }
-    record(*slice, result, std::chrono::steady_clock::now() - clock_start);
+    record(*slice, result, trust, std::chrono::steady_clock::now() - clock_start);
   }
   return out;
 }
@@ -188,7 +188,7 @@ bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
   return !diverged && !degenerate;
 }
 
-void Odometry::record(const Slice& slice, const LocalizerResult& result,
+void Odometry::record(const Slice& slice, const LocalizerResult& result, bool trust,
                       std::chrono::steady_clock::duration elapsed) {
   counters_.imu_saturated_steps = std::uint64_t(localizer_.saturated_steps());
   counters_.points_dropped_realtime += accumulator_.num_points(slice.t_begin, slice.t_points);
@@ -196,7 +196,7 @@ void Odometry::record(const Slice& slice, const LocalizerResult& result,
   diagnostics_.updates += result.updated;
   diagnostics_.updates_skipped += !result.updated;
   diagnostics_.updates_degenerate += result.degenerate_directions > 0;
-  diagnostics_.updates_unreliable += !trusted(result, slice.t_end);
+  diagnostics_.updates_unreliable += !trust;
   if (result.updated) diagnostics_.last_update = result;
   // Bounded memory: data older than the horizon before the last mapped rotation goes.
   accumulator_.release(t_mapped_);

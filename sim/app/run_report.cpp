@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "harness/config.hpp"
+#include "harness/run_folder.hpp"
 #include "harness/runner.hpp"
 #include "harness/scenario.hpp"
 #include "limo/sim/metrics/trajectory_io.hpp"
@@ -381,11 +382,6 @@ void render_run_folder(const fs::path& run_dir, const RunRenderOptions& options)
     f.data = posed.back().get();
     in.chase_frames.push_back(std::move(f));
   }
-  // Old chase frames of an earlier report would otherwise stay in the page.
-  for (const fs::directory_entry& e : fs::directory_iterator(run_dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("chase_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
-  }
   // Top view, map and close-up show the car where the run ended.
   const world::DataPtr at_end = pose_car(model, data, gt.poses.back());
   r::OffscreenRenderer renderer(model, options.width, options.height);
@@ -413,7 +409,10 @@ int run_report_script(const std::string& mode_flag, const fs::path& dir) {
 
 fs::path write_report(const fs::path& dir, const RunRenderOptions& options) {
   const ReportKind kind = classify_report_folder(dir);
-  if (kind == ReportKind::kRun) render_run_folder(dir, options);
+  if (kind == ReportKind::kRun) {
+    harness::remove_stale_report(dir);  // e.g. chase frames of an earlier report
+    render_run_folder(dir, options);
+  }
   const char* flag = kind == ReportKind::kRun     ? ""
                      : kind == ReportKind::kSweep ? "--sweep"
                                                   : "--summary";

@@ -29,9 +29,9 @@ struct RunOutcome {
 RunOutcome run_scenario(const ScenarioSpec& spec, const std::filesystem::path& out_dir,
                         const RunnerOptions& options = {});
 
-/// Binary little-endian PLY with float x, y, z.
 /// Removes the report files (report.html, its PNGs and logs) of an earlier run in run_dir.
 void remove_stale_report(const std::filesystem::path& run_dir);
+/// Binary little-endian PLY with float x, y, z.
 void write_ply(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
 
 }  // namespace limo::sim::harness

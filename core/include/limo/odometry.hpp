@@ -91,7 +91,7 @@ class Odometry {
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
   bool trusted(const LocalizerResult& result, double t_slice_end) const;
-  void record(const Slice& slice, const LocalizerResult& result,
+  void record(const Slice& slice, const LocalizerResult& result, bool trust,
               std::chrono::steady_clock::duration elapsed);
   void map_ended_rotations();
   void map_interval(double t1, double t2);
