@@ -1,5 +1,6 @@
 #include "limo/localizer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -53,6 +54,15 @@ double PlaneFit::height_variance(const Vector3d& q, double point_variance) const
   const Vector3d d = axes.transpose() * (q - centroid);
   return point_variance * (1.0 / n + d[1] * d[1] / std::max(scatter[1], 1e-12) +
                            d[2] * d[2] / std::max(scatter[2], 1e-12));
+}
+
+double PlaneFit::ray_variance(const Vector3d& q, const Vector3d& origin,
+                              double angular_sigma) const {
+  const Vector3d ray = q - origin;
+  const double range2 = ray.squaredNorm();
+  if (range2 <= 0.0) return 0.0;
+  const double cos_i = normal().dot(ray) / std::sqrt(range2);
+  return range2 * angular_sigma * angular_sigma * std::max(0.0, 1.0 - cos_i * cos_i);
 }
 
 State boxplus(const State& x, const ErrorState& dx) {
@@ -131,15 +141,28 @@ std::vector<State> Localizer::predict(std::span<const ImuSample> imu, double t_e
   std::vector<State> out;
   for_each_imu_step(x_.t, t_end, imu, [&](double ta, double tb, const ImuSample& u) {
     const double dt = tb - ta;
+    const bool gap = bridges_gap(imu, ta, tb);
     const Covariance F = transition_jacobian(x_, u, dt);
-    const Covariance Q = process_noise(x_, u, dt);
+    const Covariance Q = process_noise(x_, u, dt, gap);
     if (saturated_axes_gyr(u).any() || saturated_axes_acc(u).any()) ++saturated_steps_;
+    if (gap) ++gap_steps_;
     x_ = integrate(x_, u, dt);
     x_.t = tb;
     P_ = F * P_ * F.transpose() + Q;
     out.push_back(x_);
   });
   return out;
+}
+
+bool Localizer::bridges_gap(std::span<const ImuSample> imu, double ta, double tb) const {
+  // The samples around the step: the last at or before ta and the first at or after tb.
+  const auto after_ta = std::upper_bound(imu.begin(), imu.end(), ta,
+                                         [](double t, const ImuSample& s) { return t < s.t; });
+  const auto from_tb = std::lower_bound(imu.begin(), imu.end(), tb,
+                                        [](const ImuSample& s, double t) { return s.t < t; });
+  const double t_before = after_ta == imu.begin() ? ta : std::prev(after_ta)->t;
+  const double t_after = from_tb == imu.end() ? tb : from_tb->t;
+  return t_after - t_before > imu_.max_gap;
 }
 
 Covariance Localizer::transition_jacobian(const State& x, const ImuSample& u, double dt) {
@@ -170,7 +193,8 @@ Covariance Localizer::transition_jacobian(const State& x, const ImuSample& u, do
   return F;
 }
 
-Covariance Localizer::process_noise(const State& x, const ImuSample& u, double dt) const {
+Covariance Localizer::process_noise(const State& x, const ImuSample& u, double dt,
+                                     bool unknown_input) const {
   // Kalibr: white noise of density s gives variance s^2 / dt per sample, i.e. s^2 dt once
   // integrated over dt; a random walk of density s_b gives s_b^2 dt per step.
   Vector3d gyr_density = Vector3d::Constant(imu_.gyr_noise_density);
@@ -180,6 +204,11 @@ Covariance Localizer::process_noise(const State& x, const ImuSample& u, double d
     // A clipped axis reads less than the truth: let the LiDAR correct it.
     if (sat_g[i]) gyr_density[i] = std::max(gyr_density[i], imu_.gyr_saturated_density);
     if (sat_a[i]) acc_density[i] = std::max(acc_density[i], imu_.acc_saturated_density);
+  }
+  if (unknown_input) {
+    // Inside an IMU gap the bridged sample is a guess: let the LiDAR carry the state.
+    gyr_density = gyr_density.cwiseMax(imu_.gyr_gap_density);
+    acc_density = acc_density.cwiseMax(imu_.acc_gap_density);
   }
   const Matrix3d R = x.q_world_imu.toRotationMatrix();
   const Matrix3d Qa_body = (acc_density.cwiseAbs2() * dt).asDiagonal();
@@ -255,8 +284,12 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
     for (int b = 0; b < 4; ++b) h.segment<3>(3 * b) = H.segment<3>(kMeasuredBlocks[b]);
     m.H.push_back(h);
     m.r.push_back(r);
-    m.w.push_back(params_.lidar_noise /
-                  (params_.lidar_noise + plane->height_variance(q, params_.map_noise)));
+    // Variance of the residual: the LiDAR's, the plane's prediction at q, and the ray's
+    // direction error across the plane (what keeps far planes seen edge-on, most often one
+    // ring across a wall fitted as a horizontal plane, from pinning the attitude).
+    const double variance = params_.lidar_noise + plane->height_variance(q, params_.map_noise) +
+                            plane->ray_variance(q, origin, params_.angular_noise);
+    m.w.push_back(params_.lidar_noise / variance);
   }
   return m;
 }
@@ -271,6 +304,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
   const double inv_noise = 1.0 / params_.lidar_noise;
   State xj = prior;
   Eigen::MatrixXd A(n, n);
+  std::vector<double> abs_r;
   for (int iter = 1; iter <= params_.max_iterations; ++iter) {
     // 1. Matches at the current estimate (recomputed at every iteration).
     const Matches m = match(xj, points_lidar, map);
@@ -282,7 +316,17 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
         Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
     Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
     double sq = 0.0;
-    const double c2 = params_.robust_scale * params_.robust_scale;
+    // Cauchy scale: on the first iteration at least the median residual, so that a poor
+    // prediction (extrinsics far off, a long IMU gap) is still pulled in; from the second on
+    // robust_scale, so that the estimate, found there, ignores the false planes.
+    double scale = params_.robust_scale;
+    if (scale > 0.0 && iter == 1) {
+      abs_r.resize(m.r.size());
+      for (std::size_t i = 0; i < m.r.size(); ++i) abs_r[i] = std::abs(m.r[i]);
+      std::nth_element(abs_r.begin(), abs_r.begin() + abs_r.size() / 2, abs_r.end());
+      scale = std::max(scale, abs_r[abs_r.size() / 2]);
+    }
+    const double c2 = scale * scale;
     for (std::size_t i = 0; i < m.r.size(); ++i) {
       // Cauchy weight (iteratively reweighted): large residuals count less.
       const double w = m.w[i] * (c2 > 0.0 ? 1.0 / (1.0 + m.r[i] * m.r[i] / c2) : 1.0);
@@ -334,7 +378,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     // 4. Converged when the step is small.
     const double step = boxminus(next, xj).norm();
     xj = next;
-    if (step < params_.convergence) {
+    if (step < params_.convergence && scale == params_.robust_scale) {
       result.converged = true;
       break;
     }

@@ -191,6 +191,7 @@ bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
 void Odometry::record(const Slice& slice, const LocalizerResult& result, bool trust,
                       std::chrono::steady_clock::duration elapsed) {
   counters_.imu_saturated_steps = std::uint64_t(localizer_.saturated_steps());
+  counters_.imu_gap_steps = std::uint64_t(localizer_.gap_steps());
   counters_.points_dropped_realtime += accumulator_.num_points(slice.t_begin, slice.t_points);
   ++diagnostics_.slices;
   diagnostics_.updates += result.updated;

@@ -1,5 +1,7 @@
 #include "harness/runner.hpp"
 
+#include "limo/sim/metrics/trajectory.hpp"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -142,10 +144,34 @@ void Runner::senseLidar(const world::GroundTruthSample& before,
   lidar_->scan(before.T_world_lidar, before.t, now.T_world_lidar, now.t, points_);
   const std::size_t produced = points_.size();
   rec_.lidar_points += produced;
+  if (core_ && core_->initialized()) sampleReturns(before, now);
   // Faults between the sensor and the core: loss windows, sectors, downsampling, offsets.
   faults_->filter_lidar(points_);
   rec_.lidar_points_fed += points_.size();
   if (produced > 0 && points_.empty()) rec_.lidar_lost_s += now.t - before.t;
+}
+
+void Runner::sampleReturns(const world::GroundTruthSample& before,
+                           const world::GroundTruthSample& now) {
+  constexpr std::size_t kMaxReturns = 400000;
+  const double span = now.t - before.t;
+  for (const limo::Point& p : points_) {
+    if (returns_seen_++ % return_every_ != 0) continue;
+    // The ray again, from the true pose at the firing time, without the range noise.
+    const double u = span > 0.0 ? (p.t - before.t) / span : 1.0;
+    const Eigen::Isometry3d T =
+        metrics::interpolate_se3(before.T_world_lidar, now.T_world_lidar, u);
+    const Eigen::Vector3d d = p.xyz().normalized();
+    const sensors::RayHit hit = scene_->intersect(T.translation(), T.linear() * d);
+    if (hit.hit) rec_.returns.push_back({p.t, (hit.range * d).cast<float>()});
+  }
+  if (rec_.returns.size() >= kMaxReturns) {
+    // Bounded memory: keep every other sample, and sample half as often from now on.
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < rec_.returns.size(); i += 2) rec_.returns[k++] = rec_.returns[i];
+    rec_.returns.resize(k);
+    return_every_ *= 2;
+  }
 }
 
 void Runner::senseImu(const world::GroundTruthSample& now) {
@@ -264,7 +290,8 @@ void Runner::finish() {
   os.str("");
   os << "core inputs: imu accepted " << c.imu_accepted << ", points accepted " << c.points_accepted
      << ", before start " << c.points_before_start << ", out of range " << c.points_out_of_range
-     << ", dropped (realtime) " << c.points_dropped_realtime;
+     << ", dropped (realtime) " << c.points_dropped_realtime << ", imu gap steps "
+     << c.imu_gap_steps << ", imu saturated steps " << c.imu_saturated_steps;
   rec_.log.push_back(os.str());
 }
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <random>
@@ -161,6 +162,148 @@ TEST(LocalizerModel, SaturatedAxisInflatesProcessNoise) {
   const limo::Covariance Qs = loc.process_noise(x, u, 0.01);
   EXPECT_GT(Qs(limo::kRot + 2, limo::kRot + 2), 1e4 * Q(limo::kRot + 2, limo::kRot + 2));
   EXPECT_DOUBLE_EQ(Qs(limo::kRot, limo::kRot), Q(limo::kRot, limo::kRot));
+}
+
+TEST(LocalizerModel, AnImuGapGetsTheGapDensities) {
+  // Samples every 10 ms from 0 to 1 s, none between 0.3 and 0.8 s. From a zero covariance,
+  // at rest and without bias random walks, the rotation variance grows by density^2 dt per
+  // step: the noise density outside the gap, the gap density inside it.
+  limo::ImuParams imu;
+  imu.gyr_random_walk = 0.0;
+  imu.acc_random_walk = 0.0;
+  limo::Localizer loc({}, imu);
+  std::vector<limo::ImuSample> samples;
+  for (int i = 0; i <= 100; ++i) {
+    if (i > 30 && i < 80) continue;
+    samples.push_back({0.01 * i, Vector3d(0, 0, 9.81), Vector3d::Zero()});
+  }
+  State x;
+  x.t = 0.0;
+  loc.reset(x, limo::Covariance::Zero());
+  loc.predict(samples, 1.0);
+  const double expected = imu.gyr_noise_density * imu.gyr_noise_density * 0.5 +
+                          imu.gyr_gap_density * imu.gyr_gap_density * 0.5;
+  EXPECT_NEAR(loc.covariance()(limo::kRot, limo::kRot) / expected, 1.0, 1e-9);
+  EXPECT_EQ(loc.gap_steps(), 1);  // the one step from 0.3 to 0.8 s
+  // Without a gap: the noise density only.
+  limo::Localizer plain({}, imu);
+  std::vector<limo::ImuSample> dense;
+  for (int i = 0; i <= 100; ++i) dense.push_back({0.01 * i, Vector3d(0, 0, 9.81), Vector3d::Zero()});
+  plain.reset(x, limo::Covariance::Zero());
+  plain.predict(dense, 1.0);
+  EXPECT_NEAR(plain.covariance()(limo::kRot, limo::kRot),
+              imu.gyr_noise_density * imu.gyr_noise_density * 1.0, 1e-15);
+  EXPECT_EQ(plain.gap_steps(), 0);
+}
+
+TEST(PlaneFit, RayVarianceMatchesMonteCarlo) {
+  // The plane z = 0 seen from a LiDAR 0.25 m above it, at grazing, oblique and head-on
+  // incidence; each ray's direction gets a random error of sigma per axis across the ray, and
+  // the distance of the moved end point to the plane is compared with the closed form.
+  std::vector<Vector3d> grid;
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j) grid.emplace_back(0.2 * i, 0.2 * j, 0.0);
+  const std::optional<limo::PlaneFit> plane = limo::PlaneFit::fit(grid, 0.05, 0.01);
+  ASSERT_TRUE(plane);
+  const double sigma = 2e-3;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const std::vector<Vector3d> origins = {{-80, 0, 0.25}, {-3, 1, 3.0}, {0.1, 0.1, 5.0}};
+  const Vector3d q(0.0, 0.0, 0.0);
+  for (const Vector3d& o : origins) {
+    const Vector3d d = (q - o).normalized();
+    const Vector3d e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+    const double range = (q - o).norm();
+    double sum = 0.0, sum2 = 0.0;
+    const int trials = 40000;
+    for (int t = 0; t < trials; ++t) {
+      const Vector3d dir = (d + sigma * (g(rng) * e1 + g(rng) * e2)).normalized();
+      const double h = plane->normal().dot(o + range * dir - plane->centroid);
+      sum += h;
+      sum2 += h * h;
+    }
+    const double var = sum2 / trials - (sum / trials) * (sum / trials);
+    const double predicted = plane->ray_variance(q, o, sigma);
+    EXPECT_NEAR(var / predicted, 1.0, 0.05) << "origin " << o.transpose();
+  }
+  // Edge-on from 80 m: 80^2 sigma^2 (1 - 0.25^2 / 80^2); head-on: (almost) nothing.
+  EXPECT_NEAR(plane->ray_variance(q, origins[0], sigma), 6400 * sigma * sigma, 1e-6);
+  EXPECT_LT(plane->ray_variance(q, origins[2], sigma), 1e-3 * 25 * sigma * sigma);
+}
+
+TEST(LocalizerAngularNoise, AFalseFarPlaneSeenEdgeOnWeighsAsTheRayModelSays) {
+  // The map: flat ground around the car, and 80 m ahead a horizontal patch 0.6 m above the
+  // LiDAR, as one scan ring across an uneven wall gets fitted. The true scan hits that wall
+  // 0.3 m lower (the car has pitched since it was mapped), so the false patch says "pitch up
+  // by 0.3 / 80"; the ground says "level". The truth is level.
+  limo::MapperParams mp;
+  limo::Mapper map(mp);
+  std::vector<Vector3d> pts;
+  for (double x = -12; x <= 12; x += 0.2)
+    for (double y = -12; y <= 12; y += 0.2) pts.emplace_back(x, y, 0.0);
+  for (double x = 78; x <= 82; x += 0.2)
+    for (double y = -10; y <= 10; y += 0.2) pts.emplace_back(x, y, 0.85);
+  map.add(pts, Vector3d::Zero());
+  std::vector<Vector3d> scan;  // LiDAR = IMU frame, 0.25 m above the ground, level
+  for (int i = 0; i < 360; ++i) {
+    const double az = 2 * M_PI * i / 360.0, range = 3.0 + 7.0 * (i % 5) / 5.0;
+    scan.emplace_back(range * std::cos(az), range * std::sin(az), -0.25);
+  }
+  for (int i = 0; i < 60; ++i) scan.emplace_back(80.0, -6.0 + 0.2 * i, 0.3);  // the wall
+  struct Case {
+    double angular_noise, robust_scale;
+  };
+  const double sigma_rot = 2e-4, sigma_pos = 0.01;  // prior: a recent update, 20 ms of IMU
+  for (const Case c : {Case{0.0, 0.0}, Case{1.7e-3, 0.0}, Case{1.7e-3, 0.01}}) {
+    limo::LocalizerParams lp;
+    lp.estimate_extrinsics = false;
+    lp.angular_noise = c.angular_noise;
+    lp.robust_scale = c.robust_scale;
+    lp.max_iterations = 10;
+    lp.convergence = 1e-9;
+    limo::Localizer loc(lp);
+    limo::Covariance P = loc.initial_covariance();
+    P.block<3, 3>(limo::kRot, limo::kRot) = sigma_rot * sigma_rot * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(limo::kPos, limo::kPos) = sigma_pos * sigma_pos * Eigen::Matrix3d::Identity();
+    State truth;
+    truth.p_world_imu = Vector3d(0, 0, 0.25);
+    loc.reset(truth, P);
+    ASSERT_TRUE(loc.update(scan, map).updated);
+    const Vector3d fwd = loc.state().q_world_imu * Vector3d::UnitX();
+    const double slope = fwd.z() / fwd.head<2>().norm();
+    // Reference: the same estimate in a parameterisation of its own, z_i + dz + a x_i + b y_i
+    // = plane height over (dz, a, b) (a = slope), each point weighted by 1 / (lidar noise +
+    // range^2 sigma^2 sin^2(elevation)) for a ray at elevation atan(z / horizontal range) on a
+    // horizontal plane, times the Cauchy weight 1 / (1 + r^2 / c^2), iterated.
+    const Eigen::Vector3d prior_info(1 / (sigma_pos * sigma_pos), 1 / (sigma_rot * sigma_rot),
+                                     1 / (sigma_rot * sigma_rot));
+    Eigen::Vector3d theta = Eigen::Vector3d::Zero();
+    for (int iter = 0; iter < 50; ++iter) {
+      Eigen::Matrix3d A = prior_info.asDiagonal();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (const Vector3d& p : scan) {
+        const double r0 = p.x() > 50 ? (p.z() + 0.25) - 0.85 : 0.0;
+        const double range2 = p.squaredNorm(), sin2 = 1.0 - p.z() * p.z() / range2;
+        double w = 1.0 / (lp.lidar_noise + range2 * c.angular_noise * c.angular_noise * sin2);
+        const Eigen::Vector3d h(1.0, p.x(), p.y());
+        if (c.robust_scale > 0) {
+          const double r = r0 + h.dot(theta);
+          w /= 1.0 + r * r / (c.robust_scale * c.robust_scale);
+        }
+        A += w * h * h.transpose();
+        b += w * h * r0;
+      }
+      theta = -A.ldlt().solve(b);
+    }
+    EXPECT_NEAR(slope, theta[1], 0.05 * 0.3 / 80)
+        << "angular noise " << c.angular_noise << ", robust scale " << c.robust_scale;
+    if (c.angular_noise == 0.0) {
+      EXPECT_GT(slope, 0.5 * 0.3 / 80);  // plain weights: the false plane wins
+    }
+    if (c.robust_scale > 0.0) {
+      EXPECT_LT(std::abs(slope), 0.05 * 0.3 / 80);  // robust weights: it is rejected
+    }
+  }
 }
 
 // Plane-only scene: x, y and yaw are unobservable; the update must keep them at the
@@ -318,7 +461,8 @@ TEST(LocalizerRealData, RegistersTheScanPairToTheReference) {
   std::vector<Vector3d> source;  // every 4th point is plenty
   for (std::size_t i = 0; i < source_all.size(); i += 4) source.push_back(source_all[i]);
 
-  // Coarse to fine: the residual gate shrinks as the estimate settles (static predict).
+  // Coarse to fine: the residual gate and the robust scale shrink as the estimate settles
+  // (static predict).
   State x;  // identity
   for (double gate : {1.0, 0.5, 0.25, 0.1}) {
     limo::LocalizerParams lp;
@@ -327,6 +471,7 @@ TEST(LocalizerRealData, RegistersTheScanPairToTheReference) {
     lp.init_pos_std = 1.0;
     lp.max_residual = gate;
     lp.num_neighbours = 10;  // a single scan as map: planes need more than one ring
+    lp.robust_scale = 0.25 * gate;  // the robust scale follows the gate down
     limo::Localizer loc(lp);
     for (int round = 0; round < 3; ++round) {
       loc.reset(x, loc.initial_covariance());
@@ -339,11 +484,14 @@ TEST(LocalizerRealData, RegistersTheScanPairToTheReference) {
   const Eigen::Isometry3d T = x.T_world_imu();
   const Eigen::Vector3d dp = T.translation() - T_ref.block<3, 1>(0, 3);
   const double dang = Eigen::AngleAxisd(T.linear().transpose() * T_ref.block<3, 3>(0, 0)).angle();
-  EXPECT_LT(dp.norm(), 0.05) << "translation " << T.translation().transpose() << " rot "
+  std::printf("scan pair: %.1f cm, %.2f deg from the reference\n", 100 * dp.norm(),
+              dang * 180 / M_PI);
+  EXPECT_LT(dp.norm(), 0.03) << "translation " << T.translation().transpose() << " rot "
                              << limo::so3::log(T.linear()).transpose() << " ref "
                              << limo::so3::log(T_ref.block<3, 3>(0, 0)).transpose();
-  // Measured: about 4 cm and 0.7 deg (roll), see the report; the brief asked for 0.2 deg.
-  EXPECT_LT(dang * 180 / M_PI, 1.0);
+  // Measured: 2.0 cm and 0.43 deg (3.4 cm and 0.60 deg with plain least squares); the
+  // brief asked for 0.2 deg.
+  EXPECT_LT(dang * 180 / M_PI, 0.6);
 }
 
 }  // namespace

@@ -115,6 +115,9 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
   limo::Params p;
   p.localizer.estimate_extrinsics = true;
   p.localizer.init_gravity_std = 0.5;
+  // A calibration run: plain least squares. The robust kernel assumes a calibrated mount and
+  // discounts the large residuals a 5 deg error gives: measured 0.64 deg after 30 s with it.
+  p.localizer.robust_scale = 0.0;
   const Vector3d rot_err = Vector3d(1, 1, -1).normalized() * (5.0 * M_PI / 180);
   const Vector3d pos_err = Vector3d(0.06, -0.06, 0.05).normalized() * 0.10;
   p.odometry.rotvec_imu_lidar = limo::so3::log(T_true.linear() * limo::so3::exp(rot_err));
@@ -129,7 +132,7 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
       "extrinsics after 30 s: %.3f deg; translation error x %.2f y %.2f z %.2f cm "
       "(from 5 deg, 10 cm: x 6.09 y -6.09 z 5.08 cm)\n",
       rot_deg, dp.x(), dp.y(), dp.z());
-  // Measured: 0.61 deg after 12 s, 0.49 after 20 s, 0.42 after 30 s; x/y within 0.3 cm.
+  // Measured: 0.43 deg after 30 s; x/y within 0.3 cm.
   EXPECT_LT(rot_deg, 0.5);
   EXPECT_LT(dp.head<2>().norm(), 2.0);
   // The vertical lever arm is unobservable on a planar trajectory (a yaw rotation does not

@@ -57,6 +57,11 @@ struct PlaneFit {
   /// d_k the in-plane offset of q from the centroid along axis k and S_k its scatter. A thin
   /// patch (one scan ring) extrapolated across its line gets a large variance.
   double height_variance(const Eigen::Vector3d& q, double point_variance) const;
+  /// Variance of the distance of q to the plane when the ray from origin to q has a direction
+  /// error of angular_sigma (rad, per axis across the ray): range^2 sigma^2 (1 - cos^2 i), i the
+  /// angle between the ray and the normal. A plane seen edge-on from far feels it fully.
+  double ray_variance(const Eigen::Vector3d& q, const Eigen::Vector3d& origin,
+                      double angular_sigma) const;
 };
 
 /// Diagnostics of one update.
@@ -99,12 +104,16 @@ class Localizer {
   const State& state() const { return x_; }
   const Covariance& covariance() const { return P_; }
   long saturated_steps() const { return saturated_steps_; }
+  /// Propagation steps inside an IMU gap longer than ImuParams::max_gap.
+  long gap_steps() const { return gap_steps_; }
 
   // --- The model, public so that tests can check it against numerical differentiation ---
   /// Jacobian of the discrete propagation with respect to the error state.
   static Covariance transition_jacobian(const State& x, const ImuSample& u, double dt);
-  /// Discrete process noise of one step (Kalibr densities; saturated axes inflated).
-  Covariance process_noise(const State& x, const ImuSample& u, double dt) const;
+  /// Discrete process noise of one step (Kalibr densities; saturated axes inflated, and all
+  /// axes to the gap densities when the step bridges an IMU gap, its input unknown).
+  Covariance process_noise(const State& x, const ImuSample& u, double dt,
+                           bool unknown_input = false) const;
   /// Jacobian of the point-to-plane residual n^T (R (R_il p + p_il) + p) + d.
   static MeasurementRow plane_jacobian(const State& x, const Eigen::Vector3d& p_lidar,
                                        const Eigen::Vector3d& normal);
@@ -113,6 +122,7 @@ class Localizer {
   struct Matches;
   Matches match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
                 const Mapper& map) const;
+  bool bridges_gap(std::span<const ImuSample> imu, double ta, double tb) const;
   Eigen::Vector3i saturated_axes_gyr(const ImuSample& u) const;
   Eigen::Vector3i saturated_axes_acc(const ImuSample& u) const;
 
@@ -121,6 +131,7 @@ class Localizer {
   State x_;
   Covariance P_ = Covariance::Identity();
   long saturated_steps_ = 0;
+  long gap_steps_ = 0;
 };
 
 }  // namespace limo

@@ -28,6 +28,7 @@ struct InputCounters {
   std::uint64_t imu_nonfinite = 0;        ///< NaN/inf in t, acc or gyr
   std::uint64_t imu_backwards = 0;        ///< time not after the previous sample
   std::uint64_t imu_saturated_steps = 0;  ///< propagation steps with a clipped axis
+  std::uint64_t imu_gap_steps = 0;        ///< propagation steps bridging an IMU gap (max_gap)
   std::uint64_t points_accepted = 0;
   std::uint64_t points_nonfinite = 0;
   std::uint64_t points_backwards = 0;         ///< earlier than the previous accepted point

@@ -27,7 +27,11 @@ struct ImuParams {
   double gyr_saturated_density = 3.0;   ///< rad/s/sqrt(Hz), process noise on a saturated gyro axis
   double acc_saturated_density = 30.0;  ///< m/s^2/sqrt(Hz), process noise on a saturated accel axis
   double init_duration = 0.5;           ///< s, static IMU period averaged for gravity and gyro bias
-  double max_gap = 0.1;  ///< s, a longer IMU gap is bridged holding the last sample (counted)
+  /// s, samples farther apart are a gap, bridged with the samples around it (the last one held
+  /// while none follows); its propagation steps are counted and get the gap densities
+  double max_gap = 0.1;
+  double gyr_gap_density = 0.1;  ///< rad/s/sqrt(Hz), process noise of a step inside a gap
+  double acc_gap_density = 1.0;  ///< m/s^2/sqrt(Hz), process noise of a step inside a gap
 };
 
 /// Localizer: the iterated error-state Kalman filter and its point-to-plane measurement.
@@ -39,9 +43,19 @@ struct LocalizerParams {
   double max_residual = 1.0;            ///< m, point-to-plane residuals above this are not matches
   int wide_neighbours = 20;    ///< neighbours of a second, wider fit when the first lie on a line
   double min_incidence = 0.0;  ///< rad, planes seen closer to edge-on than this are not matched
-  double robust_scale = 0.0;  ///< m, Cauchy scale of the residual weights (0 = plain least squares)
+  /// m, Cauchy scale of the residual weights (0 = plain least squares). Below the LiDAR's range
+  /// noise on purpose: the false planes of a sparse map (a cone and the ground fitted together,
+  /// one ring across a wall) give residuals of 0.1-0.5 m, and must hardly count. The first
+  /// iteration uses at least the median residual. Set 0 to calibrate the extrinsics online from
+  /// a poor prior: the kernel discounts the large residuals that carry the calibration.
+  double robust_scale = 0.01;
   double lidar_noise = 1e-3;  ///< m^2, variance of one point-to-plane residual
   double map_noise = 4e-4;  ///< m^2, variance of a map point across its surface (plane-fit weight)
+  /// rad, 1-sigma direction error of a ray (beam divergence, and the map's own attitude error):
+  /// it moves the point across its ray by range x angle, which a plane seen edge-on feels fully
+  /// and a plane seen head-on not at all (VoxelMap's point model, Yuan et al. 2022; 0.1 deg is
+  /// the angle_cov of its configurations)
+  double angular_noise = 1.7e-3;
   int max_iterations = 4;   ///< IEKF iterations (original: 3 + 1)
   double convergence = 1e-3;      ///< norm of the error-state step below which iterating stops
   double downsample_voxel = 0.5;  ///< m, voxel filter on a slice before matching (0 = off)
