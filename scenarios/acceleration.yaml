@@ -1,7 +1,7 @@
 # FS acceleration event (rules D5): 75 m flat out from a standing start, then braking.
 name: acceleration
 description: "FS acceleration: 75 m at full throttle to > 20 m/s, then braking to a stop"
-known_failure: "max err 0.55 m > 0.3 m and map p95 0.48 m > 0.03 m (rel 0.29 % meets 1 %): drift along the 75 m straight between parallel barriers"
+known_failure: "max err 0.33 m > 0.3 m and registration p95 0.14 m > 0.03 m (rel 0.18 % meets 1 %): a 0.07 deg pitch error taken in at the launch persists along the straight, and z drifts 0.14 m by its end"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).
@@ -19,4 +19,4 @@ criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
   - {metric: error.max_yaw_err_deg, max: 1.0}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

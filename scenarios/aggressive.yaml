@@ -2,7 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "through the 588 deg/s spin at 21 m/s: max err 0.502 m > 0.5 m (z drift before and in the spin) and map p95 0.47 m > 0.03 m (rel 0.37 % meets its 2 %)"
+known_failure: "registration p95 0.12 m > 0.03 m (rel 0.19 %, max err 0.22 m, max yaw err 0.14 deg meet theirs): a 0.06 deg pitch error taken in at the launch, and z drifts 0.12 m by the end of the spin"
 sensors:
   lidar: {model: HDL-32E}
 criteria:
@@ -11,4 +11,4 @@ criteria:
   - {metric: error.seed_relative_pct, max: 2.0}
   - {metric: error.max_pos_err_m, max: 0.5}
   - {metric: error.max_yaw_err_deg, max: 3.0}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

@@ -3,7 +3,6 @@
 base: base/spin.yaml
 name: demo
 description: "demo: spin at > 500 deg/s at ~20 m/s, VLP-16"
-known_failure: "VLP-16 through the 588 deg/s spin: max err 2.31 m > 0.5 m (rel 0.74 %)"
 duration: 11.0
 sensors:
   lidar: {model: VLP-16}

@@ -2,9 +2,9 @@
 base: base/lap.yaml
 name: dt_0p1
 description: "Δt = 0.1 s slices (one per rotation)"
-known_failure: "map p95 0.20 m > 0.03 m (rel 0.40 %, max err 0.13 m meet their targets): see lap_nominal"
+known_failure: "registration p95 0.033 m > 0.03 m (rel 0.04 %, max err 0.03 m meet their targets): the launch tilt of lap_nominal"
 core: {odometry: {dt_schedule: [], final_dt: 0.1}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

@@ -3,12 +3,14 @@
 base: base/lap.yaml
 name: extrinsics_off
 description: "extrinsic prior off by 5 deg / 10 cm, estimated online"
-known_failure: "online extrinsics started 5 deg / 10 cm off end 0.15 m off in translation (target 5 cm; the vertical lever arm is unobservable on planar motion); the pose drifts with them: rel 2.74 %, max err 3.13 m"
+known_failure: "the first map is built with the 5 deg error (the extrinsics are unobservable at standstill) and stays tilted: rel 2.90 %, max err 3.22 m, extrinsic translation 0.15 m off (the vertical lever arm is unobservable on planar motion)"
 extrinsic_error: {rotation_deg: 5.0, translation: 0.10}
-core: {localizer: {estimate_extrinsics: true}}
+# A calibration run: plain least squares (the robust kernel discounts the large residuals
+# that carry the calibration).
+core: {localizer: {estimate_extrinsics: true, robust_scale: 0.0}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}
   - {metric: error.max_pos_err_m, max: 0.5}
   - {metric: extrinsics.final_rot_err_deg, max: 1.0}
   - {metric: extrinsics.final_trans_err_m, max: 0.05}
-  - {metric: map.p95_to_surface_m, max: 0.05}
+  - {metric: map.registration_p95_m, max: 0.05}

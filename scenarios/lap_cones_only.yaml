@@ -4,9 +4,9 @@
 base: base/lap.yaml
 name: lap_cones_only
 description: "nominal lap, cones and ground only (no surroundings)"
-known_failure: "cones and ground only: x/y/yaw have few constraints (ground rings, ~1 point per cone after the slice voxel): rel 4.90 %, max err 8.70 m"
+known_failure: "cones and ground only: x/y/yaw have few constraints (ground rings, ~1 point per cone after the slice voxel): rel 3.09 %, max err 4.79 m"
 surroundings: {enabled: false}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

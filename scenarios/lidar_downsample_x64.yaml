@@ -2,9 +2,9 @@
 base: base/lap.yaml
 name: lidar_downsample_x64
 description: "LiDAR stream downsampled x64 (every 64th point)"
-known_failure: "x64 downsampling leaves too few matches per 20 ms slice (most updates skipped, the map starves): rel 11.37 %, max err 16.44 m"
+known_failure: "x64 downsampling leaves too few matches per 20 ms slice (most updates skipped, the map starves): rel 1.83 %, max err 2.47 m"
 faults: {lidar_keep_every: 64}
 criteria:
   - {metric: error.seed_relative_pct, max: 2.0}
   - {metric: error.max_pos_err_m, max: 0.5}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

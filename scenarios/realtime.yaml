@@ -3,10 +3,10 @@
 base: base/lap.yaml
 name: realtime
 description: "realtime mode: the core drops what it cannot process in time"
-known_failure: "map p95 0.18 m > 0.03 m (rel 0.41 %, max err 0.10 m meet their targets): see lap_nominal"
+known_failure: "registration p95 0.033 m > 0.03 m (rel 0.04 %, max err 0.03 m meet their targets): the launch tilt of lap_nominal"
 mode: realtime
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
   - {metric: timing.core_realtime_factor, min: 1.0}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

@@ -1,7 +1,6 @@
 # FS skidpad (rules D6, generated layout): two laps right, two laps left, at the grip limit.
 name: skidpad
 description: "FS skidpad: 2 laps per circle at the lateral-grip limit"
-known_failure: "map p95 0.053 m > 0.03 m (rel 0.23 %, max err 0.04 m meet their targets): see lap_nominal"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).
@@ -17,4 +16,4 @@ criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
   - {metric: error.max_yaw_err_deg, max: 1.0}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

@@ -1,7 +1,7 @@
 # Trackdrive on the FSG layout (AMZ FSSIM track file), two laps.
 name: trackdrive_fsg
 description: "FSG trackdrive (FSSIM track file), two laps, HDL-32E"
-known_failure: "map p95 0.16 m > 0.03 m (rel 0.37 %, max err 0.13 m meet their targets): see lap_nominal"
+known_failure: "registration p95 0.036 m > 0.03 m (rel 0.08 %, max err 0.06 m meet their targets): the launch tilt of lap_nominal, over two laps"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).
@@ -19,5 +19,5 @@ criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
   - {metric: error.max_yaw_err_deg, max: 1.0}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}
   - {metric: track_limits.lateral_err_p95_m, max: 0.1}

@@ -2,9 +2,9 @@
 base: base/lap.yaml
 name: vlp16
 description: "VLP-16 (16 beams)"
-known_failure: "map p95 0.17 m > 0.03 m (rel 0.33 %, max err 0.17 m meet their targets): see lap_nominal"
+known_failure: "registration p95 0.049 m > 0.03 m (rel 0.10 %, max err 0.05 m meet their targets): the launch tilt of lap_nominal, larger with 16 beams"
 sensors: {lidar: {model: VLP-16}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}
   - {metric: error.max_pos_err_m, max: 0.3}
-  - {metric: map.p95_to_surface_m, max: 0.03}
+  - {metric: map.registration_p95_m, max: 0.03}

@@ -38,12 +38,12 @@ void print_summary(const h::RunOutcome& r, const fs::path& out) {
               out.string().c_str());
   std::printf(
       "  %.1f s, %.0f m, peak %.1f m/s, %.0f deg/s | rel %.3f %%, ATE %.3f m, max err "
-      "%.3f m, map p95 %.3f m | real-time factor %.2f\n",
+      "%.3f m, map p95 %.3f m (registration %.3f m) | real-time factor %.2f\n",
       h::metric_at(m, "sim_duration_s"), h::metric_at(m, "distance_m"),
       h::metric_at(m, "gt.peak_speed_mps"), h::metric_at(m, "gt.peak_yaw_rate_dps"),
       h::metric_at(m, "error.seed_relative_pct"), h::metric_at(m, "error.ate_rmse_m"),
       h::metric_at(m, "error.max_pos_err_m"), h::metric_at(m, "map.p95_to_surface_m"),
-      h::metric_at(m, "timing.run_realtime_factor"));
+      h::metric_at(m, "map.registration_p95_m"), h::metric_at(m, "timing.run_realtime_factor"));
   for (const std::string& f : r.failures) std::printf("  failed: %s\n", f.c_str());
 }
 

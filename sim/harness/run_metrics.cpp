@@ -124,7 +124,8 @@ Json error_block(const AlignedTrajectories& tr, std::vector<std::string>& notes)
   return j;
 }
 
-Json map_block(const RunRecord& record, const sensors::EmbreeScene& scene) {
+Json map_block(const ScenarioSpec& spec, const RunRecord& record,
+               const sensors::EmbreeScene& scene) {
   std::vector<double> d;
   if (record.T_world_coreworld) {
     d.reserve(record.map_points.size());
@@ -136,6 +137,11 @@ Json map_block(const RunRecord& record, const sensors::EmbreeScene& scene) {
   j["points"] = record.map_points.size();
   j["rms_to_surface_m"] = number(m::rms(d));
   j["p95_to_surface_m"] = number(d.empty() ? kNaN : m::percentile(d, 95.0));
+  const std::vector<double> reg = registration_errors(record, scene, spec.core.mapper.min_range,
+                                                      spec.core.mapper.max_range);
+  j["registration_samples"] = reg.size();
+  j["registration_rms_m"] = number(m::rms(reg));
+  j["registration_p95_m"] = number(reg.empty() ? kNaN : m::percentile(reg, 95.0));
   return j;
 }
 
@@ -157,6 +163,28 @@ Json timing_block(const RunRecord& r) {
 }
 
 }  // namespace
+
+std::vector<double> registration_errors(const RunRecord& record, const sensors::EmbreeScene& scene,
+                                        double min_range, double max_range) {
+  std::vector<double> out;
+  if (!record.T_world_coreworld) return out;
+  m::Trajectory lidar;  // the estimated LiDAR poses in the true world
+  for (const limo::State& x : record.estimates) {
+    const Eigen::Isometry3d T = *record.T_world_coreworld * x.T_world_imu() * x.T_imu_lidar();
+    if (!T.matrix().allFinite()) break;  // a diverged core
+    if (!lidar.empty() && x.t <= lidar.stamps.back()) continue;
+    lidar.push_back(x.t, T);
+  }
+  if (lidar.size() < 2) return out;
+  out.reserve(record.returns.size());
+  for (const ReturnSample& r : record.returns) {
+    if (r.t < lidar.stamps.front() || r.t > lidar.stamps.back()) continue;
+    const double range = r.p_lidar.cast<double>().norm();
+    if (range < min_range || range > max_range) continue;
+    out.push_back(scene.distance_to_surface(m::pose_at(lidar, r.t) * r.p_lidar.cast<double>()));
+  }
+  return out;
+}
 
 AlignedTrajectories align_trajectories(const RunRecord& record) {
   AlignedTrajectories out;
@@ -191,7 +219,7 @@ Scores score_run(const ScenarioSpec& spec, const RunRecord& record, const Aligne
              {"peak_yaw_rate_dps", record.peak_yaw_rate * kDeg},
              {"speed_at_peak_yaw_mps", record.speed_at_peak_yaw}};
   j["error"] = error_block(tr, notes);
-  j["map"] = map_block(record, scene);
+  j["map"] = map_block(spec, record, scene);
 
   // Truth samples inside the estimate's span: the time series and the track limits.
   std::vector<std::size_t> samples;

@@ -38,6 +38,14 @@ struct Scores {
   std::vector<TimeseriesRow> timeseries;  ///< at the truth rate, inside the estimate's span
 };
 
+/// m, distance to the true surface of each exact return (RunRecord::returns) placed with the
+/// estimated trajectory: LiDAR pose = estimated IMU pose x estimated extrinsic, interpolated at
+/// the firing time, in the true world by the origin alignment. The map error the odometry
+/// makes, without the sensor's range noise. Returns outside the estimate's span, before a
+/// divergence, or outside [min_range, max_range] (the Mapper's) are left out.
+std::vector<double> registration_errors(const RunRecord& record, const sensors::EmbreeScene& scene,
+                                        double min_range, double max_range);
+
 /// Every metrics.json figure. Map points are scored against `scene` after the alignment;
 /// the track limits use the four tyre contact points of `car` from true and estimated poses.
 Scores score_run(const ScenarioSpec& spec, const RunRecord& record,

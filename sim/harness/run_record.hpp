@@ -21,6 +21,13 @@ struct TruthSample {
   double yaw_rate = 0.0;                                          ///< rad/s, world z
 };
 
+/// A LiDAR return without its range noise: the ray re-cast from the true pose (registration
+/// metric: where the estimated trajectory places an exact return).
+struct ReturnSample {
+  double t = 0.0;                                ///< s, firing time
+  Eigen::Vector3f p_lidar = Eigen::Vector3f::Zero();  ///< m, exact return in the LiDAR frame
+};
+
 /// One processed slice of the core (one Localizer update or a skipped one).
 struct SliceRecord {
   double t = 0.0;           ///< s, slice end
@@ -42,6 +49,9 @@ struct RunRecord {
   /// the true IMU pose at its start and its own initial state (origin alignment).
   std::optional<Eigen::Isometry3d> T_world_coreworld;
   std::vector<Eigen::Vector3f> map_points;  ///< the core's map at the end, core world frame
+  /// Every k-th return while the core runs, noise-free (k doubles whenever the sample reaches
+  /// its bound, so memory stays bounded on long runs).
+  std::vector<ReturnSample> returns;
   limo::State final_state;                  ///< the core's last state
   Eigen::Isometry3d T_imu_lidar_true = Eigen::Isometry3d::Identity();  ///< the true mount
 

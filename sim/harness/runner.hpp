@@ -65,6 +65,7 @@ class Runner {
   void physicsStep();
   void drive();
   void senseLidar(const world::GroundTruthSample& before, const world::GroundTruthSample& now);
+  void sampleReturns(const world::GroundTruthSample& before, const world::GroundTruthSample& now);
   void senseImu(const world::GroundTruthSample& now);
   void feedCore();
   void record(const world::GroundTruthSample& now);
@@ -79,6 +80,8 @@ class Runner {
   std::unique_ptr<world::World> world_;
   std::unique_ptr<world::Driver> driver_;
   std::unique_ptr<sensors::EmbreeScene> scene_;
+  std::uint64_t returns_seen_ = 0;      // returns since the core started (registration sample)
+  std::uint64_t return_every_ = 16;     // sample one return in this many
   std::unique_ptr<sensors::SpinningLidar> lidar_;
   std::unique_ptr<sensors::ImuModel> imu_;
   std::unique_ptr<sensors::FaultInjector> faults_;

@@ -29,7 +29,9 @@ void describe(Binder& b, ImuParams& s) {
   b.field("gyr_saturated_density", s.gyr_saturated_density, Range::above(0), "rad/s/sqrt(Hz)");
   b.field("acc_saturated_density", s.acc_saturated_density, Range::above(0), "m/s^2/sqrt(Hz)");
   b.field("init_duration", s.init_duration, Range::above(0), "s, static start-up");
-  b.field("max_gap", s.max_gap, Range::above(0), "s, longest IMU gap bridged");
+  b.field("max_gap", s.max_gap, Range::above(0), "s, longer spacing is an IMU gap");
+  b.field("gyr_gap_density", s.gyr_gap_density, Range::at_least(0), "rad/s/sqrt(Hz), in a gap");
+  b.field("acc_gap_density", s.acc_gap_density, Range::at_least(0), "m/s^2/sqrt(Hz), in a gap");
 }
 void describe(Binder& b, LocalizerParams& s) {
   b.field("num_neighbours", s.num_neighbours, Range{3, 50}, "map points per plane");
@@ -45,6 +47,8 @@ void describe(Binder& b, LocalizerParams& s) {
           "m, Cauchy residual weights (0 = off)");
   b.field("lidar_noise", s.lidar_noise, Range::above(0), "m^2");
   b.field("map_noise", s.map_noise, Range::at_least(0), "m^2, map points across their surface");
+  b.field("angular_noise", s.angular_noise, Range::at_least(0),
+          "rad, ray direction error (weights edge-on planes by range)");
   b.field("max_iterations", s.max_iterations, Range{1, 50}, "IEKF iterations");
   b.field("convergence", s.convergence, Range::above(0), "error-state step norm");
   b.field("downsample_voxel", s.downsample_voxel, Range::at_least(0), "m (0 = off)");
@@ -231,6 +235,9 @@ const std::string_view kMetrics[] = {
     "map.points",
     "map.rms_to_surface_m",
     "map.p95_to_surface_m",
+    "map.registration_samples",
+    "map.registration_rms_m",
+    "map.registration_p95_m",
     "track_limits.lateral_err_p95_m",
     "track_limits.crossings_gt",
     "track_limits.crossings_detected",

@@ -16,6 +16,8 @@
 #include "harness/run_folder.hpp"
 #include "harness/run_metrics.hpp"
 #include "harness/scenario.hpp"
+#include "limo/sim/sensors/embree_scene.hpp"
+#include "../sensors/mjcf.hpp"
 
 namespace fs = std::filesystem;
 namespace h = limo::sim::harness;
@@ -78,7 +80,9 @@ TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
        {"seed_relative_pct", "ate_rmse_m", "rpe_1s_trans_m", "rpe_1s_rot_deg",
         "kitti_short_trans_pct", "kitti_short_rot_deg_per_m", "final_pos_err_m", "max_pos_err_m",
         "max_yaw_err_deg"}},
-      {"map", {"points", "rms_to_surface_m", "p95_to_surface_m"}},
+      {"map",
+       {"points", "rms_to_surface_m", "p95_to_surface_m", "registration_samples",
+        "registration_rms_m", "registration_p95_m"}},
       {"track_limits",
        {"lateral_err_p95_m", "crossings_gt", "crossings_detected", "crossings_false"}},
       {"timing",
@@ -129,6 +133,57 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
   EXPECT_EQ(header,
             "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
             "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m");
+}
+
+TEST(RegistrationMetric, ExactReturnsPlacedByAnOffsetTrajectoryAgainstTheClosedForm) {
+  // Ground z = 0 and a wall x = 20 (its face at x = 19.9). The truth: the LiDAR (= IMU) at
+  // (0, 0, 1), level. Exact returns: 40 on the ground, 40 on the wall.
+  auto model = limo::sim::sensors::test::load_mjcf(R"(<mujoco><worldbody>
+      <geom type="plane" size="60 60 1"/>
+      <geom type="box" pos="20 0 2" size="0.1 15 2"/>
+    </worldbody></mujoco>)");
+  const limo::sim::sensors::EmbreeScene scene(model.get());
+  h::RunRecord rec;
+  rec.T_world_coreworld = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> ground, wall;
+  for (int i = 0; i < 40; ++i) {
+    ground.emplace_back(3.0 + 0.3 * i, -4.0 + 0.2 * i, -1.0);
+    wall.emplace_back(19.9, -8.0 + 0.4 * i, -0.5 + 0.05 * i);
+  }
+  for (const auto* set : {&ground, &wall})
+    for (const Eigen::Vector3d& p : *set) rec.returns.push_back({0.5, p.cast<float>()});
+  rec.returns.push_back({2.0, Eigen::Vector3f(5, 0, -1)});   // after the estimate: left out
+  rec.returns.push_back({0.5, Eigen::Vector3f(0.3, 0, -0.5)});  // nearer than min_range: out
+  const auto estimate = [&](const Eigen::Vector3d& p, double yaw) {
+    rec.estimates.clear();
+    for (double t : {0.0, 1.0}) {
+      limo::State x;
+      x.t = t;
+      x.p_world_imu = p;
+      x.q_world_imu = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+      rec.estimates.push_back(x);
+    }
+  };
+  // 5 cm too high: every ground return 5 cm off, the wall's unaffected.
+  estimate(Eigen::Vector3d(0, 0, 1.05), 0.0);
+  std::vector<double> d = h::registration_errors(rec, scene, 1.0, 100.0);
+  ASSERT_EQ(d.size(), 80u);
+  for (int i = 0; i < 40; ++i) {
+    EXPECT_NEAR(d[i], 0.05, 1e-4) << "ground " << i;
+    EXPECT_NEAR(d[40 + i], 0.0, 1e-4) << "wall " << i;
+  }
+  // Yawed by 0.2 deg: the ground is unaffected, a wall return at (19.9, y) lands
+  // |19.9 (1 - cos a) + y sin a| from the face.
+  const double a = 0.2 * M_PI / 180;
+  estimate(Eigen::Vector3d(0, 0, 1), a);
+  d = h::registration_errors(rec, scene, 1.0, 100.0);
+  ASSERT_EQ(d.size(), 80u);
+  for (int i = 0; i < 40; ++i) {
+    EXPECT_NEAR(d[i], 0.0, 1e-4) << "ground " << i;
+    const double y = wall[i].y();
+    EXPECT_NEAR(d[40 + i], std::abs(19.9 * (1 - std::cos(a)) + y * std::sin(a)), 1e-4)
+        << "wall " << i;
+  }
 }
 
 TEST(RunFolder, AnEarlierRunsReportIsRemovedButOtherFilesStay) {
