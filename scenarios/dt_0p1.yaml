@@ -2,7 +2,6 @@
 base: base/lap.yaml
 name: dt_0p1
 description: "Δt = 0.1 s slices (one per rotation)"
-known_failure: "registration p95 0.033 m > 0.03 m (rel 0.04 %, max err 0.03 m meet their targets): the launch tilt of lap_nominal"
 core: {odometry: {dt_schedule: [], final_dt: 0.1}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

@@ -2,7 +2,6 @@
 base: base/lap.yaml
 name: imu_50hz
 description: "IMU reduced to 50 Hz by averaging"
-known_failure: "registration p95 0.036 m > 0.03 m (rel 0.05 %, max err 0.04 m meet their targets): the launch tilt of lap_nominal"
 faults: {imu_rate: 50.0}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

@@ -2,7 +2,6 @@
 base: base/lap.yaml
 name: imu_loss_1s
 description: "1 s without IMU samples mid-lap"
-known_failure: "registration p95 0.033 m > 0.03 m (rel 0.08 %, max err 0.04 m meet their targets): the launch tilt of lap_nominal"
 faults: {imu_loss: [[8.0, 9.0]]}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

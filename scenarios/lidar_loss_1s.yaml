@@ -2,7 +2,6 @@
 base: base/lap.yaml
 name: lidar_loss_1s
 description: "1 s without LiDAR points mid-lap (IMU-only dead reckoning)"
-known_failure: "registration p95 0.033 m > 0.03 m (rel 0.05 %, max err 0.03 m meet their targets): the launch tilt of lap_nominal"
 faults: {lidar_loss: [[8.0, 9.0]]}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.5}

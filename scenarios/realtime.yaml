@@ -3,7 +3,6 @@
 base: base/lap.yaml
 name: realtime
 description: "realtime mode: the core drops what it cannot process in time"
-known_failure: "registration p95 0.033 m > 0.03 m (rel 0.04 %, max err 0.03 m meet their targets): the launch tilt of lap_nominal"
 mode: realtime
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

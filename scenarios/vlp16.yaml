@@ -2,7 +2,6 @@
 base: base/lap.yaml
 name: vlp16
 description: "VLP-16 (16 beams)"
-known_failure: "registration p95 0.049 m > 0.03 m (rel 0.10 %, max err 0.05 m meet their targets): the launch tilt of lap_nominal, larger with 16 beams"
 sensors: {lidar: {model: VLP-16}}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

@@ -274,12 +274,19 @@ void Odometry::map_ended_rotations() {
     t_mapped_ = t_last_;
     return;
   }
-  // Map offline (seed §5.1.2): a rotation once it has ended; the first one builds the map.
-  while (t_mapped_ + period <= t_last_) {
+  // Map offline (seed §5.1.2): points once a whole rotation has passed since them, so that
+  // their rotation has ended and its states are corrected. The first rotation builds the
+  // map at once; after it, each slice maps the slice one rotation back, which spreads the
+  // re-deskewing and the inserts evenly instead of one whole rotation every period.
+  if (mapper_.empty()) {
+    if (t_mapped_ + period > t_last_) return;
     map_interval(t_mapped_, t_mapped_ + period);
     t_mapped_ += period;
-    ++diagnostics_.rotations_mapped;
+  } else if (t_last_ - period > t_mapped_) {
+    map_interval(t_mapped_, t_last_ - period);
+    t_mapped_ = t_last_ - period;
   }
+  diagnostics_.rotations_mapped = std::uint64_t((t_mapped_ - t_start_) / period + 1e-9);
 }
 
 bool Odometry::mappable(double t1, double t2) const {

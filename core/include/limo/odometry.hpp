@@ -46,7 +46,7 @@ struct OdometryDiagnostics {
   std::uint64_t updates_degenerate = 0;    ///< at least one degenerate direction
   std::uint64_t updates_unreliable = 0;    ///< kept out of the map
   std::uint64_t slices_realtime_late = 0;  ///< slices that started late under the real-time rule
-  std::uint64_t rotations_mapped = 0;
+  std::uint64_t rotations_mapped = 0;  ///< whole rotations' worth of points mapped
   double last_slice_ms = 0.0;  ///< processing time of the last slice (scaled in realtime mode)
   double max_slice_ms = 0.0;
   double total_processing_s = 0.0;  ///< processing time of all slices
@@ -117,7 +117,7 @@ class Odometry {
   double t_start_ = 0.0;        // filter start (end of the static initialisation)
   double t_last_ = 0.0;         // end of the last processed slice
   double realtime_next_ = 0.0;  // earliest end of the next slice under the real-time rule
-  double t_mapped_ = 0.0;       // end of the last mapped rotation
+  double t_mapped_ = 0.0;       // points up to here are mapped
   double t_last_update_ = 0.0;  // end of the last slice with a Localizer update
   std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map
 };
