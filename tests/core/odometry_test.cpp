@@ -161,6 +161,56 @@ TEST(OdometryMapping, UnmatchedSlicesAreMappedOnlyAfterTheConfiguredStarvation) 
   EXPECT_LT(late.diag.updates_unreliable, never.diag.updates_unreliable);
 }
 
+TEST(OdometryMapping, APointReachesTheMapOneRotationAfterItWasTaken) {
+  // At rest, every slice mapped (map_unmatched_after = 0, nothing ever matches): a marker point
+  // taken at t_marker must be absent from the map until one rotation period has passed since,
+  // and present right after.
+  limo::Params p;
+  p.localizer.estimate_extrinsics = false;
+  p.localizer.max_neighbour_distance = 1e-3;
+  p.odometry.map_unmatched_after = 0.0;
+  limo::Odometry odom(p);
+  const double period = p.mapper.rotation_period, t_marker = 1.20055;
+  const Vector3d marker(40.0, 3.0, 5.0);  // LiDAR = IMU frame, world = that frame at rest
+  bool seen_early = false, seen_late = false;
+  double t_last = 0.0;
+  for (int ms = 0; ms < 2000; ++ms) {
+    const double t0 = 0.001 * ms;
+    if (ms % 5 == 0 || ms % 5 == 2) {  // 400 Hz
+      const double t = t0 + (ms % 5 == 0 ? 0.0 : 0.0025);
+      odom.add(limo::ImuSample{t, Vector3d(0, 0, 9.81), Vector3d::Zero()});
+    }
+    std::vector<limo::Point> pts;  // in time order, the marker among them
+    for (int i = 0; i < 10; ++i) {
+      limo::Point q;
+      q.x = float(2.0 + 0.5 * i);
+      q.y = float(0.1 * (ms % 50));
+      q.z = -0.5f;
+      q.t = t0 + 1e-4 * (i + 1);
+      pts.push_back(q);
+      if (i == 4 && std::abs(t0 + 5.5e-4 - t_marker) < 1e-9) {
+        q.x = float(marker.x());
+        q.y = float(marker.y());
+        q.z = float(marker.z());
+        q.t = t_marker;
+        pts.push_back(q);
+      }
+    }
+    odom.add(pts);
+    for (const limo::State& x : odom.step()) t_last = x.t;
+    if (!odom.initialized() || t_last < t_marker) continue;
+    bool present = false;
+    for (const Eigen::Vector3f& m : odom.map().points()) {
+      present = present || (m.cast<double>() - marker).norm() < 1e-3;
+    }
+    if (t_last < t_marker + period - 1e-6) seen_early = seen_early || present;
+    if (t_last >= t_marker + period + p.odometry.final_dt) seen_late = seen_late || present;
+  }
+  ASSERT_GT(t_last, t_marker + 2 * period);
+  EXPECT_FALSE(seen_early) << "mapped before a rotation had passed";
+  EXPECT_TRUE(seen_late) << "not mapped a rotation (and a slice) later";
+}
+
 TEST(OdometryInput, BadSamplesAreRejectedAndCounted) {
   limo::Odometry odom;
   std::vector<std::string> log;
