@@ -315,7 +315,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     Eigen::Matrix<double, kMeasuredDim, kMeasuredDim> HtH =
         Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
     Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
-    double sq = 0.0;
+    double sq = 0.0, weight_sum = 0.0;
     // Cauchy scale: on the first iteration at least the median residual, so that a poor
     // prediction (extrinsics far off, a long IMU gap) is still pulled in; from the second on
     // robust_scale, so that the estimate, found there, ignores the false planes.
@@ -333,6 +333,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
       HtH.noalias() += w * m.H[i].transpose() * m.H[i];
       Htr.noalias() += w * m.H[i].transpose() * m.r[i];
       sq += m.r[i] * m.r[i];
+      weight_sum += w;
     }
     result.residual_rms = std::sqrt(sq / double(m.r.size()));
     // 2. Gauss-Newton step of the IEKF (IKFoM / Fast-LIO2 eq. 18, information form):
@@ -359,9 +360,11 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     dx.head(n) = -A.ldlt().solve(b);
     State next = boxplus(xj, dx);
     // 3. Degeneracy (seed §5.1.1, Zhang et al. 2016): directions of the pose block of H^T H
-    //    with small eigenvalues are taken from the prediction.
+    //    with small eigenvalues are taken from the prediction. H^T W H is normalised by the
+    //    sum of the weights (the matches' count when unweighted), so that the robust kernel's
+    //    down-weighting does not by itself make a direction look degenerate.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kPoseDim, kPoseDim>> es(
-        HtH.topLeftCorner<kPoseDim, kPoseDim>() / double(m.r.size()));
+        HtH.topLeftCorner<kPoseDim, kPoseDim>() / weight_sum);
     result.pose_eigenvalues = es.eigenvalues();
     result.degenerate_directions = 0;
     Eigen::Matrix<double, kPoseDim, 1> e = boxminus(next, prior).head<kPoseDim>();
