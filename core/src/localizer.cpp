@@ -254,7 +254,6 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
   const Eigen::Isometry3d T_world_lidar = x.T_world_imu() * x.T_imu_lidar();
   std::vector<Vector3d> nbrs;
   const Vector3d origin = T_world_lidar.translation();
-  const double min_incidence_sin = std::sin(params_.min_incidence);
   for (const Vector3d& p : points_lidar) {
     const Vector3d q = T_world_lidar * p;
     map.nearest(q, params_.num_neighbours, params_.max_neighbour_distance, nbrs);
@@ -269,14 +268,7 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
       plane = PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
       if (!plane) continue;
     }
-    // A plane fitted to one scan ring contains the viewing ray (a ring is a cone about the
-    // LiDAR): such grazing planes are most often false (a ring across a wall looks like a
-    // horizontal plane) and pin the attitude to the ring's height. Keep planes seen at an angle.
     const Vector3d normal = plane->normal();
-    if (min_incidence_sin > 0.0 &&
-        std::abs(normal.dot((q - origin).normalized())) < min_incidence_sin) {
-      continue;
-    }
     const double r = normal.dot(q - plane->centroid);
     if (std::abs(r) > params_.max_residual) continue;
     const MeasurementRow H = plane_jacobian(x, p, normal);
@@ -285,8 +277,9 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
     m.H.push_back(h);
     m.r.push_back(r);
     // Variance of the residual: the LiDAR's, the plane's prediction at q, and the ray's
-    // direction error across the plane (what keeps far planes seen edge-on, most often one
-    // ring across a wall fitted as a horizontal plane, from pinning the attitude).
+    // direction error across the plane. The last keeps far planes seen edge-on from pinning
+    // the attitude: a plane fitted to one scan ring contains the viewing ray (a ring is a cone
+    // about the LiDAR), and a ring across a wall looks like a horizontal plane.
     const double variance = params_.lidar_noise + plane->height_variance(q, params_.map_noise) +
                             plane->ray_variance(q, origin, params_.angular_noise);
     m.w.push_back(params_.lidar_noise / variance);
@@ -326,6 +319,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
       std::nth_element(abs_r.begin(), abs_r.begin() + abs_r.size() / 2, abs_r.end());
       scale = std::max(scale, abs_r[abs_r.size() / 2]);
     }
+    const bool widened = scale > params_.robust_scale;  // no convergence until it is not
     const double c2 = scale * scale;
     for (std::size_t i = 0; i < m.r.size(); ++i) {
       // Cauchy weight (iteratively reweighted): large residuals count less.
@@ -381,7 +375,7 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     // 4. Converged when the step is small.
     const double step = boxminus(next, xj).norm();
     xj = next;
-    if (step < params_.convergence && scale == params_.robust_scale) {
+    if (step < params_.convergence && !widened) {
       result.converged = true;
       break;
     }

@@ -42,7 +42,6 @@ struct LocalizerParams {
   double min_plane_spread = 0.05;       ///< m, min std of the neighbours across their main line
   double max_residual = 1.0;            ///< m, point-to-plane residuals above this are not matches
   int wide_neighbours = 20;    ///< neighbours of a second, wider fit when the first lie on a line
-  double min_incidence = 0.0;  ///< rad, planes seen closer to edge-on than this are not matched
   /// m, Cauchy scale of the residual weights (0 = plain least squares). Below the LiDAR's range
   /// noise on purpose: the false planes of a sparse map (a cone and the ground fitted together,
   /// one ring across a wall) give residuals of 0.1-0.5 m, and must hardly count. The first
