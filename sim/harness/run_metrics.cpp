@@ -14,6 +14,7 @@ namespace {
 
 namespace m = limo::sim::metrics;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDeg = 180.0 / M_PI;
 
 /// JSON number, or null when not finite (a figure with nothing to measure).
@@ -162,19 +163,31 @@ Json timing_block(const RunRecord& r) {
   return j;
 }
 
+/// The core's states in the true world (origin alignment), pose = T_world_coreworld *
+/// T_world_imu * T_imu_frame(state), inside [t0, t1], time-ordered, ending at the first
+/// non-finite pose (a diverged core). Empty without the alignment.
+template <class Frame>
+m::Trajectory placed_estimates(const RunRecord& record, Frame T_imu_frame, double t0 = -kInf,
+                               double t1 = kInf) {
+  m::Trajectory out;
+  if (!record.T_world_coreworld) return out;
+  for (const limo::State& x : record.estimates) {
+    if (x.t < t0 || x.t > t1) continue;
+    const Eigen::Isometry3d T = *record.T_world_coreworld * x.T_world_imu() * T_imu_frame(x);
+    if (!T.matrix().allFinite()) break;
+    if (!out.empty() && x.t <= out.stamps.back()) continue;
+    out.push_back(x.t, T);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<double> registration_errors(const RunRecord& record, const sensors::EmbreeScene& scene,
                                         double min_range, double max_range) {
   std::vector<double> out;
-  if (!record.T_world_coreworld) return out;
-  m::Trajectory lidar;  // the estimated LiDAR poses in the true world
-  for (const limo::State& x : record.estimates) {
-    const Eigen::Isometry3d T = *record.T_world_coreworld * x.T_world_imu() * x.T_imu_lidar();
-    if (!T.matrix().allFinite()) break;  // a diverged core
-    if (!lidar.empty() && x.t <= lidar.stamps.back()) continue;
-    lidar.push_back(x.t, T);
-  }
+  const m::Trajectory lidar = placed_estimates(
+      record, [](const limo::State& x) { return x.T_imu_lidar(); });
   if (lidar.size() < 2) return out;
   out.reserve(record.returns.size());
   for (const ReturnSample& r : record.returns) {
@@ -192,14 +205,12 @@ AlignedTrajectories align_trajectories(const RunRecord& record) {
     if (out.truth.empty() || s.t > out.truth.stamps.back()) out.truth.push_back(s.t, s.T_world_imu);
   }
   if (!record.T_world_coreworld || out.truth.size() < 2) return out;
-  const double t0 = out.truth.stamps.front(), t1 = out.truth.stamps.back();
-  for (const limo::State& x : record.estimates) {
-    if (x.t < t0 || x.t > t1) continue;
-    const Eigen::Isometry3d T = *record.T_world_coreworld * x.T_world_imu();
-    if (!T.matrix().allFinite()) break;  // a diverged core: the trajectory ends here
-    if (!out.estimate.empty() && x.t <= out.estimate.stamps.back()) continue;
-    out.estimate.push_back(x.t, T);
-    out.truth_at_estimate.push_back(x.t, m::pose_at(out.truth, x.t));
+  out.estimate =
+      placed_estimates(record, [](const limo::State&) { return Eigen::Isometry3d::Identity(); },
+                       out.truth.stamps.front(), out.truth.stamps.back());
+  for (std::size_t i = 0; i < out.estimate.size(); ++i) {
+    const double t = out.estimate.stamps[i];
+    out.truth_at_estimate.push_back(t, m::pose_at(out.truth, t));
   }
   return out;
 }
