@@ -1,7 +1,5 @@
 #include "harness/runner.hpp"
 
-#include "limo/sim/metrics/trajectory.hpp"
-
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -9,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+
+#include "limo/sim/metrics/trajectory.hpp"
 
 namespace limo::sim::harness {
 namespace {

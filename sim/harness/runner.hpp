@@ -5,6 +5,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -80,8 +81,6 @@ class Runner {
   std::unique_ptr<world::World> world_;
   std::unique_ptr<world::Driver> driver_;
   std::unique_ptr<sensors::EmbreeScene> scene_;
-  std::uint64_t returns_seen_ = 0;      // returns since the core started (registration sample)
-  std::uint64_t return_every_ = 16;     // sample one return in this many
   std::unique_ptr<sensors::SpinningLidar> lidar_;
   std::unique_ptr<sensors::ImuModel> imu_;
   std::unique_ptr<sensors::FaultInjector> faults_;
@@ -98,6 +97,8 @@ class Runner {
   bool moved_ = false;                    ///< the car has driven
   bool started_ = false;                  ///< start() has run
   bool stopped_ = false;                  ///< the scenario ended or stopped on an error
+  std::uint64_t returns_seen_ = 0;  ///< returns since the core started (registration sample)
+  std::uint64_t return_every_ = 16;  ///< one return in this many is sampled
   std::uint64_t slices_seen_ = 0, updates_seen_ = 0;  ///< core counters at the last call
   double total_processing_s_ = 0.0;                   ///< s, core's total at the last call
   std::chrono::steady_clock::time_point wall_start_, last_progress_;

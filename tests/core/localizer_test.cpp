@@ -23,6 +23,12 @@ using Eigen::Vector3d;
 using limo::ErrorState;
 using limo::State;
 
+/// Map points on the horizontal patch [x0, x1] x [y0, y1] at height z, every 0.2 m.
+void add_patch(std::vector<Vector3d>& pts, double x0, double x1, double y0, double y1, double z) {
+  for (double x = x0; x <= x1; x += 0.2)
+    for (double y = y0; y <= y1; y += 0.2) pts.emplace_back(x, y, z);
+}
+
 State random_state(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   const auto v3 = [&](double s) { return Vector3d(s * n(rng), s * n(rng), s * n(rng)); };
@@ -239,10 +245,8 @@ TEST(LocalizerAngularNoise, AFalseFarPlaneSeenEdgeOnWeighsAsTheRayModelSays) {
   limo::MapperParams mp;
   limo::Mapper map(mp);
   std::vector<Vector3d> pts;
-  for (double x = -12; x <= 12; x += 0.2)
-    for (double y = -12; y <= 12; y += 0.2) pts.emplace_back(x, y, 0.0);
-  for (double x = 78; x <= 82; x += 0.2)
-    for (double y = -10; y <= 10; y += 0.2) pts.emplace_back(x, y, 0.85);
+  add_patch(pts, -12, 12, -12, 12, 0.0);  // the ground
+  add_patch(pts, 78, 82, -10, 10, 0.85);  // the false patch
   map.add(pts, Vector3d::Zero());
   std::vector<Vector3d> scan;  // LiDAR = IMU frame, 0.25 m above the ground, level
   for (int i = 0; i < 360; ++i) {
@@ -371,8 +375,7 @@ TEST(LocalizerDegeneracy, PlaneOnlySceneKeepsUnobservableDirectionsAtPrediction)
   limo::MapperParams mp;
   limo::Mapper map(mp);
   std::vector<Vector3d> ground;
-  for (double x = -30; x <= 30; x += 0.2)
-    for (double y = -30; y <= 30; y += 0.2) ground.emplace_back(x, y, 0.0);
+  add_patch(ground, -30, 30, -30, 30, 0.0);
   map.add(ground, Vector3d::Zero());
   // True pose: 1.5 m above the ground, level. LiDAR = IMU.
   std::vector<Vector3d> scan;
