@@ -173,12 +173,11 @@ TEST(OdometryMapping, APointReachesTheMapOneRotationAfterItWasTaken) {
   const double period = p.mapper.rotation_period, t_marker = 1.20055;
   const Vector3d marker(40.0, 3.0, 5.0);  // LiDAR = IMU frame, world = that frame at rest
   bool seen_early = false, seen_late = false;
-  double t_last = 0.0;
+  double t_last = 0.0, t_imu = 0.0;
   for (int ms = 0; ms < 2000; ++ms) {
     const double t0 = 0.001 * ms;
-    if (ms % 5 == 0 || ms % 5 == 2) {  // 400 Hz
-      const double t = t0 + (ms % 5 == 0 ? 0.0 : 0.0025);
-      odom.add(limo::ImuSample{t, Vector3d(0, 0, 9.81), Vector3d::Zero()});
+    for (; t_imu <= t0 + 1e-9; t_imu += 0.0025) {  // 400 Hz, at rest
+      odom.add(limo::ImuSample{t_imu, Vector3d(0, 0, 9.81), Vector3d::Zero()});
     }
     std::vector<limo::Point> pts;  // in time order, the marker among them
     for (int i = 0; i < 10; ++i) {
