@@ -54,6 +54,7 @@ void BM_OdometryUpdate(benchmark::State& state) {
   params.localizer.max_points = int(state.range(1));
   std::vector<double> per_update_ms;
   double total_s = 0, cpu_s = 0;
+  limo::StageSeconds stages;
   for (auto _ : state) {
     const std::clock_t c0 = std::clock();
     limo::Odometry odom(params);
@@ -71,6 +72,7 @@ void BM_OdometryUpdate(benchmark::State& state) {
       benchmark::DoNotOptimize(out.data());
     }
     cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    stages = odom.diagnostics().stage_s;
   }
   std::sort(per_update_ms.begin(), per_update_ms.end());
   const auto pct = [&](double q) {
@@ -82,6 +84,13 @@ void BM_OdometryUpdate(benchmark::State& state) {
   state.counters["realtime_factor_wall"] = s.duration / total_s;
   state.counters["realtime_factor_cpu"] = s.duration / cpu_s;
   state.counters["updates"] = double(per_update_ms.size());
+  // Where the time goes: each stage's share of the per-update time, ms per update.
+  const double per = 1e3 / std::max<double>(1.0, double(per_update_ms.size()));
+  state.counters["predict_ms"] = per * stages.predict;
+  state.counters["compensate_ms"] = per * stages.compensate;
+  state.counters["localize_ms"] = per * stages.localize;
+  state.counters["map_ms"] = per * stages.map;
+  state.counters["other_ms"] = per * stages.other;
 }
 // Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter).
 BENCHMARK(BM_OdometryUpdate)

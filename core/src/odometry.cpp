@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_set>
 
 #include "limo/so3.hpp"
 
@@ -141,18 +140,28 @@ std::vector<State> Odometry::step() {
     const std::optional<Slice> slice = next_slice();
     if (!slice) break;
     const auto clock_start = std::chrono::steady_clock::now();
+    auto lap_start = clock_start;
+    const auto lap = [&lap_start](double& stage_seconds) {
+      const auto now = std::chrono::steady_clock::now();
+      stage_seconds += std::chrono::duration<double>(now - lap_start).count();
+      lap_start = now;
+    };
+    StageSeconds& stage = diagnostics_.stage_s;
     // 2. Predict: IMU propagation from the last corrected state to t (IMU-rate states).
     const std::vector<ImuSample> imu = accumulator_.imu_covering(slice->t_begin, slice->t_end);
     std::vector<State> states{localizer_.state()};
     const std::vector<State> propagated = localizer_.predict(imu, slice->t_end);
     states.insert(states.end(), propagated.begin(), propagated.end());
+    lap(stage.predict);
     // 3. Compensate: deskew the slice's points to t with those states, then downsample.
     const std::vector<Point> points = accumulator_.points(slice->t_points, slice->t_end);
     const std::vector<Eigen::Vector3d> deskewed =
         downsample(compensator_.deskew(points, states, imu, slice->t_end));
     // 4. Localize: correct the state against the map (once the first rotation built it).
+    lap(stage.compensate);
     LocalizerResult result;
     if (!mapper_.empty() && !deskewed.empty()) result = localizer_.update(deskewed, mapper_);
+    lap(stage.localize);
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
     corrected.corrected = result.updated;
@@ -164,7 +173,9 @@ std::vector<State> Odometry::step() {
     if (!trust) unmappable_.emplace_back(slice->t_begin, slice->t_end);
     if (result.updated) t_last_update_ = slice->t_end;
     t_last_ = slice->t_end;
+    lap(stage.other);
     map_ended_rotations();
+    lap(stage.map);
     // 7. Output and book-keeping (diagnostics, memory, real-time budget).
     if (params_.odometry.output_imu_rate) {
       out.insert(out.end(), slice_states.begin(), slice_states.end());
@@ -172,6 +183,7 @@ std::vector<State> Odometry::step() {
       out.push_back(slice_states.back());
     }
     record(*slice, result, trust, std::chrono::steady_clock::now() - clock_start);
+    lap(stage.other);
   }
   return out;
 }
@@ -231,16 +243,28 @@ std::optional<State> Odometry::latest_state() const {
 std::vector<Eigen::Vector3d> Odometry::downsample(
     const std::vector<Eigen::Vector3d>& points) const {
   const double v = params_.localizer.downsample_voxel;
-  if (v <= 0.0) return points;
-  // First point per voxel (deterministic, keeps time order).
-  std::unordered_set<std::uint64_t> seen;
-  seen.reserve(points.size());
   std::vector<Eigen::Vector3d> out;
-  for (const Eigen::Vector3d& p : points) {
-    const auto c = [&](double x) {
-      return std::uint64_t(std::int64_t(std::floor(x / v)) + (1 << 20)) & 0x1FFFFF;
-    };
-    if (seen.insert((c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z())).second) out.push_back(p);
+  if (v <= 0.0) {
+    out = points;
+  } else {
+    // First point per voxel (deterministic, keeps time order), by an open-addressing set of
+    // the packed voxel keys sized to at most half full.
+    constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+    std::size_t capacity = 16;
+    while (capacity < 2 * points.size()) capacity *= 2;
+    std::vector<std::uint64_t> table(capacity, kEmpty);
+    out.reserve(points.size());
+    for (const Eigen::Vector3d& p : points) {
+      const auto c = [&](double x) {
+        return std::uint64_t(std::int64_t(std::floor(x / v)) + (1 << 20)) & 0x1FFFFF;
+      };
+      const std::uint64_t key = (c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z());
+      std::size_t i = std::size_t((key * 0x9E3779B97F4A7C15ull) >> 32) & (capacity - 1);
+      while (table[i] != kEmpty && table[i] != key) i = (i + 1) & (capacity - 1);
+      if (table[i] == key) continue;
+      table[i] = key;
+      out.push_back(p);
+    }
   }
   const std::size_t max_points = std::size_t(std::max(0, params_.localizer.max_points));
   if (max_points == 0 || out.size() <= max_points) return out;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "limo/kinematics.hpp"
 #include "limo/so3.hpp"
 #include "synthetic.hpp"
 
@@ -101,3 +102,28 @@ TEST(Deskew, LaterStatesOverrideIntegration) {
 }
 
 }  // namespace
+
+TEST(Deskew, PoseAtAnyTimeIsTheStrapdownIntegrationToIt) {
+  // pose_at() evaluates the strapdown step for the pose only; integrate_through() (the
+  // Localizer's propagation) integrates the whole state up to t: both must agree.
+  const Trajectory traj = moving(Motion{"fast_spin", 20.0, 500.0 * M_PI / 180, 0.5});
+  const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 400.0);
+  limo::State x0;
+  const TruthSample g0 = traj.at(0.2);
+  x0.t = 0.2;
+  x0.q_world_imu = Eigen::Quaterniond(g0.R);
+  x0.p_world_imu = g0.p;
+  x0.v_world = g0.v;
+  x0.bias_gyr = Vector3d(0.01, -0.02, 0.03);
+  x0.bias_acc = Vector3d(-0.1, 0.2, 0.05);
+  x0.gravity = Vector3d(0, 0, -kGravity);
+  const limo::Compensator comp;
+  const std::vector<limo::State> states{x0};
+  for (double t = 0.2; t < 0.3; t += 0.00137) {
+    const std::vector<limo::State> steps = limo::integrate_through(x0, imu, t);
+    const limo::State& ref = steps.empty() ? x0 : steps.back();
+    const Eigen::Isometry3d T = comp.pose_at(t, states, imu);
+    EXPECT_LT((T.translation() - ref.p_world_imu).norm(), 1e-9) << "t = " << t;
+    EXPECT_LT((T.linear() - ref.q_world_imu.toRotationMatrix()).norm(), 1e-9) << "t = " << t;
+  }
+}

@@ -30,12 +30,27 @@ class Compensator {
                             std::span<const ImuSample> imu) const;
 
  private:
-  /// A state at every IMU sample time from states.front().t up to t_end.
-  static std::vector<State> densify(std::span<const State> states, std::span<const ImuSample> imu,
-                                    double t_end);
+  /// A state of the densified chain, with its rotation as a matrix.
+  struct Node {
+    double t;
+    Eigen::Matrix3d R;  ///< rotation of B in W
+    Eigen::Vector3d p, v, bias_gyr, bias_acc, gravity;
+  };
+  struct Pose;
+  /// Where the last (time-ordered) query was: the chain node and the IMU sample before it.
+  struct Cursor {
+    std::size_t node = 0, imu = 0;
+  };
+  /// A node at every IMU sample time from states.front().t up to t_end.
+  static std::vector<Node> densify(std::span<const State> states, std::span<const ImuSample> imu,
+                                   double t_end);
   /// Pose at t integrated from the last chain node at or before t (chain non-empty).
-  static Eigen::Isometry3d pose_from_chain(const std::vector<State>& chain, std::size_t& hint,
-                                           double t, std::span<const ImuSample> imu);
+  static Pose pose_of(const std::vector<Node>& chain, Cursor& cursor, double t,
+                      std::span<const ImuSample> imu);
+  static Eigen::Isometry3d pose_from_chain(const std::vector<Node>& chain, Cursor& cursor, double t,
+                                           std::span<const ImuSample> imu);
+  /// interpolate() of kinematics.hpp, searching forward from `hint`.
+  static ImuSample interpolate_at(std::span<const ImuSample> imu, std::size_t& hint, double t);
 };
 
 }  // namespace limo

@@ -38,6 +38,16 @@ struct InputCounters {
   std::uint64_t points_dropped_realtime = 0;  ///< skipped by the real-time rule
 };
 
+/// Processing time of the pipeline's stages, summed over all slices (s, steady clock, not
+/// scaled by cpu_time_scale).
+struct StageSeconds {
+  double predict = 0.0;     ///< IMU propagation
+  double compensate = 0.0;  ///< the slice's voxel filter and deskewing
+  double localize = 0.0;    ///< the IEKF update against the map
+  double map = 0.0;         ///< re-deskewing the ended rotations and inserting them
+  double other = 0.0;       ///< accumulator book-keeping, output, diagnostics
+};
+
 /// What the pipeline did.
 struct OdometryDiagnostics {
   std::uint64_t slices = 0;                ///< slices processed
@@ -46,10 +56,11 @@ struct OdometryDiagnostics {
   std::uint64_t updates_degenerate = 0;    ///< at least one degenerate direction
   std::uint64_t updates_unreliable = 0;    ///< kept out of the map
   std::uint64_t slices_realtime_late = 0;  ///< slices that started late under the real-time rule
-  std::uint64_t rotations_mapped = 0;  ///< whole rotations' worth of points mapped
+  std::uint64_t rotations_mapped = 0;      ///< whole rotations' worth of points mapped
   double last_slice_ms = 0.0;  ///< processing time of the last slice (scaled in realtime mode)
   double max_slice_ms = 0.0;
   double total_processing_s = 0.0;  ///< processing time of all slices
+  StageSeconds stage_s;             ///< that time by stage
   LocalizerResult last_update;      ///< diagnostics of the last correction
 };
 
