@@ -39,17 +39,57 @@ Eigen::Vector3d rotate(const Eigen::Vector3d& phi, double a, double b, const Eig
 
 }  // namespace
 
-/// The IMU pose and the LiDAR-to-IMU map at one point's time, by the strapdown step of
-/// kinematics.hpp's integrate() from the chain node before it (same formulas, evaluated for
-/// the pose only).
+/// The IMU pose at one time, by the strapdown step of kinematics.hpp's integrate() from the
+/// chain node before it (same formulas, evaluated for the pose only).
 struct Compensator::Pose {
   const Node* node;
-  Eigen::Vector3d phi;  // rad, rotation vector of the step, (w - bg) dt
-  RodriguesPair exp;    // its coefficients
-  Eigen::Vector3d p;    // m, position at the point's time
-  /// The world position of x, given in the IMU frame at the point's time.
-  Eigen::Vector3d world(const Eigen::Vector3d& x_imu) const {
-    return node->R * rotate(phi, exp.a, exp.b, x_imu) + p;
+  Eigen::Vector3d phi;        // rad, rotation vector of the step, (w - bg) dt
+  RodriguesPair exp;          // its coefficients
+  Eigen::Vector3d p;          // m, position at the point's time
+  Eigen::Vector3d v;          // m/s, velocity at the point's time
+  Eigen::Vector3d acc_world;  // m/s^2, acceleration over the step
+  Eigen::Matrix3d R() const {
+    Eigen::Matrix3d E;
+    for (int j = 0; j < 3; ++j) E.col(j) = rotate(phi, exp.a, exp.b, Eigen::Vector3d::Unit(j));
+    return node->R * E;
+  }
+};
+
+/// The pose at an anchor time and its rates, for the points taken within kSpan after it: a
+/// spinning LiDAR fires a column of beams within ~50 us, over which the motion is its
+/// second-order expansion about the anchor. The terms left out (angular acceleration, jerk)
+/// stay below 2e-7 rad and 1e-8 m at 500 deg/s, 100 rad/s^2 and 30 m/s^2.
+struct Compensator::Anchor {
+  static constexpr double kSpan = 5e-5;  // s
+  double t = -1e300;
+  std::size_t node = ~std::size_t(0);  // the chain node the anchor's pose starts from
+  double t_node_end = -1e300;          // s, the next node's time (the anchor must not cross it)
+  Eigen::Matrix3d R;                   // rotation of B in W at t
+  Eigen::Vector3d p, v, acc_world;     // m, m/s, m/s^2 (world)
+  Eigen::Vector3d w;                   // rad/s, angular rate in B
+  std::size_t imu_hint = 0;            // for the rate's reading (its own forward walk)
+
+  /// Re-anchors at t unless t is within the current anchor's reach.
+  void reach(const std::vector<Node>& chain, Cursor& cursor, double time,
+             std::span<const ImuSample> imu) {
+    const double dt = time - t;
+    if (dt >= 0.0 && dt < kSpan && time < t_node_end) return;
+    const Pose pose = pose_of(chain, cursor, time, imu);
+    t = time;
+    node = cursor.node;
+    t_node_end = node + 1 < chain.size() ? chain[node + 1].t : 1e300;
+    R = pose.R();
+    p = pose.p;
+    v = pose.v;
+    acc_world = pose.acc_world;
+    w = interpolate_at(imu, imu_hint, time).gyr - pose.node->bias_gyr;
+  }
+  /// The world position of x, given in the IMU frame at `time` (within reach).
+  Eigen::Vector3d world(const Eigen::Vector3d& x_imu, double time) const {
+    const double dt = time - t;
+    const Eigen::Vector3d wx = w.cross(x_imu);
+    const Eigen::Vector3d x = x_imu + dt * wx + (0.5 * dt * dt) * w.cross(wx);
+    return R * x + p + dt * v + (0.5 * dt * dt) * acc_world;
   }
 };
 
@@ -68,10 +108,11 @@ std::vector<Eigen::Vector3d> Compensator::deskew(std::span<const Point> points,
   const Eigen::Vector3d p_end_inv = T_end_inv.translation();
   out.reserve(points.size());
   cursor = Cursor{};
+  Anchor anchor;
   for (const Point& p : points) {
     // L(t_end) <- W <- B(t_p) <- L(t_p)
-    const Pose pose = pose_of(chain, cursor, p.t, imu);
-    out.push_back(R_end_inv * pose.world(T_imu_lidar * p.xyz()) + p_end_inv);
+    anchor.reach(chain, cursor, p.t, imu);
+    out.push_back(R_end_inv * anchor.world(T_imu_lidar * p.xyz(), p.t) + p_end_inv);
   }
   return out;
 }
@@ -85,8 +126,10 @@ std::vector<Eigen::Vector3d> Compensator::to_world(std::span<const Point> points
   const Eigen::Isometry3d T_imu_lidar = states.back().T_imu_lidar();
   Cursor cursor;
   out.reserve(points.size());
+  Anchor anchor;
   for (const Point& p : points) {
-    out.push_back(pose_of(chain, cursor, p.t, imu).world(T_imu_lidar * p.xyz()));
+    anchor.reach(chain, cursor, p.t, imu);
+    out.push_back(anchor.world(T_imu_lidar * p.xyz(), p.t));
   }
   return out;
 }
@@ -133,17 +176,15 @@ Compensator::Pose Compensator::pose_of(const std::vector<Node>& chain, Cursor& c
   const Eigen::Vector3d phi = (u.gyr - n.bias_gyr) * dt;
   const RodriguesPair c(phi.squaredNorm());
   const Eigen::Vector3d acc_world = n.R * rotate(phi, c.a_h, c.b_h, u.acc - n.bias_acc) + n.gravity;
-  return Pose{&n, phi, c, n.p + n.v * dt + 0.5 * dt * dt * acc_world};
+  return Pose{&n,       phi, c, n.p + n.v * dt + 0.5 * dt * dt * acc_world, n.v + dt * acc_world,
+              acc_world};
 }
 
 Eigen::Isometry3d Compensator::pose_from_chain(const std::vector<Node>& chain, Cursor& cursor,
                                                double t, std::span<const ImuSample> imu) {
   const Pose pose = pose_of(chain, cursor, t, imu);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int j = 0; j < 3; ++j) {
-    T.linear().col(j) =
-        pose.node->R * rotate(pose.phi, pose.exp.a, pose.exp.b, Eigen::Vector3d::Unit(j));
-  }
+  T.linear() = pose.R();
   T.translation() = pose.p;
   return T;
 }

@@ -160,6 +160,15 @@ Json timing_block(const RunRecord& r) {
   j["state_rate_hz"] = number(span > 0 ? double(r.estimates.size() - 1) / span : kNaN);
   j["dropped_slices"] = r.dropped_slices;
   j["peak_rss_mb"] = r.peak_rss_mb;
+  // Where the core's time goes: ms per slice by pipeline stage.
+  const double per_slice = r.slices.empty() ? kNaN : 1e3 / double(r.slices.size());
+  Json stage;
+  stage["predict"] = number(per_slice * r.core_stage_s.predict);
+  stage["compensate"] = number(per_slice * r.core_stage_s.compensate);
+  stage["localize"] = number(per_slice * r.core_stage_s.localize);
+  stage["map"] = number(per_slice * r.core_stage_s.map);
+  stage["other"] = number(per_slice * r.core_stage_s.other);
+  j["stage_ms_per_slice"] = stage;
   return j;
 }
 

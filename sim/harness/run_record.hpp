@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "limo/odometry.hpp"
 #include "limo/types.hpp"
 
 namespace limo::sim::harness {
@@ -75,6 +76,7 @@ struct RunRecord {
   double wall_s = 0.0;               ///< s, the whole run
   std::uint64_t dropped_slices = 0;  ///< realtime: slices that started late (data skipped)
   double peak_rss_mb = 0.0;          ///< MB, process peak resident set
+  limo::StageSeconds core_stage_s;   ///< s, the core's slice processing by pipeline stage
 
   std::vector<std::string> log;        ///< run.log lines
   std::optional<std::string> aborted;  ///< why the run stopped early (an exception)

@@ -277,6 +277,7 @@ void Runner::finish() {
   if (!core_) return;
   rec_.lidar_points_used = core_->counters().points_accepted;
   rec_.dropped_slices = core_->diagnostics().slices_realtime_late;
+  rec_.core_stage_s = core_->diagnostics().stage_s;
   if (const std::optional<limo::State> x = core_->latest_state()) rec_.final_state = *x;
   rec_.map_points = core_->map().points();
   const limo::InputCounters& c = core_->counters();

@@ -127,3 +127,31 @@ TEST(Deskew, PoseAtAnyTimeIsTheStrapdownIntegrationToIt) {
     EXPECT_LT((T.linear() - ref.q_world_imu.toRotationMatrix()).norm(), 1e-9) << "t = " << t;
   }
 }
+
+TEST(Deskew, EachPointIsPlacedByThePoseAtItsOwnTime) {
+  // deskew()/to_world() expand the motion about a pose shared by the points of ~50 us
+  // (a column); against the exact pose of each point's own time, at 20 m/s and 500 deg/s.
+  const Trajectory traj = moving(Motion{"fast_spin", 20.0, 500.0 * M_PI / 180, 0.5});
+  const Scene scene = racing_scene();
+  const SpinningLidar lidar;
+  const Eigen::Isometry3d T_il = Eigen::Isometry3d::Identity();
+  const std::vector<limo::Point> pts = lidar.scan(scene, traj, T_il, 0.3, 0.4);
+  const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 400.0);
+  limo::State x0;
+  const TruthSample g0 = traj.at(0.3);
+  x0.t = 0.3;
+  x0.q_world_imu = Eigen::Quaterniond(g0.R);
+  x0.p_world_imu = g0.p;
+  x0.v_world = g0.v;
+  x0.gravity = Vector3d(0, 0, -kGravity);
+  const std::vector<limo::State> states{x0};
+  const limo::Compensator comp;
+  const std::vector<Vector3d> world = comp.to_world(pts, states, imu);
+  ASSERT_EQ(world.size(), pts.size());
+  double max_err = 0;
+  for (std::size_t i = 0; i < pts.size(); i += 7) {
+    const Vector3d exact = comp.pose_at(pts[i].t, states, imu) * pts[i].xyz();
+    max_err = std::max(max_err, (world[i] - exact).norm());
+  }
+  EXPECT_LT(max_err, 1e-6);  // m, at ranges up to 100 m (measured: 8e-8)
+}

@@ -37,6 +37,7 @@ class Compensator {
     Eigen::Vector3d p, v, bias_gyr, bias_acc, gravity;
   };
   struct Pose;
+  struct Anchor;
   /// Where the last (time-ordered) query was: the chain node and the IMU sample before it.
   struct Cursor {
     std::size_t node = 0, imu = 0;
