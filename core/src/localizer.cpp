@@ -194,7 +194,7 @@ Covariance Localizer::transition_jacobian(const State& x, const ImuSample& u, do
 }
 
 Covariance Localizer::process_noise(const State& x, const ImuSample& u, double dt,
-                                     bool unknown_input) const {
+                                    bool unknown_input) const {
   // Kalibr: white noise of density s gives variance s^2 / dt per sample, i.e. s^2 dt once
   // integrated over dt; a random walk of density s_b gives s_b^2 dt per step.
   Vector3d gyr_density = Vector3d::Constant(imu_.gyr_noise_density);
@@ -289,26 +289,32 @@ Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vecto
 
 LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
                                   const Mapper& map) {
+  return params_.estimate_extrinsics ? update_first<kStateDim>(points_lidar, map)
+                                     : update_first<kExtRot>(points_lidar, map);
+}
+
+template <int N>
+LocalizerResult Localizer::update_first(std::span<const Eigen::Vector3d> points_lidar,
+                                        const Mapper& map) {
+  using MatrixN = Eigen::Matrix<double, N, N>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using Compact = Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>;
   LocalizerResult result;
   result.points = int(points_lidar.size());
   const State prior = x_;
-  const int n = params_.estimate_extrinsics ? kStateDim : kExtRot;  // active dimensions
-  const Eigen::MatrixXd P_prior_inv = P_.topLeftCorner(n, n).inverse();
+  const MatrixN P_prior_inv = P_.template topLeftCorner<N, N>().inverse();
   const double inv_noise = 1.0 / params_.lidar_noise;
   State xj = prior;
-  Eigen::MatrixXd A(n, n);
+  MatrixN A;
   std::vector<double> abs_r;
+  Eigen::VectorXd weights;
   for (int iter = 1; iter <= params_.max_iterations; ++iter) {
     // 1. Matches at the current estimate (recomputed at every iteration).
     const Matches m = match(xj, points_lidar, map);
     result.matches = int(m.r.size());
-    if (result.matches < params_.min_matches) break;
+    if (result.matches < params_.min_matches || m.r.empty()) break;
     result.iterations = iter;
     result.updated = true;
-    Eigen::Matrix<double, kMeasuredDim, kMeasuredDim> HtH =
-        Eigen::Matrix<double, kMeasuredDim, kMeasuredDim>::Zero();
-    Eigen::Matrix<double, kMeasuredDim, 1> Htr = Eigen::Matrix<double, kMeasuredDim, 1>::Zero();
-    double sq = 0.0, weight_sum = 0.0;
     // Cauchy scale: on the first iteration at least the median residual, so that a poor
     // prediction (extrinsics far off, a long IMU gap) is still pulled in; from the second on
     // robust_scale, so that the estimate, found there, ignores the false planes.
@@ -321,37 +327,40 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
     }
     const bool widened = scale > params_.robust_scale;  // no convergence until it is not
     const double c2 = scale * scale;
-    for (std::size_t i = 0; i < m.r.size(); ++i) {
-      // Cauchy weight (iteratively reweighted): large residuals count less.
-      const double w = m.w[i] * (c2 > 0.0 ? 1.0 / (1.0 + m.r[i] * m.r[i] / c2) : 1.0);
-      HtH.noalias() += w * m.H[i].transpose() * m.H[i];
-      Htr.noalias() += w * m.H[i].transpose() * m.r[i];
-      sq += m.r[i] * m.r[i];
-      weight_sum += w;
-    }
-    result.residual_rms = std::sqrt(sq / double(m.r.size()));
+    // Cauchy weights (iteratively reweighted): large residuals count less.
+    const Eigen::Index count = Eigen::Index(m.r.size());
+    const Eigen::Map<const Eigen::VectorXd> r(m.r.data(), count);
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kMeasuredDim, Eigen::RowMajor>> H(
+        m.H.front().data(), count, kMeasuredDim);
+    weights = Eigen::Map<const Eigen::VectorXd>(m.w.data(), count);
+    if (c2 > 0.0) weights.array() /= 1.0 + r.array().square() / c2;
+    const Compact HtH = H.transpose() * weights.asDiagonal() * H;
+    const Eigen::Matrix<double, kMeasuredDim, 1> Htr = H.transpose() * weights.cwiseProduct(r);
+    const double weight_sum = weights.sum();
+    result.residual_rms = std::sqrt(r.squaredNorm() / double(count));
     // 2. Gauss-Newton step of the IEKF (IKFoM / Fast-LIO2 eq. 18, information form):
     //    min |x [-] x_prior|^2_P + |h(x)|^2_R around xj.
     const ErrorState delta = boxminus(xj, prior);
-    Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n);  // d(xj [+] dx [-] prior)/d dx
-    G.block<3, 3>(kRot, kRot) = so3::right_jacobian_inverse(delta.segment<3>(kRot));
-    if (params_.estimate_extrinsics) {
-      G.block<3, 3>(kExtRot, kExtRot) = so3::right_jacobian_inverse(delta.segment<3>(kExtRot));
+    MatrixN G = MatrixN::Identity();  // d(xj [+] dx [-] prior)/d dx
+    G.template block<3, 3>(kRot, kRot) = so3::right_jacobian_inverse(delta.segment<3>(kRot));
+    if constexpr (N > kExtRot) {
+      G.template block<3, 3>(kExtRot, kExtRot) =
+          so3::right_jacobian_inverse(delta.segment<3>(kExtRot));
     }
-    A = G.transpose() * P_prior_inv * G;
-    Eigen::VectorXd b = G.transpose() * P_prior_inv * delta.head(n);
+    A.noalias() = G.transpose() * P_prior_inv * G;
+    VectorN b = G.transpose() * (P_prior_inv * delta.template head<N>());
     for (int bi = 0; bi < 4; ++bi) {
       const int ci = kMeasuredBlocks[bi];
-      if (ci >= n) continue;
-      b.segment<3>(ci) += inv_noise * Htr.segment<3>(3 * bi);
+      if (ci >= N) continue;
+      b.template segment<3>(ci) += inv_noise * Htr.segment<3>(3 * bi);
       for (int bj = 0; bj < 4; ++bj) {
         const int cj = kMeasuredBlocks[bj];
-        if (cj >= n) continue;
-        A.block<3, 3>(ci, cj) += inv_noise * HtH.block<3, 3>(3 * bi, 3 * bj);
+        if (cj >= N) continue;
+        A.template block<3, 3>(ci, cj) += inv_noise * HtH.block<3, 3>(3 * bi, 3 * bj);
       }
     }
     ErrorState dx = ErrorState::Zero();
-    dx.head(n) = -A.ldlt().solve(b);
+    dx.template head<N>() = -A.ldlt().solve(b);
     State next = boxplus(xj, dx);
     // 3. Degeneracy (seed §5.1.1, Zhang et al. 2016): directions of the pose block of H^T H
     //    with small eigenvalues are taken from the prediction. H^T W H is normalised by the
@@ -382,11 +391,11 @@ LocalizerResult Localizer::update(std::span<const Eigen::Vector3d> points_lidar,
   }
   if (!result.updated) return result;
   x_ = xj;
-  P_.topLeftCorner(n, n) = A.inverse();
-  if (n < kStateDim) {
+  P_.template topLeftCorner<N, N>() = A.inverse();
+  if constexpr (N < kStateDim) {
     // Frozen blocks keep their covariance; their correlations with the rest are dropped.
-    P_.block(0, n, n, kStateDim - n).setZero();
-    P_.block(n, 0, kStateDim - n, n).setZero();
+    P_.template block<N, kStateDim - N>(0, N).setZero();
+    P_.template block<kStateDim - N, N>(N, 0).setZero();
   }
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   result.correction = boxminus(x_, prior).head<kPoseDim>();

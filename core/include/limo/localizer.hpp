@@ -122,6 +122,9 @@ class Localizer {
   struct Matches;
   Matches match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
                 const Mapper& map) const;
+  /// update() on the first N error-state dimensions (the extrinsics frozen when N < 24).
+  template <int N>
+  LocalizerResult update_first(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map);
   bool bridges_gap(std::span<const ImuSample> imu, double ta, double tb) const;
   Eigen::Vector3i saturated_axes_gyr(const ImuSample& u) const;
   Eigen::Vector3i saturated_axes_acc(const ImuSample& u) const;
