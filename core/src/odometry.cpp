@@ -313,13 +313,6 @@ void Odometry::map_ended_rotations() {
   diagnostics_.rotations_mapped = std::uint64_t((t_mapped_ - t_start_) / period + 1e-9);
 }
 
-bool Odometry::mappable(double t1, double t2) const {
-  for (const auto& [a, b] : unmappable_) {
-    if (a < t2 && t1 < b) return false;
-  }
-  return true;
-}
-
 void Odometry::map_interval(double t1, double t2) {
   const std::vector<Point> points = accumulator_.points(t1, t2);
   if (points.empty()) return;
@@ -328,11 +321,15 @@ void Odometry::map_interval(double t1, double t2) {
   std::vector<State> states{*first};
   for (const State& x : accumulator_.states(t1, t2)) states.push_back(x);
   const std::vector<ImuSample> imu = accumulator_.imu_covering(t1, t2);
-  // Re-deskew with the corrected states, leaving out the slices that are not trusted.
+  // Re-deskew with the corrected states, leaving out the slices that are not trusted (points
+  // and slices are both in time order, the slices disjoint: one forward walk).
   std::vector<Point> keep;
   keep.reserve(points.size());
+  auto doubtful = unmappable_.begin();
   for (const Point& p : points) {
-    if (mappable(p.t - 1e-12, p.t)) keep.push_back(p);
+    while (doubtful != unmappable_.end() && doubtful->second <= p.t - 1e-12) ++doubtful;
+    const bool in_doubtful = doubtful != unmappable_.end() && doubtful->first < p.t;
+    if (!in_doubtful) keep.push_back(p);
   }
   const std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
   mapper_.add(world, states.back().p_world_imu);

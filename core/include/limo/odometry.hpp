@@ -107,7 +107,6 @@ class Odometry {
               std::chrono::steady_clock::duration elapsed);
   void map_ended_rotations();
   void map_interval(double t1, double t2);
-  bool mappable(double t1, double t2) const;
   void reject(std::uint64_t& counter, const char* reason);
 
   Params params_;
@@ -130,7 +129,7 @@ class Odometry {
   double realtime_next_ = 0.0;  // earliest end of the next slice under the real-time rule
   double t_mapped_ = 0.0;       // points up to here are mapped
   double t_last_update_ = 0.0;  // end of the last slice with a Localizer update
-  std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map
+  std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map, in order
 };
 
 }  // namespace limo
