@@ -102,6 +102,15 @@ TEST_P(EndToEnd, AggressiveRunDriftsLessThanHalfAPercent) {
   EXPECT_LT(r.max_error / r.distance, 0.01);
   EXPECT_LT(r.final_rot_error_deg, 0.5);
   EXPECT_GT(r.diag.updates, r.diag.slices / 2);
+  // Every stage ran and was timed; together they cover the measured processing time (the
+  // per-slice total leaves out the diagnostics' own book-keeping, counted in `other`).
+  const limo::StageSeconds& st = r.diag.stage_s;
+  EXPECT_GT(st.predict, 0.0);
+  EXPECT_GT(st.compensate, 0.0);
+  EXPECT_GT(st.localize, 0.0);
+  EXPECT_GT(st.map, 0.0);
+  EXPECT_GE(st.predict + st.compensate + st.localize + st.map + st.other,
+            r.diag.total_processing_s * (1.0 - 1e-12));
 }
 INSTANTIATE_TEST_SUITE_P(Schedules, EndToEnd,
                          ::testing::Values(E2eCase{"dt20ms_offline", 0.02, true},
