@@ -90,10 +90,17 @@ void check_box(const AlignedBox& b, const char* fn) {
 /// Voxel index of p: the grid is aligned at integer multiples of the voxel edge.
 using VoxelKey = std::array<std::int64_t, 3>;
 
+/// floor(t) as an integer; the same as std::floor, without its library call (the
+/// build targets baseline x86-64, which has no rounding instruction for it).
+std::int64_t floor_index(double t) {
+  if (!(std::abs(t) < 0x1p62)) return static_cast<std::int64_t>(std::floor(t));
+  const auto i = static_cast<std::int64_t>(t);  // truncated towards zero, exact here
+  return i - std::int64_t(double(i) > t);
+}
+
 VoxelKey voxel_of(const Eigen::Vector3f& p, double voxel) {
-  return {static_cast<std::int64_t>(std::floor(double(p.x()) / voxel)),
-          static_cast<std::int64_t>(std::floor(double(p.y()) / voxel)),
-          static_cast<std::int64_t>(std::floor(double(p.z()) / voxel))};
+  return {floor_index(double(p.x()) / voxel), floor_index(double(p.y()) / voxel),
+          floor_index(double(p.z()) / voxel)};
 }
 
 double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, double voxel) {
@@ -103,6 +110,14 @@ double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, d
     sum += d * d;
   }
   return sum;
+}
+
+/// The voxel index's hint for a point at squared distance d2 from its voxel centre:
+/// the least float >= d2, so `candidate >= hint` proves the candidate is not nearer.
+float hint_of(double d2) {
+  float f = float(d2);
+  if (double(f) < d2) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
 }
 
 /// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
@@ -201,8 +216,8 @@ std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
         invalidate_voxels();
         break;
       }
-      if (std::int32_t* entry = voxels_.find(key)) {
-        *entry = kMulti;  // a second point in this voxel
+      if (VoxelTable::Entry* entry = voxels_.find(key)) {
+        entry->value = kMulti;  // a second point in this voxel
       } else {
         voxels_.assign(key, kNone);  // placeholder until add_batch() gives the id
       }
@@ -849,26 +864,48 @@ bool IkdTree::settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candid
   return candidate_wins;
 }
 
-/// The downsampled insert while the voxel index is valid: one pass over the points in
-/// input order, each compared with its voxel's current point, found by one hash
-/// look-up instead of a box search (strictly nearer wins, so the first of equals
-/// stays, as in the reference semantics). A winner replaces the kept point in its node
-/// when it lies in that node's cell (the split planes above stay valid), else the old
-/// node is deleted and the point queued; a queued point is itself the voxel's current
-/// point for the rest of the batch (index entry <= kQueued).
+/// The downsampled insert while the voxel index is valid. Each point is compared
+/// with its voxel's current point, found by one hash look-up instead of a box search
+/// (strictly nearer wins, so the first of equals stays, as in the reference semantics).
+/// A voxel's point only gets nearer during a batch, so a point no nearer than the
+/// voxel's point before the batch (the index entry's hint says so without reading the
+/// point) can never win: a first pass drops those, and the contenders are then taken
+/// in input order. A winner replaces the kept point in its leaf when it lies in that
+/// leaf's cell (the split planes above stay valid), else the old point is deleted and
+/// the new one queued; a queued point is itself the voxel's current point for the rest
+/// of the batch (index entry <= kQueued).
 std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f> points) {
   const double voxel = params_.downsample_voxel;
-  constexpr std::int32_t kQueued = kMulti - 1;  // entry kQueued - j: queued point j
-  std::vector<std::uint64_t> keys(points.size());
-  std::vector<VoxelKey> cells(points.size());
+  constexpr std::int32_t kQueued = kMulti - 1;         // entry kQueued - j: queued point j
+  constexpr std::uint64_t kSkip = VoxelTable::kEmpty;  // a non-finite point's key
+  std::vector<std::uint64_t> keys(points.size(), kSkip);
+  std::vector<double> dist2(points.size(), 0.0);  // to the voxel centre
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) continue;
-    cells[i] = voxel_of(points[i], voxel);
-    if (!pack_voxel(cells[i], keys[i])) {  // beyond the packed key range: the general path
+    const VoxelKey cell = voxel_of(points[i], voxel);
+    if (!pack_voxel(cell, keys[i])) {  // beyond the packed key range: the general path
       invalidate_voxels();
       return insert_downsampled(points);
     }
+    dist2[i] = squared_distance_to_centre(points[i], cell, voxel);
   }
+
+  // The filter against the state before the batch: one table line per point, loaded
+  // kSlotAhead points ahead.
+  constexpr std::size_t kSlotAhead = 16;
+  std::vector<std::uint32_t> contenders;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (i + kSlotAhead < points.size() && keys[i + kSlotAhead] != kSkip)
+      voxels_.prefetch(keys[i + kSlotAhead]);
+    if (keys[i] == kSkip) {
+      ++stats_.rejected_nonfinite;
+      continue;
+    }
+    const VoxelTable::Entry* e = voxels_.find(keys[i]);
+    if (e != nullptr && e->value >= 0 && dist2[i] >= double(e->hint)) continue;
+    contenders.push_back(std::uint32_t(i));
+  }
+
   std::size_t added = 0;
   std::size_t erased = 0;
   std::vector<Eigen::Vector3f> adds, in_voxel;
@@ -881,22 +918,21 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
-  // The look-ups are chains of random accesses (table slot -> id's location -> the
-  // slot's coordinates): start loading the table slot 24 points ahead, the location
-  // 12 ahead and the coordinate lines 6 ahead (hints only, never a result).
-  constexpr std::size_t kSlotAhead = 24, kLocAhead = 12, kPointAhead = 6;
-  const auto ahead_id = [&](std::size_t j) {
-    const std::int32_t* e = voxels_.find(keys[j]);
-    return e != nullptr && *e >= 0 ? *e : kNone;
+  // A contender's look-up is a chain of random accesses (table entry -> the id's
+  // location -> the slot's coordinates): the location is loaded kLocAhead contenders
+  // ahead and the coordinate lines kPointAhead ahead (hints only, never a result).
+  constexpr std::size_t kLocAhead = 8, kPointAhead = 4;
+  const auto ahead_id = [&](std::size_t c) {
+    const VoxelTable::Entry* e = voxels_.find(keys[contenders[c]]);
+    return e != nullptr && e->value >= 0 ? e->value : kNone;
   };
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
-    if (i + kLocAhead < points.size()) {
-      const std::int32_t id = ahead_id(i + kLocAhead);
+  for (std::size_t c = 0; c < contenders.size(); ++c) {
+    if (c + kLocAhead < contenders.size()) {
+      const std::int32_t id = ahead_id(c + kLocAhead);
       if (id != kNone) __builtin_prefetch(&loc_[std::size_t(id)]);
     }
-    if (i + kPointAhead < points.size()) {
-      const std::int32_t id = ahead_id(i + kPointAhead);
+    if (c + kPointAhead < contenders.size()) {
+      const std::int32_t id = ahead_id(c + kPointAhead);
       if (id != kNone) {
         const Handle h = loc_[std::size_t(id)];
         const Bucket& b = buckets_[std::size_t(h) / kBucket];
@@ -904,22 +940,20 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
         __builtin_prefetch(&b.x[s]);
         __builtin_prefetch(&b.y[s]);
         __builtin_prefetch(&b.z[s]);
+        __builtin_prefetch(&b.count);
       }
     }
+    const std::size_t i = contenders[c];
     const Eigen::Vector3f& p = points[i];
-    if (!is_finite(p)) {
-      ++stats_.rejected_nonfinite;
-      continue;
-    }
-    const double d2 = squared_distance_to_centre(p, cells[i], voxel);
-    std::int32_t* entry = voxels_.find(keys[i]);
+    const double d2 = dist2[i];
+    VoxelTable::Entry* entry = voxels_.find(keys[i]);
     if (entry == nullptr) {  // a new voxel
       voxels_.assign(keys[i], queue(p, d2, true));
       ++added;
       continue;
     }
-    if (*entry <= kQueued) {
-      const std::size_t j = std::size_t(kQueued - *entry);
+    if (entry->value <= kQueued) {
+      const std::size_t j = std::size_t(kQueued - entry->value);
       if (d2 < add_d2[j]) {
         if (!add_from_batch[j]) ++added;
         adds[j] = p;
@@ -928,19 +962,20 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    if (*entry == kMulti) {  // maybe several points (from build() or a raw insert): search
+    const VoxelKey cell = voxel_of(p, voxel);
+    if (entry->value == kMulti) {  // maybe several points (from build() or a raw insert): search
       const std::size_t before = adds.size();
-      const bool won = settle_voxel(cells[i], p, d2, adds, in_voxel, erased);
+      const bool won = settle_voxel(cell, p, d2, adds, in_voxel, erased);
       if (won) ++added;
       if (adds.size() > before) {  // the voxel's points are gone; one is queued
         const Eigen::Vector3f q = adds.back();
         adds.pop_back();
-        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cells[i], voxel), won));
+        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cell, voxel), won));
       }
       continue;
     }
-    const Handle h = loc_[std::size_t(*entry)];
-    if (!(d2 < squared_distance_to_centre(point_at(h), cells[i], voxel))) continue;
+    const Handle h = loc_[std::size_t(entry->value)];
+    if (!(d2 < squared_distance_to_centre(point_at(h), cell, voxel))) continue;
     Bucket& bucket = buckets_[std::size_t(h) / kBucket];
     const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
     if ((bucket.replaced & bit) == 0) {
@@ -950,9 +985,10 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     }
     if (in_cell(bucket.owner, p)) {
       replace_point(h, p);
+      entry->hint = hint_of(d2);
     } else {
       delete_handle(h);
-      *entry = queue(p, d2, true);
+      entry->value = queue(p, d2, true);
       ++erased;
     }
   }
@@ -1341,11 +1377,14 @@ void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
     invalidate_voxels();
     return;
   }
-  std::int32_t* entry = voxels_.find(key);
+  const float hint = hint_of(squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
+                                                        params_.downsample_voxel));
+  VoxelTable::Entry* entry = voxels_.find(key);
   if (entry == nullptr) {
-    voxels_.assign(key, id);
-  } else if (*entry != kMulti) {
-    *entry = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
+    voxels_.assign(key, id, hint);
+  } else if (entry->value != kMulti) {
+    entry->value = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
+    entry->hint = hint;
   }
 }
 
@@ -1354,8 +1393,8 @@ void IkdTree::unindex_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
   if (!voxel_key(point_at(h), key)) return;
-  const std::int32_t* entry = voxels_.find(key);
-  if (entry != nullptr && *entry == id_at(h)) voxels_.erase(key);
+  const VoxelTable::Entry* entry = voxels_.find(key);
+  if (entry != nullptr && entry->value == id_at(h)) voxels_.erase(key);
 }
 
 /// A valid point is being deleted: its index entry and id go (the slot keeps a stale
@@ -1399,10 +1438,13 @@ bool IkdTree::reindex_all() {
         voxels_.clear();
         return false;
       }
-      if (std::int32_t* entry = voxels_.find(key)) {
-        *entry = kMulti;
+      if (VoxelTable::Entry* entry = voxels_.find(key)) {
+        entry->value = kMulti;
       } else {
-        voxels_.assign(key, slot_id_[b * kBucket + s]);
+        const Eigen::Vector3f p = buckets_[b].point(s);
+        const double d2 = squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
+                                                     params_.downsample_voxel);
+        voxels_.assign(key, slot_id_[b * kBucket + s], hint_of(d2));
       }
     }
   }
@@ -1422,73 +1464,67 @@ std::size_t mix(std::uint64_t x) {
 }  // namespace
 
 std::size_t IkdTree::VoxelTable::slot_of(std::uint64_t key) const {
-  return mix(key) & (keys_.size() - 1);
+  return mix(key) & (slots_.size() - 1);
 }
 
 void IkdTree::VoxelTable::prefetch(std::uint64_t key) const {
-  if (keys_.empty()) return;
-  const std::size_t i = slot_of(key);
-  __builtin_prefetch(&keys_[i]);
-  __builtin_prefetch(&values_[i]);
+  if (!slots_.empty()) __builtin_prefetch(&slots_[slot_of(key)]);
 }
 
-std::int32_t* IkdTree::VoxelTable::find(std::uint64_t key) {
-  if (keys_.empty()) return nullptr;
-  const std::size_t mask = keys_.size() - 1;
+IkdTree::VoxelTable::Entry* IkdTree::VoxelTable::find(std::uint64_t key) {
+  if (slots_.empty()) return nullptr;
+  const std::size_t mask = slots_.size() - 1;
   for (std::size_t i = slot_of(key);; i = (i + 1) & mask) {
-    if (keys_[i] == key) return &values_[i];
-    if (keys_[i] == kEmpty) return nullptr;
+    if (slots_[i].key == key) return &slots_[i];
+    if (slots_[i].key == kEmpty) return nullptr;
   }
 }
 
-void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value) {
-  if (2 * (count_ + 1) > keys_.size()) grow();
-  const std::size_t mask = keys_.size() - 1;
+void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value, float hint) {
+  if (2 * (count_ + 1) > slots_.size()) grow();
+  const std::size_t mask = slots_.size() - 1;
   std::size_t i = slot_of(key);
-  while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
-  if (keys_[i] == kEmpty) {
-    keys_[i] = key;
+  while (slots_[i].key != kEmpty && slots_[i].key != key) i = (i + 1) & mask;
+  if (slots_[i].key == kEmpty) {
+    slots_[i].key = key;
     ++count_;
   }
-  values_[i] = value;
+  slots_[i].value = value;
+  slots_[i].hint = hint;
 }
 
 /// Linear-probing delete by backward shift: no tombstones, so look-ups stay short.
 void IkdTree::VoxelTable::erase(std::uint64_t key) {
-  if (keys_.empty()) return;
-  const std::size_t mask = keys_.size() - 1;
+  if (slots_.empty()) return;
+  const std::size_t mask = slots_.size() - 1;
   std::size_t i = slot_of(key);
-  while (keys_[i] != key) {
-    if (keys_[i] == kEmpty) return;
+  while (slots_[i].key != key) {
+    if (slots_[i].key == kEmpty) return;
     i = (i + 1) & mask;
   }
-  for (std::size_t j = (i + 1) & mask; keys_[j] != kEmpty; j = (j + 1) & mask) {
-    const std::size_t home = slot_of(keys_[j]);
+  for (std::size_t j = (i + 1) & mask; slots_[j].key != kEmpty; j = (j + 1) & mask) {
+    const std::size_t home = slot_of(slots_[j].key);
     // The entry at j may move to the hole at i unless its home lies cyclically in (i, j].
     const bool stays = i < j ? (home > i && home <= j) : (home > i || home <= j);
     if (stays) continue;
-    keys_[i] = keys_[j];
-    values_[i] = values_[j];
+    slots_[i] = slots_[j];
     i = j;
   }
-  keys_[i] = kEmpty;
+  slots_[i].key = kEmpty;
   --count_;
 }
 
 void IkdTree::VoxelTable::clear() {
-  std::fill(keys_.begin(), keys_.end(), kEmpty);
+  std::fill(slots_.begin(), slots_.end(), Entry{});
   count_ = 0;
 }
 
 void IkdTree::VoxelTable::grow() {
-  std::vector<std::uint64_t> old_keys = std::move(keys_);
-  std::vector<std::int32_t> old_values = std::move(values_);
-  const std::size_t capacity = std::max<std::size_t>(64, 2 * old_keys.size());
-  keys_.assign(capacity, kEmpty);
-  values_.assign(capacity, kNone);
+  std::vector<Entry> old = std::move(slots_);
+  slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Entry{});
   count_ = 0;
-  for (std::size_t i = 0; i < old_keys.size(); ++i)
-    if (old_keys[i] != kEmpty) assign(old_keys[i], old_values[i]);
+  for (const Entry& e : old)
+    if (e.key != kEmpty) assign(e.key, e.value, e.hint);
 }
 
 // ---------------------------------------------------------------- queries

@@ -31,6 +31,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -192,15 +193,24 @@ class IkdTree {
   };
 
   /// Open-addressing hash map, packed voxel key -> point id (linear probing,
-  /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
-  /// valid point; an entry i means point id i is the voxel's only valid point; kMulti
-  /// means any number (a box search decides).
+  /// backward-shift deletion), one 16-byte entry per slot so a look-up reads one cache
+  /// line. While `voxels_valid_`: a voxel without entry holds no valid point; an entry
+  /// with value i >= 0 means point id i is the voxel's only valid point, and its `hint`
+  /// is a float at least that point's squared distance to the voxel centre (+inf:
+  /// unknown), so a candidate at least that far loses without a look at the point;
+  /// kMulti means any number (a box search decides).
   class VoxelTable {
    public:
     static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-    std::int32_t* find(std::uint64_t key);
+    struct Entry {
+      std::uint64_t key = kEmpty;
+      std::int32_t value = kNone;
+      float hint = std::numeric_limits<float>::infinity();  // m^2, see above
+    };
+    Entry* find(std::uint64_t key);
     void prefetch(std::uint64_t key) const;
-    void assign(std::uint64_t key, std::int32_t value);
+    void assign(std::uint64_t key, std::int32_t value,
+                float hint = std::numeric_limits<float>::infinity());
     void erase(std::uint64_t key);
     void clear();
     std::size_t size() const { return count_; }
@@ -208,8 +218,7 @@ class IkdTree {
    private:
     std::size_t slot_of(std::uint64_t key) const;
     void grow();
-    std::vector<std::uint64_t> keys_;
-    std::vector<std::int32_t> values_;
+    std::vector<Entry> slots_;
     std::size_t count_ = 0;
   };
 
