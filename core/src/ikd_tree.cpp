@@ -51,6 +51,13 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// The incremental cell distance is a float sum with rounding: a cell is pruned only
 /// when its bound exceeds the admission distance by this factor, never on a tie.
 constexpr float kBoundSlack = 1.f + 1e-5f;
+/// A build moves a split from the median to a voxel face only if the larger half
+/// stays within this fraction of the way from an even split to the balance criterion.
+constexpr double kFaceSplitSlack = 1.0;
+/// Builds place a split by a histogram of voxel slabs from this many points up, in at
+/// most kSlabs slabs.
+constexpr std::size_t kHistogramSplitMin = 64;
+constexpr std::size_t kSlabs = 256;
 
 bool is_finite(const Eigen::Vector3f& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -232,8 +239,8 @@ std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
 /// a whole (insert_batch_rec), split by each plane on the way.
 void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
   if (points.empty()) return;
-  std::vector<Item> batch;
-  batch.reserve(points.size());
+  std::vector<Item>& batch = scratch_.batch;
+  batch.clear();
   for (const auto& p : points) {
     batch.push_back({p, new_id(kNone)});
     index_point(p, batch.back().id);
@@ -252,10 +259,11 @@ void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats_.rebuild_seconds += dt;
     if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
-    return;
+  } else {
+    set_root(insert_batch_rec(root_, batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
+                              Eigen::Vector3f::Constant(kInf)));
   }
-  set_root(insert_batch_rec(root_, batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
-                            Eigen::Vector3f::Constant(kInf)));
+  batch.clear();
 }
 
 /// Inserts pts[lo, hi) below idx (whose cell is [cell_min, cell_max]) in one descent:
@@ -473,6 +481,8 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
   Bucket& bucket = buckets_[std::size_t(b)];
   bucket = Bucket{};
   bucket.owner = idx;
+  bucket.cell_min = cell_min;
+  bucket.cell_max = cell_max;
   // Unused slots hold +inf: the kNN scan may compute their (infinite) distance.
   bucket.x.fill(kInf);
   bucket.y.fill(kInf);
@@ -537,12 +547,8 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   }
   int axis;
   (mx - mn).maxCoeff(&axis);
-  const std::size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
-                   pts.begin() + std::ptrdiff_t(hi),
-                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
-  // [lo, mid) <= split <= [mid, hi) on the axis.
-  const float split = pts[mid].p[axis];
+  float split;
+  const std::size_t mid = split_items(pts, lo, hi, axis, mn[axis], mx[axis], split);
   const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
@@ -557,6 +563,103 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   set_child(idx, false, right);
   pull_up(idx);
   return idx;
+}
+
+/// Splits pts[lo, hi) on `axis` (their extent there: [axis_min, axis_max]) for a
+/// build: returns mid with [lo, mid) <= split <= [mid, hi). With downsampling the
+/// plane goes on a voxel face near the median: with every plane on a voxel face, a
+/// voxel lies in one leaf's cell, so a downsampled insert replaces its point in place
+/// instead of deleting it and inserting the new one. Larger sets take the face from a
+/// histogram of slabs (voxel faces apart, or a power of two of them, kSlabs at most)
+/// and one branch-free partition; smaller ones (or a histogram face that leaves the
+/// halves too uneven) the nearer face of the median's voxel. A split stays at the
+/// median itself unless the larger half keeps within kFaceSplitSlack of the way from
+/// an even split to the balance criterion. (A face is rounded to float; a point within
+/// rounding of it may fall on the other side, which costs only that speed-up.)
+std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
+                                 float axis_min, float axis_max, float& split) const {
+  const auto at = [&](std::size_t i) { return pts.begin() + std::ptrdiff_t(i); };
+  const std::size_t n = hi - lo;
+  const double voxel = params_.downsample_voxel;
+  const double limit = double(n) * (0.5 + kFaceSplitSlack * (params_.alpha_balance - 0.5));
+  const auto balanced = [&](std::size_t mid) {
+    const std::size_t left = mid - lo;
+    return left > 0 && left < n && double(std::max(left, n - left)) <= limit;
+  };
+  if (voxel > 0.0 && n >= kHistogramSplitMin) {
+    double width = voxel;
+    const double extent = double(axis_max) - double(axis_min);
+    while (extent >= width * double(kSlabs - 1)) width *= 2.0;
+    const double base = std::floor(double(axis_min) / width) * width;  // a voxel face
+    const std::size_t slabs = std::min(kSlabs, std::size_t((double(axis_max) - base) / width) + 2);
+    // Four interleaved histograms: neighbouring points often share a slab, and one
+    // counter would make each increment wait for the previous one.
+    std::array<std::array<std::uint32_t, kSlabs>, 4> counts;
+    for (auto& c : counts) std::fill_n(c.begin(), slabs, 0u);
+    const float origin = float(base), inv = float(1.0 / width);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const float t = (pts[i].p[axis] - origin) * inv;
+      ++counts[i & 3][std::size_t(std::clamp(t, 0.f, float(slabs - 1)))];
+    }
+    std::array<std::uint32_t, kSlabs> count;
+    for (std::size_t j = 0; j < slabs; ++j)
+      count[j] = counts[0][j] + counts[1][j] + counts[2][j] + counts[3][j];
+    // The face f (between slabs f - 1 and f) with the count below it nearest n / 2.
+    std::size_t below = 0, face = 0, best_below = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 1; f < slabs; ++f) {
+      below += count[f - 1];
+      const double off = std::abs(double(below) - 0.5 * double(n));
+      if (off < best) {
+        best = off;
+        face = f;
+        best_below = below;
+      }
+      if (below >= n / 2) break;  // later faces are only farther
+    }
+    const float plane = float(base + double(face) * width);
+    if (balanced(lo + best_below)) {
+      // Branch-free partition in place: [lo, l) below the plane, [l, i) not.
+      std::size_t l = lo;
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Item it = pts[i];
+        pts[i] = pts[l];
+        pts[l] = it;
+        l += std::size_t(it.p[axis] < plane);
+      }
+      if (balanced(l)) {  // (float rounding may move a point across the face)
+        split = plane;
+        return l;
+      }
+    }
+  }
+  const std::size_t median = lo + n / 2;
+  std::nth_element(at(lo), at(median), at(hi),
+                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
+  const float m = pts[median].p[axis];  // [lo, median) <= m <= [median, hi)
+  split = m;
+  if (!(voxel > 0.0)) return median;
+  const std::int64_t k = floor_index(double(m) / voxel);
+  const float lower = float(double(k) * voxel), upper = float(double(k + 1) * voxel);
+  const bool lower_first = m - lower <= upper - m;
+  for (const bool try_lower : {lower_first, !lower_first}) {
+    std::size_t mid;
+    if (try_lower) {  // [lo, median)'s points at or above the face go right
+      if (!(lower <= m)) continue;
+      mid = std::size_t(
+          std::partition(at(lo), at(median), [&](const Item& it) { return it.p[axis] < lower; }) -
+          pts.begin());
+    } else {  // [median, hi)'s points below the face go left
+      if (!(upper > m)) continue;
+      mid = std::size_t(
+          std::partition(at(median), at(hi), [&](const Item& it) { return it.p[axis] < upper; }) -
+          pts.begin());
+    }
+    if (!balanced(mid)) continue;  // the partition stayed within its half: still valid
+    split = try_lower ? lower : upper;
+    return mid;
+  }
+  return median;
 }
 
 void IkdTree::set_root(std::int32_t idx) {
@@ -604,13 +707,14 @@ void IkdTree::free_subtree(std::int32_t idx) {
 std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t slots = meta_[idx].size;
-  std::vector<Item> pts;
-  pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
+  std::vector<Item>& pts = scratch_.rebuild;
+  pts.clear();
   collect_items(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
   const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
+  pts.clear();
   if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
   ++stats_.rebuilds;
   stats_.rebuilt_nodes += slots;
@@ -878,8 +982,10 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
   const double voxel = params_.downsample_voxel;
   constexpr std::int32_t kQueued = kMulti - 1;         // entry kQueued - j: queued point j
   constexpr std::uint64_t kSkip = VoxelTable::kEmpty;  // a non-finite point's key
-  std::vector<std::uint64_t> keys(points.size(), kSkip);
-  std::vector<double> dist2(points.size(), 0.0);  // to the voxel centre
+  std::vector<std::uint64_t>& keys = scratch_.keys;
+  std::vector<double>& dist2 = scratch_.dist2;  // to the voxel centre
+  keys.assign(points.size(), kSkip);
+  dist2.assign(points.size(), 0.0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) continue;
     const VoxelKey cell = voxel_of(points[i], voxel);
@@ -892,8 +998,9 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
 
   // The filter against the state before the batch: one table line per point, loaded
   // kSlotAhead points ahead.
-  constexpr std::size_t kSlotAhead = 16;
-  std::vector<std::uint32_t> contenders;
+  constexpr std::size_t kSlotAhead = 32;
+  std::vector<Contender>& contenders = scratch_.contenders;
+  contenders.clear();
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i + kSlotAhead < points.size() && keys[i + kSlotAhead] != kSkip)
       voxels_.prefetch(keys[i + kSlotAhead]);
@@ -902,30 +1009,36 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       continue;
     }
     const VoxelTable::Entry* e = voxels_.find(keys[i]);
-    if (e != nullptr && e->value >= 0 && dist2[i] >= double(e->hint)) continue;
-    contenders.push_back(std::uint32_t(i));
+    if (e == nullptr) {
+      contenders.push_back({std::uint32_t(i), kNone});
+    } else if (e->value < 0 || dist2[i] < double(e->hint)) {
+      contenders.push_back({std::uint32_t(i), e->value});
+    }
   }
 
   std::size_t added = 0;
   std::size_t erased = 0;
-  std::vector<Eigen::Vector3f> adds, in_voxel;
-  std::vector<double> add_d2;
-  std::vector<bool> add_from_batch;
-  std::vector<Handle> replaced;  // slots whose point already came from this batch
+  std::vector<Eigen::Vector3f>& adds = scratch_.adds;
+  std::vector<Eigen::Vector3f>& in_voxel = scratch_.in_voxel;
+  std::vector<double>& add_d2 = scratch_.add_d2;
+  std::vector<bool>& add_from_batch = scratch_.add_from_batch;
+  std::vector<Handle>& replaced = scratch_.replaced;  // slots whose point came from this batch
+  adds.clear();
+  add_d2.clear();
+  add_from_batch.clear();
+  replaced.clear();
   const auto queue = [&](const Eigen::Vector3f& p, double d2, bool from_batch) {
     adds.push_back(p);
     add_d2.push_back(d2);
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
-  // A contender's look-up is a chain of random accesses (table entry -> the id's
-  // location -> the slot's coordinates): the location is loaded kLocAhead contenders
-  // ahead and the coordinate lines kPointAhead ahead (hints only, never a result).
-  constexpr std::size_t kLocAhead = 8, kPointAhead = 4;
-  const auto ahead_id = [&](std::size_t c) {
-    const VoxelTable::Entry* e = voxels_.find(keys[contenders[c]]);
-    return e != nullptr && e->value >= 0 ? e->value : kNone;
-  };
+  // A contender's look-up is a chain of random accesses (the id's location -> the
+  // slot's coordinates and its bucket's counts and cell -> the leaf's Meta): with the
+  // id the filter saw, the location is loaded kLocAhead contenders ahead, the bucket's
+  // lines kPointAhead ahead, the Meta kLeafAhead ahead (hints only, never a result).
+  constexpr std::size_t kLocAhead = 8, kPointAhead = 4, kLeafAhead = 2;
+  const auto ahead_id = [&](std::size_t c) { return std::max(contenders[c].id, kNone); };
   for (std::size_t c = 0; c < contenders.size(); ++c) {
     if (c + kLocAhead < contenders.size()) {
       const std::int32_t id = ahead_id(c + kLocAhead);
@@ -943,7 +1056,13 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
         __builtin_prefetch(&b.count);
       }
     }
-    const std::size_t i = contenders[c];
+    if (c + kLeafAhead < contenders.size()) {  // the leaf's box, widened by a replacement
+      const std::int32_t id = ahead_id(c + kLeafAhead);
+      if (id != kNone)
+        __builtin_prefetch(
+            &meta_[std::size_t(buckets_[std::size_t(loc_[std::size_t(id)]) / kBucket].owner)]);
+    }
+    const std::size_t i = contenders[c].index;
     const Eigen::Vector3f& p = points[i];
     const double d2 = dist2[i];
     VoxelTable::Entry* entry = voxels_.find(keys[i]);
@@ -983,7 +1102,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       bucket.replaced |= bit;
       replaced.push_back(h);
     }
-    if (in_cell(bucket.owner, p)) {
+    if (bucket.in_cell(p)) {
       replace_point(h, p);
       entry->hint = hint_of(d2);
     } else {
@@ -998,12 +1117,16 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     set_root(rebalance(root_, changed));
   }
   add_batch(adds);  // index_point() replaces the kQueued entries by the new ids
+  // Emptied (the capacity stays), so a copy of the tree copies none of it.
+  keys.clear();
+  dist2.clear();
+  contenders.clear();
+  adds.clear();
+  in_voxel.clear();
+  add_d2.clear();
+  add_from_batch.clear();
+  replaced.clear();
   return added;
-}
-
-bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
-  const Meta& m = meta_[idx];
-  return (p.array() >= m.cell_min.array()).all() && (p.array() <= m.cell_max.array()).all();
 }
 
 Eigen::Vector3f IkdTree::point_at(Handle h) const {
@@ -1164,12 +1287,8 @@ void IkdTree::run_task(const BuildTask& t) {
     }
     int axis;
     (mx - mn).maxCoeff(&axis);
-    const std::size_t mid = t.lo + (t.hi - t.lo) / 2;
-    const auto first = items.begin();
-    std::nth_element(first + std::ptrdiff_t(t.lo), first + std::ptrdiff_t(mid),
-                     first + std::ptrdiff_t(t.hi),
-                     [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
-    const float split = items[mid].p[axis];
+    float split;
+    const std::size_t mid = split_items(items, t.lo, t.hi, axis, mn[axis], mx[axis], split);
     idx = new_node();
     nodes_[idx].axis = std::uint8_t(axis);
     nodes_[idx].split = split;
@@ -1213,7 +1332,7 @@ void IkdTree::replay(std::size_t begin, std::size_t end) {
     flush();
     const Handle h = pending_.loc[std::size_t(e.id)];
     Bucket& b = buckets_[std::size_t(h) / kBucket];
-    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
+    if (e.kind == LogKind::kReplace && b.in_cell(e.p)) {
       b.set(std::uint32_t(h) % kBucket, e.p);
       for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
         meta_[n].box_min = meta_[n].box_min.cwiseMin(e.p);
@@ -1377,15 +1496,13 @@ void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
     invalidate_voxels();
     return;
   }
-  const float hint = hint_of(squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
-                                                        params_.downsample_voxel));
-  VoxelTable::Entry* entry = voxels_.find(key);
-  if (entry == nullptr) {
-    voxels_.assign(key, id, hint);
-  } else if (entry->value != kMulti) {
-    entry->value = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
-    entry->hint = hint;
-  }
+  bool fresh;
+  VoxelTable::Entry& entry = voxels_.insert(key, fresh);
+  if (entry.value == kMulti) return;
+  // New, or a placeholder of a raw insert, or a queued point of a downsampled one.
+  entry.value = id;
+  entry.hint = hint_of(squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
+                                                  params_.downsample_voxel));
 }
 
 /// Drops the entry of a valid point that is being deleted (a kMulti entry stays).
@@ -1426,28 +1543,49 @@ void IkdTree::invalidate_voxels() {
   voxels_.clear();
 }
 
-/// Indexes every point after build() (all buckets live, no slot deleted); false
-/// (index cleared) if a point lies beyond the packed key range.
+/// Indexes every valid point (after build()); false (index cleared) if a point lies
+/// beyond the packed key range.
 bool IkdTree::reindex_all() {
   voxels_.clear();
-  if (params_.downsample_voxel <= 0.0) return false;
-  for (std::size_t b = 0; b < buckets_.size(); ++b) {
-    for (std::uint32_t s = 0; s < buckets_[b].count; ++s) {
-      std::uint64_t key;
-      if (!voxel_key(buckets_[b].point(s), key)) {
-        voxels_.clear();
-        return false;
-      }
-      if (VoxelTable::Entry* entry = voxels_.find(key)) {
-        entry->value = kMulti;
-      } else {
-        const Eigen::Vector3f p = buckets_[b].point(s);
-        const double d2 = squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
-                                                     params_.downsample_voxel);
-        voxels_.assign(key, slot_id_[b * kBucket + s], hint_of(d2));
-      }
+  const double voxel = params_.downsample_voxel;
+  if (voxel <= 0.0) return false;
+  voxels_.reserve(size());
+  // Keys first, then the table entries, each loaded kAhead points ahead.
+  std::vector<std::uint64_t>& keys = scratch_.keys;
+  std::vector<double>& dist2 = scratch_.dist2;
+  std::vector<Item>& items = scratch_.rebuild;
+  keys.clear();
+  dist2.clear();
+  items.clear();
+  collect_items(root_, items);
+  for (const Item& it : items) {
+    const VoxelKey cell = voxel_of(it.p, voxel);
+    std::uint64_t key;
+    if (!pack_voxel(cell, key)) {
+      voxels_.clear();
+      keys.clear();
+      dist2.clear();
+      items.clear();
+      return false;
+    }
+    keys.push_back(key);
+    dist2.push_back(squared_distance_to_centre(it.p, cell, voxel));
+  }
+  constexpr std::size_t kAhead = 16;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i + kAhead < items.size()) voxels_.prefetch(keys[i + kAhead]);
+    bool fresh;
+    VoxelTable::Entry& entry = voxels_.insert(keys[i], fresh);
+    if (fresh) {
+      entry.value = items[i].id;
+      entry.hint = hint_of(dist2[i]);
+    } else {
+      entry.value = kMulti;
     }
   }
+  keys.clear();
+  dist2.clear();
+  items.clear();
   return true;
 }
 
@@ -1480,17 +1618,28 @@ IkdTree::VoxelTable::Entry* IkdTree::VoxelTable::find(std::uint64_t key) {
   }
 }
 
-void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value, float hint) {
-  if (2 * (count_ + 1) > slots_.size()) grow();
+IkdTree::VoxelTable::Entry& IkdTree::VoxelTable::insert(std::uint64_t key, bool& fresh) {
+  if (2 * (count_ + 1) > slots_.size()) grow(2 * (count_ + 1));
   const std::size_t mask = slots_.size() - 1;
   std::size_t i = slot_of(key);
   while (slots_[i].key != kEmpty && slots_[i].key != key) i = (i + 1) & mask;
-  if (slots_[i].key == kEmpty) {
-    slots_[i].key = key;
+  fresh = slots_[i].key == kEmpty;
+  if (fresh) {
+    slots_[i] = Entry{key, kNone, std::numeric_limits<float>::infinity()};
     ++count_;
   }
-  slots_[i].value = value;
-  slots_[i].hint = hint;
+  return slots_[i];
+}
+
+void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value, float hint) {
+  bool fresh;
+  Entry& e = insert(key, fresh);
+  e.value = value;
+  e.hint = hint;
+}
+
+void IkdTree::VoxelTable::reserve(std::size_t count) {
+  if (2 * count > slots_.size()) grow(2 * count);
 }
 
 /// Linear-probing delete by backward shift: no tombstones, so look-ups stay short.
@@ -1519,9 +1668,12 @@ void IkdTree::VoxelTable::clear() {
   count_ = 0;
 }
 
-void IkdTree::VoxelTable::grow() {
+/// Rehashes into a capacity of at least `slots` (a power of two, at least twice the old).
+void IkdTree::VoxelTable::grow(std::size_t slots) {
   std::vector<Entry> old = std::move(slots_);
-  slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Entry{});
+  std::size_t capacity = std::max<std::size_t>(64, 2 * old.size());
+  while (capacity < slots) capacity *= 2;
+  slots_.assign(capacity, Entry{});
   count_ = 0;
   for (const Entry& e : old)
     if (e.key != kEmpty) assign(e.key, e.value, e.hint);

@@ -163,7 +163,13 @@ class IkdTree {
     std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
     std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
     std::int32_t owner = kNone;  // the leaf node
+    // A copy of the owner's cell (Meta::cell_*, fixed for a node's life), on the line
+    // of the counts, so an in-place replacement checks it without loading the Meta.
+    Eigen::Vector3f cell_min = Eigen::Vector3f::Zero(), cell_max = Eigen::Vector3f::Zero();
     Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
+    bool in_cell(const Eigen::Vector3f& p) const {
+      return (p.array() >= cell_min.array()).all() && (p.array() <= cell_max.array()).all();
+    }
     void set(std::uint32_t s, const Eigen::Vector3f& p) {
       x[s] = p.x();
       y[s] = p.y();
@@ -208,16 +214,19 @@ class IkdTree {
       float hint = std::numeric_limits<float>::infinity();  // m^2, see above
     };
     Entry* find(std::uint64_t key);
+    /// The key's entry, added (value kNone, hint +inf; `fresh` set) if it had none.
+    Entry& insert(std::uint64_t key, bool& fresh);
     void prefetch(std::uint64_t key) const;
     void assign(std::uint64_t key, std::int32_t value,
                 float hint = std::numeric_limits<float>::infinity());
+    void reserve(std::size_t count);  ///< room for `count` entries without a rehash
     void erase(std::uint64_t key);
     void clear();
     std::size_t size() const { return count_; }
 
    private:
     std::size_t slot_of(std::uint64_t key) const;
-    void grow();
+    void grow(std::size_t slots);
     std::vector<Entry> slots_;
     std::size_t count_ = 0;
   };
@@ -233,6 +242,8 @@ class IkdTree {
   std::int32_t new_id(Handle h);
   std::int32_t build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
                          const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
+  std::size_t split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
+                          float axis_min, float axis_max, float& split) const;
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_items(std::int32_t idx, std::vector<Item>& out) const;
@@ -262,7 +273,6 @@ class IkdTree {
                     std::size_t& erased);
   void delete_handle(Handle h);
   void replace_point(Handle h, const Eigen::Vector3f& p);
-  bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
   Eigen::Vector3f point_at(Handle h) const;
   void sync_live(const Bucket& b) { nodes_[b.owner].right = std::int32_t(b.live_mask()); }
   std::int32_t id_at(Handle h) const;
@@ -332,7 +342,26 @@ class IkdTree {
   int depth_rec(std::int32_t idx) const;
   void check_rec(std::int32_t idx, std::string& err) const;
 
+  struct Contender {
+    std::uint32_t index;  // in the batch
+    std::int32_t id;      // the voxel index's entry before the batch (kNone: no entry)
+  };
+  /// Buffers of one update, kept between calls so a batch neither allocates nor
+  /// faults in fresh pages; empty between calls (only their capacity stays).
+  struct Scratch {
+    std::vector<std::uint64_t> keys;    // the batch's packed voxel keys
+    std::vector<double> dist2;          // m^2, each point's distance to its voxel centre
+    std::vector<Contender> contenders;  // points that may win their voxel
+    std::vector<Eigen::Vector3f> adds, in_voxel;
+    std::vector<double> add_d2;
+    std::vector<bool> add_from_batch;
+    std::vector<Handle> replaced;
+    std::vector<Item> batch;    // add_batch()
+    std::vector<Item> rebuild;  // rebuild()
+  };
+
   IkdTreeParams params_;
+  Scratch scratch_;
   std::vector<Node> nodes_;  // indexed like meta_
   std::vector<Meta> meta_;
   std::vector<std::int32_t> free_;  // unused node indices
