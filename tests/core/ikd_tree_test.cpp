@@ -740,6 +740,128 @@ TEST(IkdTreeDownsamplingEdges, PointsBeyondTheVoxelIndexRangeStillDownsample) {
   }
 }
 
+/// The voxel index keeps, per voxel, a float upper bound of its point's squared
+/// distance to the centre and drops candidates at least that far without reading the
+/// point. Near-ties (distances a float ulp apart or equal in float but not in double)
+/// must still be decided exactly: strictly nearer wins, equal or farther loses.
+TEST(IkdTreeDownsamplingEdges, NearTiesAreDecidedExactlyNotByTheIndexHint) {
+  IkdTreeParams params;
+  params.downsample_voxel = 1.0;
+  IkdTree tree(params);
+  VoxelReference ref{1.0, {}};
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> off(0.05f, 0.45f);
+  std::uniform_int_distribution<int> nudge(-2, 2);
+  std::vector<Vec> first, later;
+  for (int i = 0; i < 3000; ++i) {
+    // Voxel (i % 60, i / 60, 0); the kept point at an offset d from the centre.
+    const Vec centre(0.5f + float(i % 60), 0.5f + float(i / 60), 0.5f);
+    const Vec d(off(rng), off(rng), off(rng));
+    first.push_back(centre + d);
+    // Candidates: d mirrored and permuted (the same distance, or one rounding apart),
+    // then one coordinate moved by a few ulps either way.
+    for (int c = 0; c < 3; ++c) {
+      Vec e(d[(c + 1) % 3], d[(c + 2) % 3], d[c]);
+      e[c] = -e[c];
+      float& x = e[(c + i) % 3];
+      for (int k = nudge(rng); k != 0; k += k > 0 ? -1 : 1)
+        x = std::nextafter(x, k > 0 ? 1.f : -1.f);
+      later.push_back(centre + e);
+    }
+  }
+  ASSERT_EQ(tree.insert(first), ref.insert(first));
+  std::shuffle(later.begin(), later.end(), rng);
+  for (std::size_t b = 0; b < later.size(); b += 1000) {
+    const std::vector<Vec> batch(later.begin() + std::ptrdiff_t(b),
+                                 later.begin() + std::ptrdiff_t(std::min(b + 1000, later.size())));
+    ASSERT_EQ(tree.insert(batch), ref.insert(batch)) << "batch " << b;
+    ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "batch " << b;
+  }
+  ASSERT_EQ(tree.check_invariants(), "");
+}
+
+/// build() puts its split planes on voxel faces where the balance allows it, so every
+/// voxel of a map with one point per voxel lies in one leaf's cell: revisiting the map
+/// with a nearer point in each voxel replaces every point in place (no slot is added,
+/// none deleted), and the result is exactly the reference's.
+TEST(IkdTreeSteadyStateBuilt, RevisitingABuiltMapReplacesPointsInPlace) {
+  constexpr float kVoxel = 0.2f;
+  IkdTreeParams params;
+  params.downsample_voxel = kVoxel;
+  IkdTree tree(params);
+  VoxelReference ref{kVoxel, {}};
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::vector<Vec> map, nearer;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      const Vec centre(kVoxel * (float(i) - 100.f + 0.5f), kVoxel * (float(j) - 100.f + 0.5f),
+                       0.5f * kVoxel);
+      // Kept off the voxel faces so float rounding cannot move it to a neighbour.
+      const Vec d = kVoxel * Vec(0.4f * u(rng) - 0.2f, 0.4f * u(rng) - 0.2f, 0.4f * u(rng) - 0.2f);
+      map.push_back(centre + d);
+      nearer.push_back(centre + 0.5f * d);
+    }
+  tree.build(map);
+  ref.insert(map);
+  const std::size_t slots = tree.node_count();
+  std::shuffle(nearer.begin(), nearer.end(), rng);
+  ASSERT_EQ(tree.insert(nearer), ref.insert(nearer));
+  EXPECT_EQ(tree.insert(nearer), 0u);  // the same points again: none is strictly nearer
+  EXPECT_EQ(tree.node_count(), slots);
+  EXPECT_EQ(tree.size(), map.size());
+  ASSERT_EQ(tree.check_invariants(), "");
+  ASSERT_EQ(sorted(tree.points()), sorted(ref.points()));
+  BruteForce bf{ref.points()};
+  std::vector<Neighbor> got;
+  for (int i = 0; i < 200; ++i) {
+    const Vec q(40.f * u(rng) - 20.f, 40.f * u(rng) - 20.f, 0.3f * u(rng));
+    tree.knn(q, 5, i % 2 == 0 ? 0.5f : std::numeric_limits<float>::infinity(), got);
+    expect_same_knn(got, bf.knn(q, 5, i % 2 == 0 ? 0.5f : std::numeric_limits<float>::infinity()),
+                    5, bf.pts, q);
+  }
+}
+
+/// Split planes of a build come from a histogram of voxel slabs: a cloud spread over
+/// many orders of magnitude (most slabs empty, one holding most points) or piled in
+/// one voxel must still build a balanced, exact tree.
+TEST(IkdTreeBalance, BuildsOfExtremeSpreadsStayBalancedAndExact) {
+  IkdTreeParams params;
+  params.downsample_voxel = 0.2;
+  std::mt19937 rng(43);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int kind = 0; kind < 3; ++kind) {
+    std::vector<Vec> pts;
+    for (int i = 0; i < 20000; ++i) {
+      if (kind == 0) {  // log-uniform magnitudes from 1 mm to 10^7 m, either sign
+        const float mag = std::pow(10.f, -3.f + 10.f * u(rng));
+        pts.emplace_back(u(rng) < 0.5f ? -mag : mag, 0.2f * u(rng), 0.1f * u(rng));
+      } else if (kind == 1) {  // all in one voxel
+        pts.emplace_back(0.05f + 0.1f * u(rng), 0.05f + 0.1f * u(rng), 0.05f + 0.1f * u(rng));
+      } else {  // a dense cluster and a few far points
+        pts.emplace_back(i % 100 == 0 ? Vec(1e4f * u(rng), 0.f, 0.f)
+                                      : Vec(u(rng), u(rng), 0.01f * u(rng)));
+      }
+    }
+    IkdTree tree(params);
+    tree.build(pts);
+    EXPECT_EQ(tree.size(), pts.size()) << "kind " << kind;
+    EXPECT_LE(tree.depth(), int(1.5 * log2n(tree.node_count())) + 2) << "kind " << kind;
+    ASSERT_EQ(tree.check_invariants(), "") << "kind " << kind;
+    BruteForce bf{pts};
+    std::vector<Neighbor> got;
+    std::vector<Vec> found;
+    for (int i = 0; i < 100; ++i) {
+      const Vec q = pts[std::size_t(i) * 197 % pts.size()] + Vec(0.01f, -0.02f, 0.f);
+      tree.knn(q, 4, std::numeric_limits<float>::infinity(), got);
+      expect_same_knn(got, bf.knn(q, 4, std::numeric_limits<float>::infinity()), 4, bf.pts, q);
+      const AlignedBox b{q - Vec::Constant(0.3f), q + Vec::Constant(0.3f)};
+      tree.box_search(b, found);
+      ASSERT_EQ(sorted(found), sorted(bf.box(b))) << "kind " << kind;
+    }
+  }
+}
+
 /// A batch into unmapped space next to a balanced map must keep the tree shallow
 /// (the batch descends as a whole; the tipped subtree is rebuilt once).
 TEST(IkdTreeBalance, BatchOnFreshGroundStaysBalanced) {
