@@ -174,7 +174,7 @@ void BM_Ikd_InsertSteadyState(benchmark::State& state) {
   state.counters["added_per_rotation"] = double(added) / double(state.iterations());
 }
 BENCHMARK(BM_Ikd_InsertSteadyState)
-    ->ArgsProduct({kMapSizes, {5'000, 20'000}})
+    ->ArgsProduct({kMapSizes, {5'000, 10'000, 20'000}})
     ->ArgNames({"map", "batch"})
     ->Unit(benchmark::kMillisecond);
 
@@ -214,7 +214,7 @@ void BM_Static_RebuildForBatch(benchmark::State& state) {
   state.counters["map"] = double(cloud.pts.size() - batch);
 }
 BENCHMARK(BM_Static_RebuildForBatch)
-    ->ArgsProduct({kMapSizes, {5'000, 20'000}})
+    ->ArgsProduct({kMapSizes, {5'000, 10'000, 20'000}})
     ->ArgNames({"map", "batch"})
     ->Unit(benchmark::kMillisecond);
 
@@ -439,6 +439,66 @@ BENCHMARK(BM_Ikd_MovingMap)
     ->ArgNames({"map", "incremental", "step_work"})
     ->Iterations(200)
     ->Unit(benchmark::kMillisecond);
+
+/// The odometry's use of the map: a LiDAR slice of 1000 points (a 36-degree sector of
+/// a 25 m ground disc, the sector turning 36 degrees per slice: a 10 Hz spinning LiDAR
+/// cut into 10 ms slices) inserted downsampled every 10 ms while the car drives 0.2 m
+/// (20 m/s) along x, with the Mapper's local box (100 m half side, moved when the car
+/// is 20 m from a side). About half the points fall in new voxels, so the tree grows
+/// at its front and partial rebuilds follow it. After 100 m of warm-up, reports the
+/// thread CPU time per update and per added point, and the point slots rebuilt (at
+/// once and incrementally) per added point.
+void BM_Ikd_OdometrySlices(benchmark::State& state) {
+  limo::IkdTree tree;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::vector<Vec> slice(1000);
+  Vec box_min = Vec::Zero(), box_max = Vec::Zero();
+  bool box_set = false;
+  long step = 0;
+  std::size_t added = 0;
+  std::vector<double> ms;
+  const auto update = [&](bool timed) {
+    const float car_x = 0.2f * float(step);
+    const float a0 = 0.6283185f * float(step % 10);
+    for (Vec& p : slice) {
+      const float r = kRotationRadius * std::sqrt(u(rng)), t = a0 + 0.6283185f * u(rng);
+      p = Vec(car_x + r * std::cos(t), r * std::sin(t), 0.1f * u(rng));
+    }
+    ++step;
+    const double t0 = thread_cpu_ms();
+    const Vec car(car_x, 0.f, 0.f);
+    if (!box_set || ((car - box_min).array() < 20.f).any() ||
+        ((box_max - car).array() < 20.f).any()) {
+      box_min = car - Vec::Constant(100.f);
+      box_max = car + Vec::Constant(100.f);
+      if (box_set) tree.remove_outside({box_min, box_max});
+      box_set = true;
+    }
+    const std::size_t n = tree.insert(slice);
+    if (timed) {
+      ms.push_back(thread_cpu_ms() - t0);
+      added += n;
+    }
+  };
+  for (int i = 0; i < 500; ++i) update(false);
+  const limo::IkdTreeStats before = tree.stats();
+  for (auto _ : state) update(true);
+  const limo::IkdTreeStats& after = tree.stats();
+  double total = 0.0;
+  for (double m : ms) total += m;
+  std::sort(ms.begin(), ms.end());
+  const double slots = double(after.rebuilt_nodes - before.rebuilt_nodes) +
+                       double(after.incremental_rebuilt_nodes - before.incremental_rebuilt_nodes);
+  state.counters["mean_ms"] = total / double(ms.size());
+  state.counters["p50_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["us_per_added"] = 1e3 * total / double(added);
+  state.counters["added_per_update"] = double(added) / double(ms.size());
+  state.counters["rebuilt_slots_per_added"] = slots / double(added);
+  state.counters["map"] = double(tree.size());
+}
+BENCHMARK(BM_Ikd_OdometrySlices)->Iterations(3000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1197,6 +1197,7 @@ bool IkdTree::defer_rebuild(std::int32_t idx) {
 /// Takes the snapshot of idx's valid points and plans the build of its replacement.
 void IkdTree::start_rebuild(std::int32_t idx) {
   ++stats_.started_incremental_rebuilds;
+  stats_.incremental_rebuilt_nodes += meta_[idx].size;
   pending_ = {};
   pending_.old_root = idx;
   pending_.slots = meta_[idx].size;

@@ -84,6 +84,8 @@ struct IkdTreeStats {
   std::size_t started_incremental_rebuilds = 0;     ///< rebuilds begun over several updates
   std::size_t incremental_rebuilds = 0;             ///< of those, completed (swapped in)
   std::size_t largest_incremental_rebuild = 0;      ///< points (slots), largest such subtree
+  std::size_t incremental_rebuilt_nodes = 0;        ///< point slots of the subtrees whose
+                                                    ///< incremental rebuild began
   std::size_t superseded_incremental_rebuilds = 0;  ///< dropped for a rebuild of an ancestor
   double incremental_rebuild_seconds = 0.0;         ///< s (wall), their steps (in rebuild_seconds)
 };
