@@ -1008,13 +1008,15 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       ++stats_.rejected_nonfinite;
       continue;
     }
-    const VoxelTable::Entry* e = voxels_.find(keys[i]);
+    VoxelTable::Entry* e = voxels_.find(keys[i]);
     if (e == nullptr) {
-      contenders.push_back({std::uint32_t(i), kNone});
+      contenders.push_back({std::uint32_t(i), kNone, nullptr});
     } else if (e->value < 0 || dist2[i] < double(e->hint)) {
-      contenders.push_back({std::uint32_t(i), e->value});
+      contenders.push_back({std::uint32_t(i), e->value, e});
     }
   }
+  // The filter's entry pointers stay valid until the table moves an entry.
+  const std::uint64_t table_moves = voxels_.moves();
 
   std::size_t added = 0;
   std::size_t erased = 0;
@@ -1065,7 +1067,9 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     const std::size_t i = contenders[c].index;
     const Eigen::Vector3f& p = points[i];
     const double d2 = dist2[i];
-    VoxelTable::Entry* entry = voxels_.find(keys[i]);
+    VoxelTable::Entry* entry = contenders[c].entry != nullptr && voxels_.moves() == table_moves
+                                   ? contenders[c].entry
+                                   : voxels_.find(keys[i]);
     if (entry == nullptr) {  // a new voxel
       voxels_.assign(keys[i], queue(p, d2, true));
       ++added;
@@ -1081,7 +1085,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    const VoxelKey cell = voxel_of(p, voxel);
+    const VoxelKey cell = unpack_voxel(keys[i]);
     if (entry->value == kMulti) {  // maybe several points (from build() or a raw insert): search
       const std::size_t before = adds.size();
       const bool won = settle_voxel(cell, p, d2, adds, in_voxel, erased);
@@ -1479,6 +1483,14 @@ bool IkdTree::voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const {
   return pack_voxel(voxel_of(p, params_.downsample_voxel), key);
 }
 
+IkdTree::VoxelCoords IkdTree::unpack_voxel(std::uint64_t key) {
+  constexpr std::int64_t kHalf = std::int64_t(1) << 20;
+  constexpr std::uint64_t kMask = (std::uint64_t(1) << 21) - 1;
+  VoxelCoords k;
+  for (int a = 0; a < 3; ++a) k[a] = std::int64_t((key >> (21 * a)) & kMask) - kHalf;
+  return k;
+}
+
 bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   constexpr std::int64_t kHalf = std::int64_t(1) << 20;
   key = 0;
@@ -1662,15 +1674,18 @@ void IkdTree::VoxelTable::erase(std::uint64_t key) {
   }
   slots_[i].key = kEmpty;
   --count_;
+  ++moves_;
 }
 
 void IkdTree::VoxelTable::clear() {
   std::fill(slots_.begin(), slots_.end(), Entry{});
   count_ = 0;
+  ++moves_;
 }
 
 /// Rehashes into a capacity of at least `slots` (a power of two, at least twice the old).
 void IkdTree::VoxelTable::grow(std::size_t slots) {
+  ++moves_;
   std::vector<Entry> old = std::move(slots_);
   std::size_t capacity = std::max<std::size_t>(64, 2 * old.size());
   while (capacity < slots) capacity *= 2;

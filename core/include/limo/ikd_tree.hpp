@@ -225,12 +225,16 @@ class IkdTree {
     void erase(std::uint64_t key);
     void clear();
     std::size_t size() const { return count_; }
+    /// Counts the operations that may move or drop entries (erase, grow, clear): an
+    /// Entry* stays valid while this is unchanged.
+    std::uint64_t moves() const { return moves_; }
 
    private:
     std::size_t slot_of(std::uint64_t key) const;
     void grow(std::size_t slots);
     std::vector<Entry> slots_;
     std::size_t count_ = 0;
+    std::uint64_t moves_ = 0;
   };
 
   // Region test used by the erase traversal.
@@ -282,6 +286,7 @@ class IkdTree {
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
   static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
+  static VoxelCoords unpack_voxel(std::uint64_t key);
   void index_point(const Eigen::Vector3f& p, std::int32_t id);
   void unindex_point(Handle h);
   void retire_point(Handle h, bool in_pending);
@@ -345,8 +350,9 @@ class IkdTree {
   void check_rec(std::int32_t idx, std::string& err) const;
 
   struct Contender {
-    std::uint32_t index;  // in the batch
-    std::int32_t id;      // the voxel index's entry before the batch (kNone: no entry)
+    std::uint32_t index;       // in the batch
+    std::int32_t id;           // the voxel index's entry before the batch (kNone: no entry)
+    VoxelTable::Entry* entry;  // that entry (nullptr: none), while the table moves none
   };
   /// Buffers of one update, kept between calls so a batch neither allocates nor
   /// faults in fresh pages; empty between calls (only their capacity stays).
