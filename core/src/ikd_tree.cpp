@@ -58,6 +58,9 @@ constexpr double kFaceSplitSlack = 1.0;
 /// most kSlabs slabs.
 constexpr std::size_t kHistogramSplitMin = 64;
 constexpr std::size_t kSlabs = 256;
+/// A rebuild after one-sided growth splits across the growth direction this fraction
+/// of the way from even to the balance criterion (see IkdTree::left_share).
+constexpr double kGrowthBias = 0.5;
 
 bool is_finite(const Eigen::Vector3f& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -186,7 +189,7 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   voxels_valid_ = false;  // indexed below in one pass, if the points allow it
   root_ = kNone;
   set_root(build_rec(pts, 0, pts.size(), Eigen::Vector3f::Constant(-kInf),
-                     Eigen::Vector3f::Constant(kInf)));
+                     Eigen::Vector3f::Constant(kInf), Growth{}));
   voxels_valid_ = reindex_all();
 }
 
@@ -252,7 +255,7 @@ void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
     collect_items(root_, batch);
     free_subtree(root_);
     set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
-                       Eigen::Vector3f::Constant(kInf)));
+                       Eigen::Vector3f::Constant(kInf), Growth{}));
     ++stats_.rebuilds;
     stats_.rebuilt_nodes += nodes;
     stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
@@ -275,7 +278,7 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
                                        std::size_t hi, const Eigen::Vector3f& cell_min,
                                        const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return idx;
-  if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
+  if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max, Growth{});
   const auto share = std::span<const Item>(pts).subspan(lo, hi - lo);
   if (nodes_[idx].leaf) {
     // A bucket with room takes the points; a full one is split (rebuilt with them,
@@ -284,7 +287,7 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
       append_to_leaf(idx, share);
       return idx;
     }
-    return rebuild(idx, share);
+    return rebuild(idx, share, Growth{});
   }
   push_down(idx);
   const int axis = nodes_[idx].axis;
@@ -302,7 +305,12 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
         (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
     const bool unbalanced = std::max(left_after, right_after) > params_.alpha_balance * size_after;
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if ((unbalanced || too_deleted) && !defer_rebuild(idx)) return rebuild(idx, share);
+    // A side that outgrew the other will likely go on growing (the car drives on):
+    // the rebuild leaves it the smaller share (see Growth).
+    const Growth growth =
+        unbalanced ? Growth{std::int8_t(axis), right_after > left_after} : Growth{};
+    if ((unbalanced || too_deleted) && !defer_rebuild(idx, growth))
+      return rebuild(idx, share, growth);
   }
   if (idx == pending_.old_root) log_insert(share);
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
@@ -535,7 +543,8 @@ std::int32_t IkdTree::new_id(Handle h) {
 /// Balanced build of pts[lo, hi): split at the median of the widest axis until at
 /// most kBucket points are left for a leaf.
 std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
-                                const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
+                                const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max,
+                                Growth growth) {
   if (lo >= hi) return kNone;
   if (hi - lo <= kBucket) {
     return new_leaf(std::span<const Item>(pts).subspan(lo, hi - lo), cell_min, cell_max);
@@ -548,7 +557,8 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   int axis;
   (mx - mn).maxCoeff(&axis);
   float split;
-  const std::size_t mid = split_items(pts, lo, hi, axis, mn[axis], mx[axis], split);
+  const std::size_t mid =
+      split_items(pts, lo, hi, axis, mn[axis], mx[axis], left_share(growth, axis), split);
   const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
@@ -557,8 +567,9 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   Eigen::Vector3f left_max = cell_max, right_min = cell_min;
   left_max[axis] = split;
   right_min[axis] = split;
-  const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max);
-  const std::int32_t right = build_rec(pts, mid, hi, right_min, cell_max);
+  const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max, growth.below(axis, true));
+  const std::int32_t right =
+      build_rec(pts, mid, hi, right_min, cell_max, growth.below(axis, false));
   set_child(idx, true, left);
   set_child(idx, false, right);
   pull_up(idx);
@@ -566,7 +577,8 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
 }
 
 /// Splits pts[lo, hi) on `axis` (their extent there: [axis_min, axis_max]) for a
-/// build: returns mid with [lo, mid) <= split <= [mid, hi). With downsampling the
+/// build, `share` of them to the left (near that): returns mid with [lo, mid) <=
+/// split <= [mid, hi). With downsampling the
 /// plane goes on a voxel face near the median: with every plane on a voxel face, a
 /// voxel lies in one leaf's cell, so a downsampled insert replaces its point in place
 /// instead of deleting it and inserting the new one. Larger sets take the face from a
@@ -577,7 +589,7 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
 /// an even split to the balance criterion. (A face is rounded to float; a point within
 /// rounding of it may fall on the other side, which costs only that speed-up.)
 std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
-                                 float axis_min, float axis_max, float& split) const {
+                                 float axis_min, float axis_max, double share, float& split) const {
   const auto at = [&](std::size_t i) { return pts.begin() + std::ptrdiff_t(i); };
   const std::size_t n = hi - lo;
   const double voxel = params_.downsample_voxel;
@@ -604,18 +616,20 @@ std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::si
     std::array<std::uint32_t, kSlabs> count;
     for (std::size_t j = 0; j < slabs; ++j)
       count[j] = counts[0][j] + counts[1][j] + counts[2][j] + counts[3][j];
-    // The face f (between slabs f - 1 and f) with the count below it nearest n / 2.
+    // The face f (between slabs f - 1 and f) with the count below it nearest the
+    // target.
+    const double target = share * double(n);
     std::size_t below = 0, face = 0, best_below = 0;
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t f = 1; f < slabs; ++f) {
       below += count[f - 1];
-      const double off = std::abs(double(below) - 0.5 * double(n));
+      const double off = std::abs(double(below) - target);
       if (off < best) {
         best = off;
         face = f;
         best_below = below;
       }
-      if (below >= n / 2) break;  // later faces are only farther
+      if (double(below) >= target) break;  // later faces are only farther
     }
     const float plane = float(base + double(face) * width);
     if (balanced(lo + best_below)) {
@@ -633,7 +647,8 @@ std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::si
       }
     }
   }
-  const std::size_t median = lo + n / 2;
+  const std::size_t median =
+      lo + std::clamp(std::size_t(share * double(n) + 0.5), std::size_t(1), n - 1);
   std::nth_element(at(lo), at(median), at(hi),
                    [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
   const float m = pts[median].p[axis];  // [lo, median) <= m <= [median, hi)
@@ -660,6 +675,16 @@ std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::si
     return mid;
   }
   return median;
+}
+
+/// The left share of a split on `axis` under the growth hint `g`: a split across the
+/// direction of growth leaves the growing side kGrowthBias of the way to the balance
+/// criterion less than half, so it takes more growth before the criterion rebuilds it
+/// again (paper eq. 1 holds either way).
+double IkdTree::left_share(Growth g, int axis) const {
+  if (g.axis != axis) return 0.5;
+  const double bias = kGrowthBias * (params_.alpha_balance - 0.5);
+  return g.high ? 0.5 + bias : 0.5 - bias;
 }
 
 void IkdTree::set_root(std::int32_t idx) {
@@ -704,7 +729,7 @@ void IkdTree::free_subtree(std::int32_t idx) {
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
-std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
+std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra, Growth growth) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t slots = meta_[idx].size;
   std::vector<Item>& pts = scratch_.rebuild;
@@ -713,7 +738,7 @@ std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
   pts.insert(pts.end(), extra.begin(), extra.end());
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
-  const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
+  const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max, growth);
   pts.clear();
   if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
   ++stats_.rebuilds;
@@ -744,9 +769,9 @@ bool IkdTree::needs_rebuild(std::int32_t idx) const {
 std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(idx) && !defer_rebuild(idx)) {
+  if (needs_rebuild(idx) && !defer_rebuild(idx, Growth{})) {
     changed = true;
-    return rebuild(idx, {});
+    return rebuild(idx, {}, Growth{});
   }
   if (nodes_[idx].tree_deleted || nodes_[idx].leaf) return idx;  // nothing to check below
   bool below = false;
@@ -1183,7 +1208,7 @@ void IkdTree::delete_handle(Handle h) {
 /// valid but less balanced, and is checked again by the next update passing it).
 /// The pending subtree itself is never rebuilt at once (it may have shrunk below the
 /// size meanwhile); an ancestor of it drops the pending rebuild and goes its own way.
-bool IkdTree::defer_rebuild(std::int32_t idx) {
+bool IkdTree::defer_rebuild(std::int32_t idx, Growth growth) {
   if (pending_.active()) {
     if (idx == pending_.old_root) return true;  // under way
     // An ancestor of the pending subtree: its rebuild (at once or pending) covers it.
@@ -1194,12 +1219,12 @@ bool IkdTree::defer_rebuild(std::int32_t idx) {
   }
   if (params_.incremental_rebuild_size == 0 || meta_[idx].size < params_.incremental_rebuild_size)
     return false;
-  if (!pending_.active() && !replaying_) start_rebuild(idx);
+  if (!pending_.active() && !replaying_) start_rebuild(idx, growth);
   return true;
 }
 
 /// Takes the snapshot of idx's valid points and plans the build of its replacement.
-void IkdTree::start_rebuild(std::int32_t idx) {
+void IkdTree::start_rebuild(std::int32_t idx, Growth growth) {
   ++stats_.started_incremental_rebuilds;
   stats_.incremental_rebuilt_nodes += meta_[idx].size;
   pending_ = {};
@@ -1212,7 +1237,7 @@ void IkdTree::start_rebuild(std::int32_t idx) {
   pending_.loc.assign(loc_.size(), kNone);
   if (!pending_.items.empty()) {
     pending_.tasks.push_back(
-        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false});
+        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false, growth});
   }
 }
 
@@ -1293,7 +1318,8 @@ void IkdTree::run_task(const BuildTask& t) {
     int axis;
     (mx - mn).maxCoeff(&axis);
     float split;
-    const std::size_t mid = split_items(items, t.lo, t.hi, axis, mn[axis], mx[axis], split);
+    const std::size_t mid =
+        split_items(items, t.lo, t.hi, axis, mn[axis], mx[axis], left_share(t.growth, axis), split);
     idx = new_node();
     nodes_[idx].axis = std::uint8_t(axis);
     nodes_[idx].split = split;
@@ -1307,8 +1333,10 @@ void IkdTree::run_task(const BuildTask& t) {
     Eigen::Vector3f left_max = t.cell_max, right_min = t.cell_min;
     left_max[axis] = split;
     right_min[axis] = split;
-    pending_.tasks.push_back({mid, t.hi, right_min, t.cell_max, idx, false});
-    pending_.tasks.push_back({t.lo, mid, t.cell_min, left_max, idx, true});
+    pending_.tasks.push_back(
+        {mid, t.hi, right_min, t.cell_max, idx, false, t.growth.below(axis, false)});
+    pending_.tasks.push_back(
+        {t.lo, mid, t.cell_min, left_max, idx, true, t.growth.below(axis, true)});
   }
   if (t.parent == kNone) {
     pending_.new_root = idx;

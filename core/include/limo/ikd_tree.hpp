@@ -237,6 +237,18 @@ class IkdTree {
     std::uint64_t moves_ = 0;
   };
 
+  /// Which side of a rebuilt subtree grew (the one that broke the balance criterion,
+  /// paper eq. 1): splits of the rebuild across that direction leave it the smaller
+  /// share. Handed down to the children that border the growing side.
+  struct Growth {
+    std::int8_t axis = -1;  // -1: no hint
+    bool high = false;      // toward larger coordinates on `axis`
+    /// The hint for a child of a split on `axis` (left or right of it).
+    Growth below(int split_axis, bool left) const {
+      return split_axis != axis || left != high ? *this : Growth{};
+    }
+  };
+
   // Region test used by the erase traversal.
   enum class Overlap { kNone, kAll, kSome };
 
@@ -247,14 +259,16 @@ class IkdTree {
   void append_to_leaf(std::int32_t leaf, std::span<const Item> pts);
   std::int32_t new_id(Handle h);
   std::int32_t build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
-                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
+                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max,
+                         Growth growth);
   std::size_t split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
-                          float axis_min, float axis_max, float& split) const;
+                          float axis_min, float axis_max, double share, float& split) const;
+  double left_share(Growth g, int axis) const;
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_items(std::int32_t idx, std::vector<Item>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra, Growth growth);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -304,6 +318,7 @@ class IkdTree {
     Eigen::Vector3f cell_min, cell_max;
     std::int32_t parent;
     bool left;
+    Growth growth;
   };
   struct PendingRebuild {
     std::int32_t old_root = kNone;  // the subtree being replaced (still in the tree)
@@ -319,8 +334,8 @@ class IkdTree {
     std::vector<std::int32_t> freed_ids;  // held back until the swap (see free_id())
     bool active() const { return old_root != kNone; }
   };
-  bool defer_rebuild(std::int32_t idx);
-  void start_rebuild(std::int32_t idx);
+  bool defer_rebuild(std::int32_t idx, Growth growth);
+  void start_rebuild(std::int32_t idx, Growth growth);
   void cancel_rebuild();
   void free_id(std::int32_t id);
   void advance_rebuild();
