@@ -721,6 +721,71 @@ INSTANTIATE_TEST_SUITE_P(
       return start_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
     });
 
+/// The odometry's use: slices of a 25 m ground disc inserted while the car drives on
+/// (the map grows at its front, so the rebuilds after one-sided growth leave the
+/// growing side the smaller share) and the local box that follows it. Contents match
+/// the voxel reference after every step, the criteria keep the depth near log2 n, and
+/// the queries agree with brute force at the end.
+class IkdTreeDrivingForward : public ::testing::TestWithParam<Rebuilds> {};
+
+TEST_P(IkdTreeDrivingForward, GrowthAtTheFrontStaysBalancedAndExact) {
+  constexpr float kVoxel = 0.2f;
+  IkdTreeParams params;
+  params.downsample_voxel = kVoxel;
+  IkdTree tree(with_rebuilds(params, GetParam()));
+  VoxelReference ref{kVoxel, {}};
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  AlignedBox box{Vec::Zero(), Vec::Zero()};
+  for (int step = 0; step < 400; ++step) {
+    const float car_x = 0.3f * float(step);
+    const float a0 = 0.6283185f * float(step % 10);
+    std::vector<Vec> slice(600);
+    for (Vec& p : slice) {
+      const float r = 15.f * std::sqrt(u(rng)), t = a0 + 0.6283185f * u(rng);
+      p = Vec(car_x + r * std::cos(t), r * std::sin(t), 0.1f * u(rng));
+    }
+    if (step % 50 == 0) {  // the local box moves with the car
+      box = {Vec(car_x - 30.f, -30.f, -1.f), Vec(car_x + 30.f, 30.f, 1.f)};
+      std::size_t expected = 0;
+      for (auto it = ref.cells.begin(); it != ref.cells.end();) {
+        if (!in_box(it->second, box)) {
+          it = ref.cells.erase(it);
+          ++expected;
+        } else {
+          ++it;
+        }
+      }
+      ASSERT_EQ(tree.remove_outside(box), expected) << "step " << step;
+    }
+    ASSERT_EQ(tree.insert(slice), ref.insert(slice)) << "step " << step;
+    if (step % 20 == 19) {
+      ASSERT_EQ(tree.check_invariants(), "") << "step " << step;
+      ASSERT_EQ(sorted(tree.points()), sorted(ref.points())) << "step " << step;
+      // (Not with kIncremental: its 200 points of rebuild work per update are fewer
+      // than the 600 inserted, so its rebuilds cannot keep pace and the waiting
+      // violators deepen the tree; only the contents are checked there.)
+      if (GetParam() != Rebuilds::kIncremental) {
+        EXPECT_LE(tree.depth(), int(1.5 * log2n(tree.node_count())) + 3) << "step " << step;
+      }
+    }
+  }
+  BruteForce bf{ref.points()};
+  std::vector<Neighbor> got;
+  for (int i = 0; i < 200; ++i) {
+    const Vec q(100.f + 30.f * u(rng), 30.f * u(rng) - 15.f, 0.3f * u(rng));
+    const float max_d = i % 2 == 0 ? 1.f : std::numeric_limits<float>::infinity();
+    tree.knn(q, 5, max_d, got);
+    expect_same_knn(got, bf.knn(q, 5, max_d), 5, bf.pts, q);
+  }
+  expect_incremental_used(tree, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Rebuilds, IkdTreeDrivingForward,
+                         ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
+                                           Rebuilds::kIncremental, Rebuilds::kIncrementalOneStep),
+                         [](const auto& info) { return rebuilds_name(info.param); });
+
 /// Beyond +-2^20 voxels the packed voxel index cannot hold a point; the tree falls
 /// back to the box search and must still downsample exactly.
 TEST(IkdTreeDownsamplingEdges, PointsBeyondTheVoxelIndexRangeStillDownsample) {
