@@ -2,9 +2,9 @@
 //
 // Invariants kept by every update (check_invariants() verifies most of them):
 //  * split planes: on an interior node's axis, its left subtree holds coordinates
-//    <= the node's `split` and its right subtree >= it (build splits at the median
-//    with nth_element, insert sends equal values right). Points live in leaf buckets;
-//    a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
+//    <= the node's `split` and its right subtree >= it (build splits near the median,
+//    on a voxel face where it can, see split_items(); insert sends equal values right). Points live
+//    in leaf buckets; a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
 //    ancestors' planes leave it), which lets a downsampled insert replace a point in
 //    place. kNN and box queries prune on these planes and read only `Node` and the
 //    buckets;
@@ -16,7 +16,9 @@
 //    ids are given by add_batch()/build(), freed when the point is deleted (held back
 //    while a rebuild is pending), and kept while rebuilds move the point;
 //  * the voxel index (`VoxelTable`, while `voxels_valid_`): every valid point's voxel
-//    has an entry, its id or kMulti; deletes drop entries, add_batch() sets them;
+//    has an entry, its id (with a hint >= the point's squared distance to the voxel
+//    centre) or kMulti; deletes drop entries, add_batch() sets them, an in-place
+//    replacement lowers the hint;
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every

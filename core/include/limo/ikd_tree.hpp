@@ -15,7 +15,18 @@
 //    in that leaf's cell, so a rotation over mapped ground costs O(1) per point; a
 //    point keeps its id while rebuilds move it (id -> slot table), so a rebuild never
 //    touches the hash index; a batch descends the tree as a whole, so fresh ground
-//    rebuilds each tipped subtree once.
+//    rebuilds each tipped subtree once;
+//  * an index entry (16 bytes: key, id, and a float upper bound of the point's squared
+//    distance to the voxel centre) decides most points of a revisit alone: a point no
+//    nearer than that bound cannot win (a voxel's point only gets nearer during a
+//    batch), so a first pass drops those at one cache line each; only the others read
+//    the kept point, in input order;
+//  * builds place split planes on voxel faces (from a histogram of voxel slabs, where
+//    the balance allows), so a voxel lies in one leaf's cell and a nearer point almost
+//    always replaces the kept one in place rather than by delete + insert;
+//  * a rebuild after one-sided growth (one child broke the balance criterion) splits
+//    across the growth direction 55/45, the growing side the smaller share, so a map
+//    growing at its front (the car driving on) is rebuilt less often.
 //
 // Large rebuilds (measured, BM_Ikd_MovingMap): the paper rebuilds subtrees of >= 1500
 // points in a second thread. Here a subtree of >= incremental_rebuild_size points is
