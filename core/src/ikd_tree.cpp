@@ -3,11 +3,11 @@
 // Invariants kept by every update (check_invariants() verifies most of them):
 //  * split planes: on an interior node's axis, its left subtree holds coordinates
 //    <= the node's `split` and its right subtree >= it (build splits near the median,
-//    on a voxel face where it can, see split_items(); insert sends equal values right). Points live
-//    in leaf buckets; a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
-//    ancestors' planes leave it), which lets a downsampled insert replace a point in
-//    place. kNN and box queries prune on these planes and read only `Node` and the
-//    buckets;
+//    on a voxel face where it can, see split_items(); insert sends equal values
+//    right). Points live in leaf buckets; a leaf's points lie anywhere in its cell
+//    (`Meta::cell_*`, the region the ancestors' planes leave it), which lets a
+//    downsampled insert replace a point in place. kNN and box queries prune on these
+//    planes and read only `Node` and the buckets;
 //  * `Meta` holds each subtree's size (point slots), deleted count, parent and a
 //    bounding box of its valid points (tight after pull_up(), a superset after an
 //    in-place replacement or delete_handle()); the deletes classify subtrees with that
@@ -58,7 +58,7 @@ constexpr float kBoundSlack = 1.f + 1e-5f;
 constexpr double kFaceSplitSlack = 1.0;
 /// Builds place a split by a histogram of voxel slabs from this many points up, in at
 /// most kSlabs slabs.
-constexpr std::size_t kHistogramSplitMin = 64;
+constexpr std::size_t kHistogramSplitMin = 16;
 constexpr std::size_t kSlabs = 256;
 /// A rebuild after one-sided growth splits across the growth direction this fraction
 /// of the way from even to the balance criterion (see IkdTree::left_share).
@@ -315,7 +315,14 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
       return rebuild(idx, share, growth);
   }
   if (idx == pending_.old_root) log_insert(share);
+  // The box of a subtree without valid points is not kept (a delete replayed on a
+  // pending rebuild leaves it): its children's boxes may lie outside it, so it grows
+  // from empty, as each child does in turn.
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
+  if (meta_[idx].invalid == meta_[idx].size) {
+    bmin.setConstant(kInf);
+    bmax.setConstant(-kInf);
+  }
   for (const Item& it : share) {
     bmin = bmin.cwiseMin(it.p);
     bmax = bmax.cwiseMax(it.p);
@@ -515,6 +522,10 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   const std::int32_t b = nodes_[leaf].left;
   Bucket& bucket = buckets_[std::size_t(b)];
   Meta& m = meta_[leaf];
+  if (m.invalid == m.size) {  // no valid point: the box may be stale (see insert_batch_rec)
+    m.box_min.setConstant(kInf);
+    m.box_max.setConstant(-kInf);
+  }
   for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
     bucket.set(s, it.p);

@@ -360,9 +360,13 @@ class IkdTreeIncrementalRebuild : public ::testing::TestWithParam<std::size_t> {
 
 TEST_P(IkdTreeIncrementalRebuild, RandomOperationsMatchBruteForceWhilePending) {
   std::size_t finished = 0, superseded = 0;
-  for (unsigned seed = 0; seed < 40; ++seed) {
+  // Each sequence twice: min_rebuild_size below and above the incremental threshold
+  // (other tree shapes; 64 once left a stale box under a replayed delete).
+  for (unsigned run = 0; run < 80; ++run) {
+    const unsigned seed = run % 40;
     IkdTreeParams params;
     params.incremental_rebuild_size = 48;
+    params.min_rebuild_size = run < 40 ? 16 : 64;
     params.rebuild_step_work = GetParam();
     IkdTree tree(params);
     CloudGen gen(

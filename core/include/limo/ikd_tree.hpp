@@ -57,7 +57,10 @@ struct IkdTreeParams {
                                       ///< fraction of its parent's subtree (paper eq. 1)
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
-  std::size_t min_rebuild_size = 16;  ///< points, smaller subtrees are never rebuilt for balance
+  std::size_t min_rebuild_size = 64;  ///< points, smaller subtrees are never rebuilt for balance
+                                      ///< (at most ~2 levels deeper; builds split small sets on
+                                      ///< voxel faces up to the criterion, so smaller ones
+                                      ///< would tip and be rebuilt by the next few inserts)
   std::size_t background_rebuild_size = 1500;   ///< points, the paper's threshold for a rebuild
                                                 ///< in a second thread; here only the size from
                                                 ///< which IkdTreeStats::large_rebuild_seconds
