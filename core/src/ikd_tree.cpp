@@ -2,12 +2,12 @@
 //
 // Invariants kept by every update (check_invariants() verifies most of them):
 //  * split planes: on an interior node's axis, its left subtree holds coordinates
-//    <= the node's `split` and its right subtree >= it (build splits at the median
-//    with nth_element, insert sends equal values right). Points live in leaf buckets;
-//    a leaf's points lie anywhere in its cell (`Meta::cell_*`, the region the
-//    ancestors' planes leave it), which lets a downsampled insert replace a point in
-//    place. kNN and box queries prune on these planes and read only `Node` and the
-//    buckets;
+//    <= the node's `split` and its right subtree >= it (build splits near the median,
+//    on a voxel face where it can, see split_items(); insert sends equal values
+//    right). Points live in leaf buckets; a leaf's points lie anywhere in its cell
+//    (`Meta::cell_*`, the region the ancestors' planes leave it), which lets a
+//    downsampled insert replace a point in place. kNN and box queries prune on these
+//    planes and read only `Node` and the buckets;
 //  * `Meta` holds each subtree's size (point slots), deleted count, parent and a
 //    bounding box of its valid points (tight after pull_up(), a superset after an
 //    in-place replacement or delete_handle()); the deletes classify subtrees with that
@@ -16,7 +16,9 @@
 //    ids are given by add_batch()/build(), freed when the point is deleted (held back
 //    while a rebuild is pending), and kept while rebuilds move the point;
 //  * the voxel index (`VoxelTable`, while `voxels_valid_`): every valid point's voxel
-//    has an entry, its id or kMulti; deletes drop entries, add_batch() sets them;
+//    has an entry, its id (with a hint >= the point's squared distance to the voxel
+//    centre) or kMulti; deletes drop entries, add_batch() sets them, an in-place
+//    replacement lowers the hint;
 //  * `tree_deleted` is a lazy label (paper §III-C "lazy labels"): when set on a node,
 //    the node's own fields are up to date but its descendants may be stale until
 //    push_down() hands the label to the children. Queries stop at such nodes; every
@@ -51,6 +53,16 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// The incremental cell distance is a float sum with rounding: a cell is pruned only
 /// when its bound exceeds the admission distance by this factor, never on a tie.
 constexpr float kBoundSlack = 1.f + 1e-5f;
+/// A build moves a split from the median to a voxel face only if the larger half
+/// stays within this fraction of the way from an even split to the balance criterion.
+constexpr double kFaceSplitSlack = 1.0;
+/// Builds place a split by a histogram of voxel slabs from this many points up, in at
+/// most kSlabs slabs.
+constexpr std::size_t kHistogramSplitMin = 16;
+constexpr std::size_t kSlabs = 256;
+/// A rebuild after one-sided growth splits across the growth direction this fraction
+/// of the way from even to the balance criterion (see IkdTree::left_share).
+constexpr double kGrowthBias = 0.5;
 
 bool is_finite(const Eigen::Vector3f& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -90,10 +102,17 @@ void check_box(const AlignedBox& b, const char* fn) {
 /// Voxel index of p: the grid is aligned at integer multiples of the voxel edge.
 using VoxelKey = std::array<std::int64_t, 3>;
 
+/// floor(t) as an integer; the same as std::floor, without its library call (the
+/// build targets baseline x86-64, which has no rounding instruction for it).
+std::int64_t floor_index(double t) {
+  if (!(std::abs(t) < 0x1p62)) return static_cast<std::int64_t>(std::floor(t));
+  const auto i = static_cast<std::int64_t>(t);  // truncated towards zero, exact here
+  return i - std::int64_t(double(i) > t);
+}
+
 VoxelKey voxel_of(const Eigen::Vector3f& p, double voxel) {
-  return {static_cast<std::int64_t>(std::floor(double(p.x()) / voxel)),
-          static_cast<std::int64_t>(std::floor(double(p.y()) / voxel)),
-          static_cast<std::int64_t>(std::floor(double(p.z()) / voxel))};
+  return {floor_index(double(p.x()) / voxel), floor_index(double(p.y()) / voxel),
+          floor_index(double(p.z()) / voxel)};
 }
 
 double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, double voxel) {
@@ -103,6 +122,14 @@ double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelKey& k, d
     sum += d * d;
   }
   return sum;
+}
+
+/// The voxel index's hint for a point at squared distance d2 from its voxel centre:
+/// the least float >= d2, so `candidate >= hint` proves the candidate is not nearer.
+float hint_of(double d2) {
+  float f = float(d2);
+  if (double(f) < d2) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
 }
 
 /// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
@@ -164,7 +191,7 @@ void IkdTree::build(std::span<const Eigen::Vector3f> points) {
   voxels_valid_ = false;  // indexed below in one pass, if the points allow it
   root_ = kNone;
   set_root(build_rec(pts, 0, pts.size(), Eigen::Vector3f::Constant(-kInf),
-                     Eigen::Vector3f::Constant(kInf)));
+                     Eigen::Vector3f::Constant(kInf), Growth{}));
   voxels_valid_ = reindex_all();
 }
 
@@ -201,8 +228,8 @@ std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
         invalidate_voxels();
         break;
       }
-      if (std::int32_t* entry = voxels_.find(key)) {
-        *entry = kMulti;  // a second point in this voxel
+      if (VoxelTable::Entry* entry = voxels_.find(key)) {
+        entry->value = kMulti;  // a second point in this voxel
       } else {
         voxels_.assign(key, kNone);  // placeholder until add_batch() gives the id
       }
@@ -217,8 +244,8 @@ std::size_t IkdTree::insert_raw(std::span<const Eigen::Vector3f> points) {
 /// a whole (insert_batch_rec), split by each plane on the way.
 void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
   if (points.empty()) return;
-  std::vector<Item> batch;
-  batch.reserve(points.size());
+  std::vector<Item>& batch = scratch_.batch;
+  batch.clear();
   for (const auto& p : points) {
     batch.push_back({p, new_id(kNone)});
     index_point(p, batch.back().id);
@@ -230,17 +257,18 @@ void IkdTree::add_batch(std::span<const Eigen::Vector3f> points) {
     collect_items(root_, batch);
     free_subtree(root_);
     set_root(build_rec(batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
-                       Eigen::Vector3f::Constant(kInf)));
+                       Eigen::Vector3f::Constant(kInf), Growth{}));
     ++stats_.rebuilds;
     stats_.rebuilt_nodes += nodes;
     stats_.largest_rebuild = std::max(stats_.largest_rebuild, nodes);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats_.rebuild_seconds += dt;
     if (nodes >= params_.background_rebuild_size) stats_.large_rebuild_seconds += dt;
-    return;
+  } else {
+    set_root(insert_batch_rec(root_, batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
+                              Eigen::Vector3f::Constant(kInf)));
   }
-  set_root(insert_batch_rec(root_, batch, 0, batch.size(), Eigen::Vector3f::Constant(-kInf),
-                            Eigen::Vector3f::Constant(kInf)));
+  batch.clear();
 }
 
 /// Inserts pts[lo, hi) below idx (whose cell is [cell_min, cell_max]) in one descent:
@@ -252,7 +280,7 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
                                        std::size_t hi, const Eigen::Vector3f& cell_min,
                                        const Eigen::Vector3f& cell_max) {
   if (lo >= hi) return idx;
-  if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max);
+  if (idx == kNone) return build_rec(pts, lo, hi, cell_min, cell_max, Growth{});
   const auto share = std::span<const Item>(pts).subspan(lo, hi - lo);
   if (nodes_[idx].leaf) {
     // A bucket with room takes the points; a full one is split (rebuilt with them,
@@ -261,7 +289,7 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
       append_to_leaf(idx, share);
       return idx;
     }
-    return rebuild(idx, share);
+    return rebuild(idx, share, Growth{});
   }
   push_down(idx);
   const int axis = nodes_[idx].axis;
@@ -279,10 +307,22 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
         (right == kNone ? 0.0 : double(meta_[right].size)) + double(hi - mid);
     const bool unbalanced = std::max(left_after, right_after) > params_.alpha_balance * size_after;
     const bool too_deleted = double(meta_[idx].invalid) > params_.alpha_delete * size_after;
-    if ((unbalanced || too_deleted) && !defer_rebuild(idx)) return rebuild(idx, share);
+    // A side that outgrew the other will likely go on growing (the car drives on):
+    // the rebuild leaves it the smaller share (see Growth).
+    const Growth growth =
+        unbalanced ? Growth{std::int8_t(axis), right_after > left_after} : Growth{};
+    if ((unbalanced || too_deleted) && !defer_rebuild(idx, growth))
+      return rebuild(idx, share, growth);
   }
   if (idx == pending_.old_root) log_insert(share);
+  // The box of a subtree without valid points is not kept (a delete replayed on a
+  // pending rebuild leaves it): its children's boxes may lie outside it, so it grows
+  // from empty, as each child does in turn.
   Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
+  if (meta_[idx].invalid == meta_[idx].size) {
+    bmin.setConstant(kInf);
+    bmax.setConstant(-kInf);
+  }
   for (const Item& it : share) {
     bmin = bmin.cwiseMin(it.p);
     bmax = bmax.cwiseMax(it.p);
@@ -458,6 +498,8 @@ std::int32_t IkdTree::new_leaf(std::span<const Item> pts, const Eigen::Vector3f&
   Bucket& bucket = buckets_[std::size_t(b)];
   bucket = Bucket{};
   bucket.owner = idx;
+  bucket.cell_min = cell_min;
+  bucket.cell_max = cell_max;
   // Unused slots hold +inf: the kNN scan may compute their (infinite) distance.
   bucket.x.fill(kInf);
   bucket.y.fill(kInf);
@@ -480,6 +522,10 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   const std::int32_t b = nodes_[leaf].left;
   Bucket& bucket = buckets_[std::size_t(b)];
   Meta& m = meta_[leaf];
+  if (m.invalid == m.size) {  // no valid point: the box may be stale (see insert_batch_rec)
+    m.box_min.setConstant(kInf);
+    m.box_max.setConstant(-kInf);
+  }
   for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
     bucket.set(s, it.p);
@@ -510,7 +556,8 @@ std::int32_t IkdTree::new_id(Handle h) {
 /// Balanced build of pts[lo, hi): split at the median of the widest axis until at
 /// most kBucket points are left for a leaf.
 std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
-                                const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max) {
+                                const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max,
+                                Growth growth) {
   if (lo >= hi) return kNone;
   if (hi - lo <= kBucket) {
     return new_leaf(std::span<const Item>(pts).subspan(lo, hi - lo), cell_min, cell_max);
@@ -522,12 +569,9 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   }
   int axis;
   (mx - mn).maxCoeff(&axis);
-  const std::size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(pts.begin() + std::ptrdiff_t(lo), pts.begin() + std::ptrdiff_t(mid),
-                   pts.begin() + std::ptrdiff_t(hi),
-                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
-  // [lo, mid) <= split <= [mid, hi) on the axis.
-  const float split = pts[mid].p[axis];
+  float split;
+  const std::size_t mid =
+      split_items(pts, lo, hi, axis, mn[axis], mx[axis], left_share(growth, axis), split);
   const std::int32_t idx = new_node();
   nodes_[idx].axis = std::uint8_t(axis);
   nodes_[idx].split = split;
@@ -536,12 +580,124 @@ std::int32_t IkdTree::build_rec(std::vector<Item>& pts, std::size_t lo, std::siz
   Eigen::Vector3f left_max = cell_max, right_min = cell_min;
   left_max[axis] = split;
   right_min[axis] = split;
-  const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max);
-  const std::int32_t right = build_rec(pts, mid, hi, right_min, cell_max);
+  const std::int32_t left = build_rec(pts, lo, mid, cell_min, left_max, growth.below(axis, true));
+  const std::int32_t right =
+      build_rec(pts, mid, hi, right_min, cell_max, growth.below(axis, false));
   set_child(idx, true, left);
   set_child(idx, false, right);
   pull_up(idx);
   return idx;
+}
+
+/// Splits pts[lo, hi) on `axis` (their extent there: [axis_min, axis_max]) for a
+/// build, `share` of them to the left (near that): returns mid with [lo, mid) <=
+/// split <= [mid, hi). With downsampling the
+/// plane goes on a voxel face near the median: with every plane on a voxel face, a
+/// voxel lies in one leaf's cell, so a downsampled insert replaces its point in place
+/// instead of deleting it and inserting the new one. Larger sets take the face from a
+/// histogram of slabs (voxel faces apart, or a power of two of them, kSlabs at most)
+/// and one branch-free partition; smaller ones (or a histogram face that leaves the
+/// halves too uneven) the nearer face of the median's voxel. A split stays at the
+/// median itself unless the larger half keeps within kFaceSplitSlack of the way from
+/// an even split to the balance criterion. (A face is rounded to float; a point within
+/// rounding of it may fall on the other side, which costs only that speed-up.)
+std::size_t IkdTree::split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
+                                 float axis_min, float axis_max, double share, float& split) const {
+  const auto at = [&](std::size_t i) { return pts.begin() + std::ptrdiff_t(i); };
+  const std::size_t n = hi - lo;
+  const double voxel = params_.downsample_voxel;
+  const double limit = double(n) * (0.5 + kFaceSplitSlack * (params_.alpha_balance - 0.5));
+  const auto balanced = [&](std::size_t mid) {
+    const std::size_t left = mid - lo;
+    return left > 0 && left < n && double(std::max(left, n - left)) <= limit;
+  };
+  if (voxel > 0.0 && n >= kHistogramSplitMin) {
+    double width = voxel;
+    const double extent = double(axis_max) - double(axis_min);
+    while (extent >= width * double(kSlabs - 1)) width *= 2.0;
+    const double base = std::floor(double(axis_min) / width) * width;  // a voxel face
+    const std::size_t slabs = std::min(kSlabs, std::size_t((double(axis_max) - base) / width) + 2);
+    // Four interleaved histograms: neighbouring points often share a slab, and one
+    // counter would make each increment wait for the previous one.
+    std::array<std::array<std::uint32_t, kSlabs>, 4> counts;
+    for (auto& c : counts) std::fill_n(c.begin(), slabs, 0u);
+    const float origin = float(base), inv = float(1.0 / width);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const float t = (pts[i].p[axis] - origin) * inv;
+      ++counts[i & 3][std::size_t(std::clamp(t, 0.f, float(slabs - 1)))];
+    }
+    std::array<std::uint32_t, kSlabs> count;
+    for (std::size_t j = 0; j < slabs; ++j)
+      count[j] = counts[0][j] + counts[1][j] + counts[2][j] + counts[3][j];
+    // The face f (between slabs f - 1 and f) with the count below it nearest the
+    // target.
+    const double target = share * double(n);
+    std::size_t below = 0, face = 0, best_below = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 1; f < slabs; ++f) {
+      below += count[f - 1];
+      const double off = std::abs(double(below) - target);
+      if (off < best) {
+        best = off;
+        face = f;
+        best_below = below;
+      }
+      if (double(below) >= target) break;  // later faces are only farther
+    }
+    const float plane = float(base + double(face) * width);
+    if (balanced(lo + best_below)) {
+      // Branch-free partition in place: [lo, l) below the plane, [l, i) not.
+      std::size_t l = lo;
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Item it = pts[i];
+        pts[i] = pts[l];
+        pts[l] = it;
+        l += std::size_t(it.p[axis] < plane);
+      }
+      if (balanced(l)) {  // (float rounding may move a point across the face)
+        split = plane;
+        return l;
+      }
+    }
+  }
+  const std::size_t median =
+      lo + std::clamp(std::size_t(share * double(n) + 0.5), std::size_t(1), n - 1);
+  std::nth_element(at(lo), at(median), at(hi),
+                   [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
+  const float m = pts[median].p[axis];  // [lo, median) <= m <= [median, hi)
+  split = m;
+  if (!(voxel > 0.0)) return median;
+  const std::int64_t k = floor_index(double(m) / voxel);
+  const float lower = float(double(k) * voxel), upper = float(double(k + 1) * voxel);
+  const bool lower_first = m - lower <= upper - m;
+  for (const bool try_lower : {lower_first, !lower_first}) {
+    std::size_t mid;
+    if (try_lower) {  // [lo, median)'s points at or above the face go right
+      if (!(lower <= m)) continue;
+      mid = std::size_t(
+          std::partition(at(lo), at(median), [&](const Item& it) { return it.p[axis] < lower; }) -
+          pts.begin());
+    } else {  // [median, hi)'s points below the face go left
+      if (!(upper > m)) continue;
+      mid = std::size_t(
+          std::partition(at(median), at(hi), [&](const Item& it) { return it.p[axis] < upper; }) -
+          pts.begin());
+    }
+    if (!balanced(mid)) continue;  // the partition stayed within its half: still valid
+    split = try_lower ? lower : upper;
+    return mid;
+  }
+  return median;
+}
+
+/// The left share of a split on `axis` under the growth hint `g`: a split across the
+/// direction of growth leaves the growing side kGrowthBias of the way to the balance
+/// criterion less than half, so it takes more growth before the criterion rebuilds it
+/// again (paper eq. 1 holds either way).
+double IkdTree::left_share(Growth g, int axis) const {
+  if (g.axis != axis) return 0.5;
+  const double bias = kGrowthBias * (params_.alpha_balance - 0.5);
+  return g.high ? 0.5 + bias : 0.5 - bias;
 }
 
 void IkdTree::set_root(std::int32_t idx) {
@@ -586,16 +742,17 @@ void IkdTree::free_subtree(std::int32_t idx) {
 }
 
 /// Replaces the subtree at idx by a balanced one over its valid points (and `extra`).
-std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra) {
+std::int32_t IkdTree::rebuild(std::int32_t idx, std::span<const Item> extra, Growth growth) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t slots = meta_[idx].size;
-  std::vector<Item> pts;
-  pts.reserve(meta_[idx].size - meta_[idx].invalid + extra.size());
+  std::vector<Item>& pts = scratch_.rebuild;
+  pts.clear();
   collect_items(idx, pts);
   pts.insert(pts.end(), extra.begin(), extra.end());
   const Eigen::Vector3f cell_min = meta_[idx].cell_min, cell_max = meta_[idx].cell_max;
   free_subtree(idx);
-  const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max);
+  const std::int32_t root = build_rec(pts, 0, pts.size(), cell_min, cell_max, growth);
+  pts.clear();
   if (slots <= kBucket) return root;  // a leaf split: not counted as a rebuild
   ++stats_.rebuilds;
   stats_.rebuilt_nodes += slots;
@@ -625,9 +782,9 @@ bool IkdTree::needs_rebuild(std::int32_t idx) const {
 std::int32_t IkdTree::rebalance(std::int32_t idx, bool& changed) {
   if (idx == kNone || !nodes_[idx].touched) return idx;
   nodes_[idx].touched = false;
-  if (needs_rebuild(idx) && !defer_rebuild(idx)) {
+  if (needs_rebuild(idx) && !defer_rebuild(idx, Growth{})) {
     changed = true;
-    return rebuild(idx, {});
+    return rebuild(idx, {}, Growth{});
   }
   if (nodes_[idx].tree_deleted || nodes_[idx].leaf) return idx;  // nothing to check below
   bool below = false;
@@ -849,54 +1006,86 @@ bool IkdTree::settle_voxel(const VoxelCoords& key, const Eigen::Vector3f& candid
   return candidate_wins;
 }
 
-/// The downsampled insert while the voxel index is valid: one pass over the points in
-/// input order, each compared with its voxel's current point, found by one hash
-/// look-up instead of a box search (strictly nearer wins, so the first of equals
-/// stays, as in the reference semantics). A winner replaces the kept point in its node
-/// when it lies in that node's cell (the split planes above stay valid), else the old
-/// node is deleted and the point queued; a queued point is itself the voxel's current
-/// point for the rest of the batch (index entry <= kQueued).
+/// The downsampled insert while the voxel index is valid. Each point is compared
+/// with its voxel's current point, found by one hash look-up instead of a box search
+/// (strictly nearer wins, so the first of equals stays, as in the reference semantics).
+/// A voxel's point only gets nearer during a batch, so a point no nearer than the
+/// voxel's point before the batch (the index entry's hint says so without reading the
+/// point) can never win: a first pass drops those, and the contenders are then taken
+/// in input order. A winner replaces the kept point in its leaf when it lies in that
+/// leaf's cell (the split planes above stay valid), else the old point is deleted and
+/// the new one queued; a queued point is itself the voxel's current point for the rest
+/// of the batch (index entry <= kQueued).
 std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f> points) {
   const double voxel = params_.downsample_voxel;
-  constexpr std::int32_t kQueued = kMulti - 1;  // entry kQueued - j: queued point j
-  std::vector<std::uint64_t> keys(points.size());
-  std::vector<VoxelKey> cells(points.size());
+  constexpr std::int32_t kQueued = kMulti - 1;         // entry kQueued - j: queued point j
+  constexpr std::uint64_t kSkip = VoxelTable::kEmpty;  // a non-finite point's key
+  std::vector<std::uint64_t>& keys = scratch_.keys;
+  std::vector<double>& dist2 = scratch_.dist2;  // to the voxel centre
+  keys.assign(points.size(), kSkip);
+  dist2.assign(points.size(), 0.0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) continue;
-    cells[i] = voxel_of(points[i], voxel);
-    if (!pack_voxel(cells[i], keys[i])) {  // beyond the packed key range: the general path
+    const VoxelKey cell = voxel_of(points[i], voxel);
+    if (!pack_voxel(cell, keys[i])) {  // beyond the packed key range: the general path
       invalidate_voxels();
       return insert_downsampled(points);
     }
+    dist2[i] = squared_distance_to_centre(points[i], cell, voxel);
   }
+
+  // The filter against the state before the batch: one table line per point, loaded
+  // kSlotAhead points ahead.
+  constexpr std::size_t kSlotAhead = 32;
+  std::vector<Contender>& contenders = scratch_.contenders;
+  contenders.clear();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (i + kSlotAhead < points.size() && keys[i + kSlotAhead] != kSkip)
+      voxels_.prefetch(keys[i + kSlotAhead]);
+    if (keys[i] == kSkip) {
+      ++stats_.rejected_nonfinite;
+      continue;
+    }
+    VoxelTable::Entry* e = voxels_.find(keys[i]);
+    if (e == nullptr) {
+      contenders.push_back({std::uint32_t(i), kNone, nullptr});
+    } else if (e->value < 0 || dist2[i] < double(e->hint)) {
+      contenders.push_back({std::uint32_t(i), e->value, e});
+    }
+  }
+  // The filter's entry pointers stay valid until the table moves an entry.
+  const std::uint64_t table_moves = voxels_.moves();
+
   std::size_t added = 0;
   std::size_t erased = 0;
-  std::vector<Eigen::Vector3f> adds, in_voxel;
-  std::vector<double> add_d2;
-  std::vector<bool> add_from_batch;
-  std::vector<Handle> replaced;  // slots whose point already came from this batch
+  std::vector<Eigen::Vector3f>& adds = scratch_.adds;
+  std::vector<Eigen::Vector3f>& in_voxel = scratch_.in_voxel;
+  std::vector<double>& add_d2 = scratch_.add_d2;
+  std::vector<bool>& add_from_batch = scratch_.add_from_batch;
+  std::vector<Handle>& replaced = scratch_.replaced;  // slots whose point came from this batch
+  adds.clear();
+  add_d2.clear();
+  add_from_batch.clear();
+  replaced.clear();
   const auto queue = [&](const Eigen::Vector3f& p, double d2, bool from_batch) {
     adds.push_back(p);
     add_d2.push_back(d2);
     add_from_batch.push_back(from_batch);
     return kQueued - std::int32_t(adds.size() - 1);
   };
-  // The look-ups are chains of random accesses (table slot -> id's location -> the
-  // slot's coordinates): start loading the table slot 24 points ahead, the location
-  // 12 ahead and the coordinate lines 6 ahead (hints only, never a result).
-  constexpr std::size_t kSlotAhead = 24, kLocAhead = 12, kPointAhead = 6;
-  const auto ahead_id = [&](std::size_t j) {
-    const std::int32_t* e = voxels_.find(keys[j]);
-    return e != nullptr && *e >= 0 ? *e : kNone;
-  };
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (i + kSlotAhead < points.size()) voxels_.prefetch(keys[i + kSlotAhead]);
-    if (i + kLocAhead < points.size()) {
-      const std::int32_t id = ahead_id(i + kLocAhead);
+  // A contender's look-up is a chain of random accesses (the id's location -> the
+  // slot's coordinates and its bucket's counts and cell -> the leaf's Meta): with the
+  // id the filter saw, the location is loaded kLocAhead contenders ahead, the bucket's
+  // lines kPointAhead ahead, the Meta kLeafAhead ahead (hints only, never a result).
+  constexpr std::size_t kLocAhead = 8, kPointAhead = 4, kLeafAhead = 2;
+  const auto ahead_id = [&](std::size_t c) { return std::max(contenders[c].id, kNone); };
+  for (std::size_t c = 0; c < contenders.size(); ++c) {
+    if (c + kLocAhead < contenders.size()) {
+      const std::int32_t id = ahead_id(c + kLocAhead);
       if (id != kNone) __builtin_prefetch(&loc_[std::size_t(id)]);
     }
-    if (i + kPointAhead < points.size()) {
-      const std::int32_t id = ahead_id(i + kPointAhead);
+    if (c + kPointAhead < contenders.size()) {
+      const std::int32_t id = ahead_id(c + kPointAhead);
       if (id != kNone) {
         const Handle h = loc_[std::size_t(id)];
         const Bucket& b = buckets_[std::size_t(h) / kBucket];
@@ -904,22 +1093,28 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
         __builtin_prefetch(&b.x[s]);
         __builtin_prefetch(&b.y[s]);
         __builtin_prefetch(&b.z[s]);
+        __builtin_prefetch(&b.count);
       }
     }
-    const Eigen::Vector3f& p = points[i];
-    if (!is_finite(p)) {
-      ++stats_.rejected_nonfinite;
-      continue;
+    if (c + kLeafAhead < contenders.size()) {  // the leaf's box, widened by a replacement
+      const std::int32_t id = ahead_id(c + kLeafAhead);
+      if (id != kNone)
+        __builtin_prefetch(
+            &meta_[std::size_t(buckets_[std::size_t(loc_[std::size_t(id)]) / kBucket].owner)]);
     }
-    const double d2 = squared_distance_to_centre(p, cells[i], voxel);
-    std::int32_t* entry = voxels_.find(keys[i]);
+    const std::size_t i = contenders[c].index;
+    const Eigen::Vector3f& p = points[i];
+    const double d2 = dist2[i];
+    VoxelTable::Entry* entry = contenders[c].entry != nullptr && voxels_.moves() == table_moves
+                                   ? contenders[c].entry
+                                   : voxels_.find(keys[i]);
     if (entry == nullptr) {  // a new voxel
       voxels_.assign(keys[i], queue(p, d2, true));
       ++added;
       continue;
     }
-    if (*entry <= kQueued) {
-      const std::size_t j = std::size_t(kQueued - *entry);
+    if (entry->value <= kQueued) {
+      const std::size_t j = std::size_t(kQueued - entry->value);
       if (d2 < add_d2[j]) {
         if (!add_from_batch[j]) ++added;
         adds[j] = p;
@@ -928,19 +1123,20 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       }
       continue;
     }
-    if (*entry == kMulti) {  // maybe several points (from build() or a raw insert): search
+    const VoxelKey cell = unpack_voxel(keys[i]);
+    if (entry->value == kMulti) {  // maybe several points (from build() or a raw insert): search
       const std::size_t before = adds.size();
-      const bool won = settle_voxel(cells[i], p, d2, adds, in_voxel, erased);
+      const bool won = settle_voxel(cell, p, d2, adds, in_voxel, erased);
       if (won) ++added;
       if (adds.size() > before) {  // the voxel's points are gone; one is queued
         const Eigen::Vector3f q = adds.back();
         adds.pop_back();
-        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cells[i], voxel), won));
+        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cell, voxel), won));
       }
       continue;
     }
-    const Handle h = loc_[std::size_t(*entry)];
-    if (!(d2 < squared_distance_to_centre(point_at(h), cells[i], voxel))) continue;
+    const Handle h = loc_[std::size_t(entry->value)];
+    if (!(d2 < squared_distance_to_centre(point_at(h), cell, voxel))) continue;
     Bucket& bucket = buckets_[std::size_t(h) / kBucket];
     const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
     if ((bucket.replaced & bit) == 0) {
@@ -948,11 +1144,12 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       bucket.replaced |= bit;
       replaced.push_back(h);
     }
-    if (in_cell(bucket.owner, p)) {
+    if (bucket.in_cell(p)) {
       replace_point(h, p);
+      entry->hint = hint_of(d2);
     } else {
       delete_handle(h);
-      *entry = queue(p, d2, true);
+      entry->value = queue(p, d2, true);
       ++erased;
     }
   }
@@ -962,12 +1159,16 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     set_root(rebalance(root_, changed));
   }
   add_batch(adds);  // index_point() replaces the kQueued entries by the new ids
+  // Emptied (the capacity stays), so a copy of the tree copies none of it.
+  keys.clear();
+  dist2.clear();
+  contenders.clear();
+  adds.clear();
+  in_voxel.clear();
+  add_d2.clear();
+  add_from_batch.clear();
+  replaced.clear();
   return added;
-}
-
-bool IkdTree::in_cell(std::int32_t idx, const Eigen::Vector3f& p) const {
-  const Meta& m = meta_[idx];
-  return (p.array() >= m.cell_min.array()).all() && (p.array() <= m.cell_max.array()).all();
 }
 
 Eigen::Vector3f IkdTree::point_at(Handle h) const {
@@ -1020,7 +1221,7 @@ void IkdTree::delete_handle(Handle h) {
 /// valid but less balanced, and is checked again by the next update passing it).
 /// The pending subtree itself is never rebuilt at once (it may have shrunk below the
 /// size meanwhile); an ancestor of it drops the pending rebuild and goes its own way.
-bool IkdTree::defer_rebuild(std::int32_t idx) {
+bool IkdTree::defer_rebuild(std::int32_t idx, Growth growth) {
   if (pending_.active()) {
     if (idx == pending_.old_root) return true;  // under way
     // An ancestor of the pending subtree: its rebuild (at once or pending) covers it.
@@ -1031,13 +1232,14 @@ bool IkdTree::defer_rebuild(std::int32_t idx) {
   }
   if (params_.incremental_rebuild_size == 0 || meta_[idx].size < params_.incremental_rebuild_size)
     return false;
-  if (!pending_.active() && !replaying_) start_rebuild(idx);
+  if (!pending_.active() && !replaying_) start_rebuild(idx, growth);
   return true;
 }
 
 /// Takes the snapshot of idx's valid points and plans the build of its replacement.
-void IkdTree::start_rebuild(std::int32_t idx) {
+void IkdTree::start_rebuild(std::int32_t idx, Growth growth) {
   ++stats_.started_incremental_rebuilds;
+  stats_.incremental_rebuilt_nodes += meta_[idx].size;
   pending_ = {};
   pending_.old_root = idx;
   pending_.slots = meta_[idx].size;
@@ -1048,7 +1250,7 @@ void IkdTree::start_rebuild(std::int32_t idx) {
   pending_.loc.assign(loc_.size(), kNone);
   if (!pending_.items.empty()) {
     pending_.tasks.push_back(
-        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false});
+        {0, pending_.items.size(), pending_.cell_min, pending_.cell_max, kNone, false, growth});
   }
 }
 
@@ -1128,12 +1330,9 @@ void IkdTree::run_task(const BuildTask& t) {
     }
     int axis;
     (mx - mn).maxCoeff(&axis);
-    const std::size_t mid = t.lo + (t.hi - t.lo) / 2;
-    const auto first = items.begin();
-    std::nth_element(first + std::ptrdiff_t(t.lo), first + std::ptrdiff_t(mid),
-                     first + std::ptrdiff_t(t.hi),
-                     [axis](const Item& a, const Item& b) { return a.p[axis] < b.p[axis]; });
-    const float split = items[mid].p[axis];
+    float split;
+    const std::size_t mid =
+        split_items(items, t.lo, t.hi, axis, mn[axis], mx[axis], left_share(t.growth, axis), split);
     idx = new_node();
     nodes_[idx].axis = std::uint8_t(axis);
     nodes_[idx].split = split;
@@ -1147,8 +1346,10 @@ void IkdTree::run_task(const BuildTask& t) {
     Eigen::Vector3f left_max = t.cell_max, right_min = t.cell_min;
     left_max[axis] = split;
     right_min[axis] = split;
-    pending_.tasks.push_back({mid, t.hi, right_min, t.cell_max, idx, false});
-    pending_.tasks.push_back({t.lo, mid, t.cell_min, left_max, idx, true});
+    pending_.tasks.push_back(
+        {mid, t.hi, right_min, t.cell_max, idx, false, t.growth.below(axis, false)});
+    pending_.tasks.push_back(
+        {t.lo, mid, t.cell_min, left_max, idx, true, t.growth.below(axis, true)});
   }
   if (t.parent == kNone) {
     pending_.new_root = idx;
@@ -1177,7 +1378,7 @@ void IkdTree::replay(std::size_t begin, std::size_t end) {
     flush();
     const Handle h = pending_.loc[std::size_t(e.id)];
     Bucket& b = buckets_[std::size_t(h) / kBucket];
-    if (e.kind == LogKind::kReplace && in_cell(b.owner, e.p)) {
+    if (e.kind == LogKind::kReplace && b.in_cell(e.p)) {
       b.set(std::uint32_t(h) % kBucket, e.p);
       for (std::int32_t n = b.owner; n != kNone; n = meta_[n].parent) {
         meta_[n].box_min = meta_[n].box_min.cwiseMin(e.p);
@@ -1323,6 +1524,14 @@ bool IkdTree::voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const {
   return pack_voxel(voxel_of(p, params_.downsample_voxel), key);
 }
 
+IkdTree::VoxelCoords IkdTree::unpack_voxel(std::uint64_t key) {
+  constexpr std::int64_t kHalf = std::int64_t(1) << 20;
+  constexpr std::uint64_t kMask = (std::uint64_t(1) << 21) - 1;
+  VoxelCoords k;
+  for (int a = 0; a < 3; ++a) k[a] = std::int64_t((key >> (21 * a)) & kMask) - kHalf;
+  return k;
+}
+
 bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
   constexpr std::int64_t kHalf = std::int64_t(1) << 20;
   key = 0;
@@ -1341,12 +1550,13 @@ void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
     invalidate_voxels();
     return;
   }
-  std::int32_t* entry = voxels_.find(key);
-  if (entry == nullptr) {
-    voxels_.assign(key, id);
-  } else if (*entry != kMulti) {
-    *entry = id;  // a placeholder of a raw insert, or a queued point of a downsampled one
-  }
+  bool fresh;
+  VoxelTable::Entry& entry = voxels_.insert(key, fresh);
+  if (entry.value == kMulti) return;
+  // New, or a placeholder of a raw insert, or a queued point of a downsampled one.
+  entry.value = id;
+  entry.hint = hint_of(squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
+                                                  params_.downsample_voxel));
 }
 
 /// Drops the entry of a valid point that is being deleted (a kMulti entry stays).
@@ -1354,8 +1564,8 @@ void IkdTree::unindex_point(Handle h) {
   if (!voxels_valid_) return;
   std::uint64_t key;
   if (!voxel_key(point_at(h), key)) return;
-  const std::int32_t* entry = voxels_.find(key);
-  if (entry != nullptr && *entry == id_at(h)) voxels_.erase(key);
+  const VoxelTable::Entry* entry = voxels_.find(key);
+  if (entry != nullptr && entry->value == id_at(h)) voxels_.erase(key);
 }
 
 /// A valid point is being deleted: its index entry and id go (the slot keeps a stale
@@ -1387,25 +1597,49 @@ void IkdTree::invalidate_voxels() {
   voxels_.clear();
 }
 
-/// Indexes every point after build() (all buckets live, no slot deleted); false
-/// (index cleared) if a point lies beyond the packed key range.
+/// Indexes every valid point (after build()); false (index cleared) if a point lies
+/// beyond the packed key range.
 bool IkdTree::reindex_all() {
   voxels_.clear();
-  if (params_.downsample_voxel <= 0.0) return false;
-  for (std::size_t b = 0; b < buckets_.size(); ++b) {
-    for (std::uint32_t s = 0; s < buckets_[b].count; ++s) {
-      std::uint64_t key;
-      if (!voxel_key(buckets_[b].point(s), key)) {
-        voxels_.clear();
-        return false;
-      }
-      if (std::int32_t* entry = voxels_.find(key)) {
-        *entry = kMulti;
-      } else {
-        voxels_.assign(key, slot_id_[b * kBucket + s]);
-      }
+  const double voxel = params_.downsample_voxel;
+  if (voxel <= 0.0) return false;
+  voxels_.reserve(size());
+  // Keys first, then the table entries, each loaded kAhead points ahead.
+  std::vector<std::uint64_t>& keys = scratch_.keys;
+  std::vector<double>& dist2 = scratch_.dist2;
+  std::vector<Item>& items = scratch_.rebuild;
+  keys.clear();
+  dist2.clear();
+  items.clear();
+  collect_items(root_, items);
+  for (const Item& it : items) {
+    const VoxelKey cell = voxel_of(it.p, voxel);
+    std::uint64_t key;
+    if (!pack_voxel(cell, key)) {
+      voxels_.clear();
+      keys.clear();
+      dist2.clear();
+      items.clear();
+      return false;
+    }
+    keys.push_back(key);
+    dist2.push_back(squared_distance_to_centre(it.p, cell, voxel));
+  }
+  constexpr std::size_t kAhead = 16;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i + kAhead < items.size()) voxels_.prefetch(keys[i + kAhead]);
+    bool fresh;
+    VoxelTable::Entry& entry = voxels_.insert(keys[i], fresh);
+    if (fresh) {
+      entry.value = items[i].id;
+      entry.hint = hint_of(dist2[i]);
+    } else {
+      entry.value = kMulti;
     }
   }
+  keys.clear();
+  dist2.clear();
+  items.clear();
   return true;
 }
 
@@ -1422,73 +1656,84 @@ std::size_t mix(std::uint64_t x) {
 }  // namespace
 
 std::size_t IkdTree::VoxelTable::slot_of(std::uint64_t key) const {
-  return mix(key) & (keys_.size() - 1);
+  return mix(key) & (slots_.size() - 1);
 }
 
 void IkdTree::VoxelTable::prefetch(std::uint64_t key) const {
-  if (keys_.empty()) return;
-  const std::size_t i = slot_of(key);
-  __builtin_prefetch(&keys_[i]);
-  __builtin_prefetch(&values_[i]);
+  if (!slots_.empty()) __builtin_prefetch(&slots_[slot_of(key)]);
 }
 
-std::int32_t* IkdTree::VoxelTable::find(std::uint64_t key) {
-  if (keys_.empty()) return nullptr;
-  const std::size_t mask = keys_.size() - 1;
+IkdTree::VoxelTable::Entry* IkdTree::VoxelTable::find(std::uint64_t key) {
+  if (slots_.empty()) return nullptr;
+  const std::size_t mask = slots_.size() - 1;
   for (std::size_t i = slot_of(key);; i = (i + 1) & mask) {
-    if (keys_[i] == key) return &values_[i];
-    if (keys_[i] == kEmpty) return nullptr;
+    if (slots_[i].key == key) return &slots_[i];
+    if (slots_[i].key == kEmpty) return nullptr;
   }
 }
 
-void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value) {
-  if (2 * (count_ + 1) > keys_.size()) grow();
-  const std::size_t mask = keys_.size() - 1;
+IkdTree::VoxelTable::Entry& IkdTree::VoxelTable::insert(std::uint64_t key, bool& fresh) {
+  if (2 * (count_ + 1) > slots_.size()) grow(2 * (count_ + 1));
+  const std::size_t mask = slots_.size() - 1;
   std::size_t i = slot_of(key);
-  while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
-  if (keys_[i] == kEmpty) {
-    keys_[i] = key;
+  while (slots_[i].key != kEmpty && slots_[i].key != key) i = (i + 1) & mask;
+  fresh = slots_[i].key == kEmpty;
+  if (fresh) {
+    slots_[i] = Entry{key, kNone, std::numeric_limits<float>::infinity()};
     ++count_;
   }
-  values_[i] = value;
+  return slots_[i];
+}
+
+void IkdTree::VoxelTable::assign(std::uint64_t key, std::int32_t value, float hint) {
+  bool fresh;
+  Entry& e = insert(key, fresh);
+  e.value = value;
+  e.hint = hint;
+}
+
+void IkdTree::VoxelTable::reserve(std::size_t count) {
+  if (2 * count > slots_.size()) grow(2 * count);
 }
 
 /// Linear-probing delete by backward shift: no tombstones, so look-ups stay short.
 void IkdTree::VoxelTable::erase(std::uint64_t key) {
-  if (keys_.empty()) return;
-  const std::size_t mask = keys_.size() - 1;
+  if (slots_.empty()) return;
+  const std::size_t mask = slots_.size() - 1;
   std::size_t i = slot_of(key);
-  while (keys_[i] != key) {
-    if (keys_[i] == kEmpty) return;
+  while (slots_[i].key != key) {
+    if (slots_[i].key == kEmpty) return;
     i = (i + 1) & mask;
   }
-  for (std::size_t j = (i + 1) & mask; keys_[j] != kEmpty; j = (j + 1) & mask) {
-    const std::size_t home = slot_of(keys_[j]);
+  for (std::size_t j = (i + 1) & mask; slots_[j].key != kEmpty; j = (j + 1) & mask) {
+    const std::size_t home = slot_of(slots_[j].key);
     // The entry at j may move to the hole at i unless its home lies cyclically in (i, j].
     const bool stays = i < j ? (home > i && home <= j) : (home > i || home <= j);
     if (stays) continue;
-    keys_[i] = keys_[j];
-    values_[i] = values_[j];
+    slots_[i] = slots_[j];
     i = j;
   }
-  keys_[i] = kEmpty;
+  slots_[i].key = kEmpty;
   --count_;
+  ++moves_;
 }
 
 void IkdTree::VoxelTable::clear() {
-  std::fill(keys_.begin(), keys_.end(), kEmpty);
+  std::fill(slots_.begin(), slots_.end(), Entry{});
   count_ = 0;
+  ++moves_;
 }
 
-void IkdTree::VoxelTable::grow() {
-  std::vector<std::uint64_t> old_keys = std::move(keys_);
-  std::vector<std::int32_t> old_values = std::move(values_);
-  const std::size_t capacity = std::max<std::size_t>(64, 2 * old_keys.size());
-  keys_.assign(capacity, kEmpty);
-  values_.assign(capacity, kNone);
+/// Rehashes into a capacity of at least `slots` (a power of two, at least twice the old).
+void IkdTree::VoxelTable::grow(std::size_t slots) {
+  ++moves_;
+  std::vector<Entry> old = std::move(slots_);
+  std::size_t capacity = std::max<std::size_t>(64, 2 * old.size());
+  while (capacity < slots) capacity *= 2;
+  slots_.assign(capacity, Entry{});
   count_ = 0;
-  for (std::size_t i = 0; i < old_keys.size(); ++i)
-    if (old_keys[i] != kEmpty) assign(old_keys[i], old_values[i]);
+  for (const Entry& e : old)
+    if (e.key != kEmpty) assign(e.key, e.value, e.hint);
 }
 
 // ---------------------------------------------------------------- queries

@@ -15,7 +15,18 @@
 //    in that leaf's cell, so a rotation over mapped ground costs O(1) per point; a
 //    point keeps its id while rebuilds move it (id -> slot table), so a rebuild never
 //    touches the hash index; a batch descends the tree as a whole, so fresh ground
-//    rebuilds each tipped subtree once.
+//    rebuilds each tipped subtree once;
+//  * an index entry (16 bytes: key, id, and a float upper bound of the point's squared
+//    distance to the voxel centre) decides most points of a revisit alone: a point no
+//    nearer than that bound cannot win (a voxel's point only gets nearer during a
+//    batch), so a first pass drops those at one cache line each; only the others read
+//    the kept point, in input order;
+//  * builds place split planes on voxel faces (from a histogram of voxel slabs, where
+//    the balance allows), so a voxel lies in one leaf's cell and a nearer point almost
+//    always replaces the kept one in place rather than by delete + insert;
+//  * a rebuild after one-sided growth (one child broke the balance criterion) splits
+//    across the growth direction 55/45, the growing side the smaller share, so a map
+//    growing at its front (the car driving on) is rebuilt less often.
 //
 // Large rebuilds (measured, BM_Ikd_MovingMap): the paper rebuilds subtrees of >= 1500
 // points in a second thread. Here a subtree of >= incremental_rebuild_size points is
@@ -31,6 +42,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -45,7 +57,10 @@ struct IkdTreeParams {
                                       ///< fraction of its parent's subtree (paper eq. 1)
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
                                       ///< subtree may be lazily deleted (paper eq. 2)
-  std::size_t min_rebuild_size = 16;  ///< points, smaller subtrees are never rebuilt for balance
+  std::size_t min_rebuild_size = 64;  ///< points, smaller subtrees are never rebuilt for balance
+                                      ///< (at most ~2 levels deeper; builds split small sets on
+                                      ///< voxel faces up to the criterion, so smaller ones
+                                      ///< would tip and be rebuilt by the next few inserts)
   std::size_t background_rebuild_size = 1500;   ///< points, the paper's threshold for a rebuild
                                                 ///< in a second thread; here only the size from
                                                 ///< which IkdTreeStats::large_rebuild_seconds
@@ -83,6 +98,8 @@ struct IkdTreeStats {
   std::size_t started_incremental_rebuilds = 0;     ///< rebuilds begun over several updates
   std::size_t incremental_rebuilds = 0;             ///< of those, completed (swapped in)
   std::size_t largest_incremental_rebuild = 0;      ///< points (slots), largest such subtree
+  std::size_t incremental_rebuilt_nodes = 0;        ///< point slots of the subtrees whose
+                                                    ///< incremental rebuild began
   std::size_t superseded_incremental_rebuilds = 0;  ///< dropped for a rebuild of an ancestor
   double incremental_rebuild_seconds = 0.0;         ///< s (wall), their steps (in rebuild_seconds)
 };
@@ -162,7 +179,13 @@ class IkdTree {
     std::uint32_t deleted = 0;   // bit s: slot s is (lazily) deleted
     std::uint32_t replaced = 0;  // bit s: slot s came from the current downsampled insert
     std::int32_t owner = kNone;  // the leaf node
+    // A copy of the owner's cell (Meta::cell_*, fixed for a node's life), on the line
+    // of the counts, so an in-place replacement checks it without loading the Meta.
+    Eigen::Vector3f cell_min = Eigen::Vector3f::Zero(), cell_max = Eigen::Vector3f::Zero();
     Eigen::Vector3f point(std::uint32_t s) const { return {x[s], y[s], z[s]}; }
+    bool in_cell(const Eigen::Vector3f& p) const {
+      return (p.array() >= cell_min.array()).all() && (p.array() <= cell_max.array()).all();
+    }
     void set(std::uint32_t s, const Eigen::Vector3f& p) {
       x[s] = p.x();
       y[s] = p.y();
@@ -192,25 +215,52 @@ class IkdTree {
   };
 
   /// Open-addressing hash map, packed voxel key -> point id (linear probing,
-  /// backward-shift deletion). While `voxels_valid_`: a voxel without entry holds no
-  /// valid point; an entry i means point id i is the voxel's only valid point; kMulti
-  /// means any number (a box search decides).
+  /// backward-shift deletion), one 16-byte entry per slot so a look-up reads one cache
+  /// line. While `voxels_valid_`: a voxel without entry holds no valid point; an entry
+  /// with value i >= 0 means point id i is the voxel's only valid point, and its `hint`
+  /// is a float at least that point's squared distance to the voxel centre (+inf:
+  /// unknown), so a candidate at least that far loses without a look at the point;
+  /// kMulti means any number (a box search decides).
   class VoxelTable {
    public:
     static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-    std::int32_t* find(std::uint64_t key);
+    struct Entry {
+      std::uint64_t key = kEmpty;
+      std::int32_t value = kNone;
+      float hint = std::numeric_limits<float>::infinity();  // m^2, see above
+    };
+    Entry* find(std::uint64_t key);
+    /// The key's entry, added (value kNone, hint +inf; `fresh` set) if it had none.
+    Entry& insert(std::uint64_t key, bool& fresh);
     void prefetch(std::uint64_t key) const;
-    void assign(std::uint64_t key, std::int32_t value);
+    void assign(std::uint64_t key, std::int32_t value,
+                float hint = std::numeric_limits<float>::infinity());
+    void reserve(std::size_t count);  ///< room for `count` entries without a rehash
     void erase(std::uint64_t key);
     void clear();
     std::size_t size() const { return count_; }
+    /// Counts the operations that may move or drop entries (erase, grow, clear): an
+    /// Entry* stays valid while this is unchanged.
+    std::uint64_t moves() const { return moves_; }
 
    private:
     std::size_t slot_of(std::uint64_t key) const;
-    void grow();
-    std::vector<std::uint64_t> keys_;
-    std::vector<std::int32_t> values_;
+    void grow(std::size_t slots);
+    std::vector<Entry> slots_;
     std::size_t count_ = 0;
+    std::uint64_t moves_ = 0;
+  };
+
+  /// Which side of a rebuilt subtree grew (the one that broke the balance criterion,
+  /// paper eq. 1): splits of the rebuild across that direction leave it the smaller
+  /// share. Handed down to the children that border the growing side.
+  struct Growth {
+    std::int8_t axis = -1;  // -1: no hint
+    bool high = false;      // toward larger coordinates on `axis`
+    /// The hint for a child of a split on `axis` (left or right of it).
+    Growth below(int split_axis, bool left) const {
+      return split_axis != axis || left != high ? *this : Growth{};
+    }
   };
 
   // Region test used by the erase traversal.
@@ -223,12 +273,16 @@ class IkdTree {
   void append_to_leaf(std::int32_t leaf, std::span<const Item> pts);
   std::int32_t new_id(Handle h);
   std::int32_t build_rec(std::vector<Item>& pts, std::size_t lo, std::size_t hi,
-                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max);
+                         const Eigen::Vector3f& cell_min, const Eigen::Vector3f& cell_max,
+                         Growth growth);
+  std::size_t split_items(std::vector<Item>& pts, std::size_t lo, std::size_t hi, int axis,
+                          float axis_min, float axis_max, double share, float& split) const;
+  double left_share(Growth g, int axis) const;
   void set_root(std::int32_t idx);
   void set_child(std::int32_t parent, bool left, std::int32_t child);
   void collect_items(std::int32_t idx, std::vector<Item>& out) const;
   void free_subtree(std::int32_t idx);
-  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra);
+  std::int32_t rebuild(std::int32_t idx, std::span<const Item> extra, Growth growth);
   std::int32_t rebalance(std::int32_t idx, bool& changed);
   bool needs_rebuild(std::int32_t idx) const;
   void push_down(std::int32_t idx);
@@ -253,7 +307,6 @@ class IkdTree {
                     std::size_t& erased);
   void delete_handle(Handle h);
   void replace_point(Handle h, const Eigen::Vector3f& p);
-  bool in_cell(std::int32_t idx, const Eigen::Vector3f& p) const;
   Eigen::Vector3f point_at(Handle h) const;
   void sync_live(const Bucket& b) { nodes_[b.owner].right = std::int32_t(b.live_mask()); }
   std::int32_t id_at(Handle h) const;
@@ -261,6 +314,7 @@ class IkdTree {
   // The voxel index of the downsampling (see VoxelTable).
   bool voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const;
   static bool pack_voxel(const VoxelCoords& k, std::uint64_t& key);
+  static VoxelCoords unpack_voxel(std::uint64_t key);
   void index_point(const Eigen::Vector3f& p, std::int32_t id);
   void unindex_point(Handle h);
   void retire_point(Handle h, bool in_pending);
@@ -278,6 +332,7 @@ class IkdTree {
     Eigen::Vector3f cell_min, cell_max;
     std::int32_t parent;
     bool left;
+    Growth growth;
   };
   struct PendingRebuild {
     std::int32_t old_root = kNone;  // the subtree being replaced (still in the tree)
@@ -293,8 +348,8 @@ class IkdTree {
     std::vector<std::int32_t> freed_ids;  // held back until the swap (see free_id())
     bool active() const { return old_root != kNone; }
   };
-  bool defer_rebuild(std::int32_t idx);
-  void start_rebuild(std::int32_t idx);
+  bool defer_rebuild(std::int32_t idx, Growth growth);
+  void start_rebuild(std::int32_t idx, Growth growth);
   void cancel_rebuild();
   void free_id(std::int32_t id);
   void advance_rebuild();
@@ -323,7 +378,27 @@ class IkdTree {
   int depth_rec(std::int32_t idx) const;
   void check_rec(std::int32_t idx, std::string& err) const;
 
+  struct Contender {
+    std::uint32_t index;       // in the batch
+    std::int32_t id;           // the voxel index's entry before the batch (kNone: no entry)
+    VoxelTable::Entry* entry;  // that entry (nullptr: none), while the table moves none
+  };
+  /// Buffers of one update, kept between calls so a batch neither allocates nor
+  /// faults in fresh pages; empty between calls (only their capacity stays).
+  struct Scratch {
+    std::vector<std::uint64_t> keys;    // the batch's packed voxel keys
+    std::vector<double> dist2;          // m^2, each point's distance to its voxel centre
+    std::vector<Contender> contenders;  // points that may win their voxel
+    std::vector<Eigen::Vector3f> adds, in_voxel;
+    std::vector<double> add_d2;
+    std::vector<bool> add_from_batch;
+    std::vector<Handle> replaced;
+    std::vector<Item> batch;    // add_batch()
+    std::vector<Item> rebuild;  // rebuild()
+  };
+
   IkdTreeParams params_;
+  Scratch scratch_;
   std::vector<Node> nodes_;  // indexed like meta_
   std::vector<Meta> meta_;
   std::vector<std::int32_t> free_;  // unused node indices
