@@ -217,7 +217,22 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       ++used;
     }
     if (used == 0) break;
-    for (int i = used; i < kPacket; ++i) valid[i] = 0;
+    // Idle lanes carry a finite ray too: Embree's 16-wide call is split into 8-wide
+    // packets on AVX2 machines, and its (Debian: enabled) assertions check every ray.
+    for (int i = used; i < kPacket; ++i) {
+      valid[i] = 0;
+      packet.ray.org_x[i] = packet.ray.org_y[i] = packet.ray.org_z[i] = 0.f;
+      packet.ray.dir_x[i] = 1.f;
+      packet.ray.dir_y[i] = packet.ray.dir_z[i] = 0.f;
+      packet.ray.tnear[i] = 0.f;
+      packet.ray.tfar[i] = -std::numeric_limits<float>::infinity();
+      packet.ray.mask[i] = 0u;
+      packet.ray.time[i] = 0.f;
+      packet.ray.flags[i] = 0;
+      packet.ray.id[i] = unsigned(i);
+      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
     rtcIntersect16(valid, rtc_scene, &context, &packet);
     rays += unsigned(used);
 
