@@ -183,6 +183,26 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
   const auto& surfaces = scene_.surfaces();
   std::uint64_t rays = 0;
 
+  // One lane of the packet: an active ray from o along d up to max_range, or an
+  // idle one (valid 0, empty interval).
+  auto set_lane = [&](int i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, bool active) {
+    packet.ray.org_x[i] = o.x();
+    packet.ray.org_y[i] = o.y();
+    packet.ray.org_z[i] = o.z();
+    packet.ray.dir_x[i] = d.x();
+    packet.ray.dir_y[i] = d.y();
+    packet.ray.dir_z[i] = d.z();
+    packet.ray.tnear[i] = 0.f;
+    packet.ray.tfar[i] = active ? float(model_.max_range) : -std::numeric_limits<float>::infinity();
+    packet.ray.mask[i] = active ? 0xFFFFFFFFu : 0u;
+    packet.ray.time[i] = 0.f;
+    packet.ray.flags[i] = 0;
+    packet.ray.id[i] = unsigned(i);
+    packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    valid[i] = active ? -1 : 0;
+  };
+
   std::size_t next = 0;
   while (next < B) {
     // Fill one packet with the next rays of this column that fire inside (t_a, t_b].
@@ -199,40 +219,15 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       const Eigen::Vector3d o_w = T.translation();
       lane_beam[used] = &beam;
       lane_t[used] = t;
-      packet.ray.org_x[used] = float(o_w.x());
-      packet.ray.org_y[used] = float(o_w.y());
-      packet.ray.org_z[used] = float(o_w.z());
-      packet.ray.dir_x[used] = float(d_w.x());
-      packet.ray.dir_y[used] = float(d_w.y());
-      packet.ray.dir_z[used] = float(d_w.z());
-      packet.ray.tnear[used] = 0.f;
-      packet.ray.tfar[used] = float(model_.max_range);
-      packet.ray.mask[used] = 0xFFFFFFFFu;
-      packet.ray.time[used] = 0.f;
-      packet.ray.flags[used] = 0;
-      packet.ray.id[used] = unsigned(used);
-      packet.hit.geomID[used] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][used] = RTC_INVALID_GEOMETRY_ID;
-      valid[used] = -1;
+      set_lane(used, o_w.cast<float>(), d_w.cast<float>(), true);
       ++used;
     }
     if (used == 0) break;
-    // Idle lanes carry a finite ray too: Embree's 16-wide call is split into 8-wide
-    // packets on AVX2 machines, and its (Debian: enabled) assertions check every ray.
-    for (int i = used; i < kPacket; ++i) {
-      valid[i] = 0;
-      packet.ray.org_x[i] = packet.ray.org_y[i] = packet.ray.org_z[i] = 0.f;
-      packet.ray.dir_x[i] = 1.f;
-      packet.ray.dir_y[i] = packet.ray.dir_z[i] = 0.f;
-      packet.ray.tnear[i] = 0.f;
-      packet.ray.tfar[i] = -std::numeric_limits<float>::infinity();
-      packet.ray.mask[i] = 0u;
-      packet.ray.time[i] = 0.f;
-      packet.ray.flags[i] = 0;
-      packet.ray.id[i] = unsigned(i);
-      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
+    // Idle lanes carry a finite, empty ray too: Embree's 16-wide call is split into
+    // 8-wide packets on AVX2-only machines, and its (in Debian's build, enabled)
+    // assertions check every lane's ray.
+    for (int i = used; i < kPacket; ++i)
+      set_lane(i, Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), false);
     rtcIntersect16(valid, rtc_scene, &context, &packet);
     rays += unsigned(used);
 
