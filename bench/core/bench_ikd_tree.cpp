@@ -101,6 +101,12 @@ double thread_cpu_ms() {
   return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
 }
 
+/// The q-quantile of v (q = 1: the maximum).
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
 std::size_t map_size(const benchmark::State& s) {
   return std::size_t(s.range(0));
 }
@@ -400,10 +406,6 @@ void BM_Ikd_MovingMap(benchmark::State& state) {
     wall_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count());
   }
-  const auto quantile = [](std::vector<double> v, double q) {
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
-  };
   const double updates = double(ms.size());
   const auto& st = tree.stats();
   state.counters["p50_ms"] = quantile(ms, 0.5);
@@ -487,12 +489,11 @@ void BM_Ikd_OdometrySlices(benchmark::State& state) {
   const limo::IkdTreeStats& after = tree.stats();
   double total = 0.0;
   for (double m : ms) total += m;
-  std::sort(ms.begin(), ms.end());
   const double slots = double(after.rebuilt_nodes - before.rebuilt_nodes) +
                        double(after.incremental_rebuilt_nodes - before.incremental_rebuilt_nodes);
   state.counters["mean_ms"] = total / double(ms.size());
-  state.counters["p50_ms"] = ms[ms.size() / 2];
-  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["p50_ms"] = quantile(ms, 0.5);
+  state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["us_per_added"] = 1e3 * total / double(added);
   state.counters["added_per_update"] = double(added) / double(ms.size());
   state.counters["rebuilt_slots_per_added"] = slots / double(added);

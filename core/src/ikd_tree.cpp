@@ -10,8 +10,10 @@
 //    planes and read only `Node` and the buckets;
 //  * `Meta` holds each subtree's size (point slots), deleted count, parent and a
 //    bounding box of its valid points (tight after pull_up(), a superset after an
-//    in-place replacement or delete_handle()); the deletes classify subtrees with that
-//    box (whole subtree inside a deleted region: one lazy label instead of a walk);
+//    in-place replacement or delete_handle(), meaningless while the subtree has no
+//    valid point: inserts then grow it from empty, see Meta::live_box()); the deletes
+//    classify subtrees with that box (whole subtree inside a deleted region: one lazy
+//    label instead of a walk);
 //  * ids: every valid point has an id, loc_[id] its slot (bucket * kBucket + slot);
 //    ids are given by add_batch()/build(), freed when the point is deleted (held back
 //    while a rebuild is pending), and kept while rebuilds move the point;
@@ -101,6 +103,9 @@ void check_box(const AlignedBox& b, const char* fn) {
 
 /// Voxel index of p: the grid is aligned at integer multiples of the voxel edge.
 using VoxelKey = std::array<std::int64_t, 3>;
+/// A packed voxel key (VoxelTable): kKeyBits per axis, each offset by kKeyHalf.
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyHalf = std::int64_t(1) << (kKeyBits - 1);
 
 /// floor(t) as an integer; the same as std::floor, without its library call (the
 /// build targets baseline x86-64, which has no rounding instruction for it).
@@ -315,14 +320,8 @@ std::int32_t IkdTree::insert_batch_rec(std::int32_t idx, std::vector<Item>& pts,
       return rebuild(idx, share, growth);
   }
   if (idx == pending_.old_root) log_insert(share);
-  // The box of a subtree without valid points is not kept (a delete replayed on a
-  // pending rebuild leaves it): its children's boxes may lie outside it, so it grows
-  // from empty, as each child does in turn.
-  Eigen::Vector3f bmin = meta_[idx].box_min, bmax = meta_[idx].box_max;
-  if (meta_[idx].invalid == meta_[idx].size) {
-    bmin.setConstant(kInf);
-    bmax.setConstant(-kInf);
-  }
+  Eigen::Vector3f bmin, bmax;
+  meta_[idx].live_box(bmin, bmax);
   for (const Item& it : share) {
     bmin = bmin.cwiseMin(it.p);
     bmax = bmax.cwiseMax(it.p);
@@ -522,10 +521,7 @@ void IkdTree::append_to_leaf(std::int32_t leaf, std::span<const Item> pts) {
   const std::int32_t b = nodes_[leaf].left;
   Bucket& bucket = buckets_[std::size_t(b)];
   Meta& m = meta_[leaf];
-  if (m.invalid == m.size) {  // no valid point: the box may be stale (see insert_batch_rec)
-    m.box_min.setConstant(kInf);
-    m.box_max.setConstant(-kInf);
-  }
+  m.live_box(m.box_min, m.box_max);
   for (const Item& it : pts) {
     const std::uint32_t s = bucket.count++;
     bucket.set(s, it.p);
@@ -1029,6 +1025,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     const VoxelKey cell = voxel_of(points[i], voxel);
     if (!pack_voxel(cell, keys[i])) {  // beyond the packed key range: the general path
       invalidate_voxels();
+      scratch_.clear();
       return insert_downsampled(points);
     }
     dist2[i] = squared_distance_to_centre(points[i], cell, voxel);
@@ -1159,15 +1156,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
     set_root(rebalance(root_, changed));
   }
   add_batch(adds);  // index_point() replaces the kQueued entries by the new ids
-  // Emptied (the capacity stays), so a copy of the tree copies none of it.
-  keys.clear();
-  dist2.clear();
-  contenders.clear();
-  adds.clear();
-  in_voxel.clear();
-  add_d2.clear();
-  add_from_batch.clear();
-  replaced.clear();
+  scratch_.clear();
   return added;
 }
 
@@ -1525,19 +1514,17 @@ bool IkdTree::voxel_key(const Eigen::Vector3f& p, std::uint64_t& key) const {
 }
 
 IkdTree::VoxelCoords IkdTree::unpack_voxel(std::uint64_t key) {
-  constexpr std::int64_t kHalf = std::int64_t(1) << 20;
-  constexpr std::uint64_t kMask = (std::uint64_t(1) << 21) - 1;
+  constexpr std::uint64_t kMask = (std::uint64_t(1) << kKeyBits) - 1;
   VoxelCoords k;
-  for (int a = 0; a < 3; ++a) k[a] = std::int64_t((key >> (21 * a)) & kMask) - kHalf;
+  for (int a = 0; a < 3; ++a) k[a] = std::int64_t((key >> (kKeyBits * a)) & kMask) - kKeyHalf;
   return k;
 }
 
 bool IkdTree::pack_voxel(const VoxelCoords& k, std::uint64_t& key) {
-  constexpr std::int64_t kHalf = std::int64_t(1) << 20;
   key = 0;
   for (int a = 0; a < 3; ++a) {
-    if (k[a] < -kHalf || k[a] >= kHalf) return false;
-    key |= std::uint64_t(k[a] + kHalf) << (21 * a);
+    if (k[a] < -kKeyHalf || k[a] >= kKeyHalf) return false;
+    key |= std::uint64_t(k[a] + kKeyHalf) << (kKeyBits * a);
   }
   return true;
 }
@@ -1617,9 +1604,7 @@ bool IkdTree::reindex_all() {
     std::uint64_t key;
     if (!pack_voxel(cell, key)) {
       voxels_.clear();
-      keys.clear();
-      dist2.clear();
-      items.clear();
+      scratch_.clear();
       return false;
     }
     keys.push_back(key);
@@ -1637,9 +1622,7 @@ bool IkdTree::reindex_all() {
       entry.value = kMulti;
     }
   }
-  keys.clear();
-  dist2.clear();
-  items.clear();
+  scratch_.clear();
   return true;
 }
 

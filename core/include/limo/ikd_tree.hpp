@@ -199,12 +199,25 @@ class IkdTree {
   struct Meta {
     Eigen::Vector3f box_min;  // bounding box of the subtree's valid points
     Eigen::Vector3f box_max;  // (empty: min = +inf, max = -inf)
-    // (a superset after an in-place replacement or a delete by handle; pull_up tightens)
+    // (a superset after an in-place replacement or a delete by handle; pull_up tightens;
+    // meaningless without valid points, see live_box())
     Eigen::Vector3f cell_min;  // the region the split planes of the ancestors leave to
     Eigen::Vector3f cell_max;  // this subtree (+-inf where unbounded)
     std::int32_t parent = kNone;
     std::uint32_t size = 0;     // point slots in the subtree, deleted ones included
     std::uint32_t invalid = 0;  // deleted slots in the subtree
+    /// The box an insert grows from: the valid-point box, or empty when the subtree
+    /// has no valid point (a lazy delete, by handle or replayed on a pending rebuild,
+    /// leaves that box stale, possibly outside the ancestors' boxes).
+    void live_box(Eigen::Vector3f& lo, Eigen::Vector3f& hi) const {
+      if (invalid == size) {
+        lo.setConstant(std::numeric_limits<float>::infinity());
+        hi.setConstant(-std::numeric_limits<float>::infinity());
+      } else {
+        lo = box_min;
+        hi = box_max;
+      }
+    }
   };
   /// A point's place: bucket * kBucket + slot. A point keeps its id (index into loc_,
   /// what the voxel index stores) while it moves between buckets in rebuilds.
@@ -395,6 +408,19 @@ class IkdTree {
     std::vector<Handle> replaced;
     std::vector<Item> batch;    // add_batch()
     std::vector<Item> rebuild;  // rebuild()
+    /// Empties every buffer (the capacity stays), so a copy of the tree copies none.
+    void clear() {
+      keys.clear();
+      dist2.clear();
+      contenders.clear();
+      adds.clear();
+      in_voxel.clear();
+      add_d2.clear();
+      add_from_batch.clear();
+      replaced.clear();
+      batch.clear();
+      rebuild.clear();
+    }
   };
 
   IkdTreeParams params_;
