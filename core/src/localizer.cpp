@@ -128,6 +128,17 @@ void Localizer::initialize(std::span<const ImuSample> static_samples,
   x_.q_imu_lidar = Eigen::Quaterniond(T_imu_lidar.linear()).normalized();
   x_.p_imu_lidar = T_imu_lidar.translation();
   P_ = initial_covariance();
+  if (params_.estimate_extrinsics && params_.lever_arm_start_coupling) {
+    // The first rotation is mapped with the prior extrinsics, so the map fixes where the LiDAR
+    // starts, not the IMU: an error e in the extrinsic translation is an error -R e in the
+    // IMU's start position relative to the map. Without this correlation the first update
+    // pins the lever arm to its prior, since the start position is known to init_pos_std.
+    const Matrix3d R = x_.q_world_imu.toRotationMatrix();
+    const Matrix3d Pt = P_.block<3, 3>(kExtPos, kExtPos);
+    P_.block<3, 3>(kPos, kPos) += R * Pt * R.transpose();
+    P_.block<3, 3>(kPos, kExtPos) = -R * Pt;
+    P_.block<3, 3>(kExtPos, kPos) = -Pt * R.transpose();
+  }
 }
 
 Eigen::Vector3i Localizer::saturated_axes_gyr(const ImuSample& u) const {

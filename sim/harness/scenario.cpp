@@ -55,6 +55,8 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("min_matches", s.min_matches, Range::at_least(1), "fewer: no update");
   b.field("degeneracy_threshold", s.degeneracy_threshold, Range::at_least(0), "seed §5.1.1");
   b.field("estimate_extrinsics", s.estimate_extrinsics, "online LiDAR-IMU extrinsics");
+  b.field("lever_arm_start_coupling", s.lever_arm_start_coupling,
+          "start position as uncertain as the lever arm (calibration runs with roll/pitch)");
   b.field("init_rot_std", s.init_rot_std, Range::above(0), "rad");
   b.field("init_pos_std", s.init_pos_std, Range::above(0), "m");
   b.field("init_vel_std", s.init_vel_std, Range::above(0), "m/s");

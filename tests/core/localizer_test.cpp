@@ -156,6 +156,41 @@ INSTANTIATE_TEST_SUITE_P(Turns, HelixPropagation,
                          ::testing::Values(Helix{10.0, 1.0, 0.5}, Helix{2.3, 8.7, 0.0},
                                            Helix{50.0, 0.4, -1.0}));
 
+TEST(LocalizerModel, LeverArmStartCouplingLeavesTheLidarStartWhereTheMapPutsIt) {
+  // A tilted IMU at rest: the start attitude R is not the identity. With the coupling, the
+  // LiDAR's start position p + R t keeps the start position's own variance (closed form:
+  // [I R] P [I R]^T = init_pos_std^2 I), while the IMU's start position takes the lever arm's
+  // variance on top; the covariance stays positive definite.
+  limo::LocalizerParams params;
+  params.lever_arm_start_coupling = true;
+  const Vector3d acc = limo::so3::exp(Vector3d(0.3, -0.2, 0.1)).transpose() * Vector3d(0, 0, 9.81);
+  std::vector<limo::ImuSample> rest;
+  for (int i = 0; i < 100; ++i) rest.push_back({0.01 * i, acc, Vector3d::Zero()});
+  Eigen::Isometry3d T_il = Eigen::Isometry3d::Identity();
+  T_il.translation() = Vector3d(0.3, 0.0, 0.5);
+  const auto start_covariances = [&](const limo::LocalizerParams& lp) {
+    limo::Localizer loc(lp);
+    loc.initialize(rest, T_il);
+    const Eigen::Matrix3d R = loc.state().q_world_imu.toRotationMatrix();
+    Eigen::Matrix<double, 3, limo::kStateDim> J = Eigen::Matrix<double, 3, limo::kStateDim>::Zero();
+    J.block<3, 3>(0, limo::kPos).setIdentity();
+    J.block<3, 3>(0, limo::kExtPos) = R;
+    const limo::Covariance& P = loc.covariance();
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<limo::Covariance>(P).eigenvalues().minCoeff(), 0.0);
+    return std::pair<Eigen::Matrix3d, Eigen::Matrix3d>(J * P * J.transpose(),
+                                                       P.block<3, 3>(limo::kPos, limo::kPos));
+  };
+  const double s2 = params.init_pos_std * params.init_pos_std;
+  const double t2 = params.init_ext_pos_std * params.init_ext_pos_std;
+  const auto [lidar, imu] = start_covariances(params);
+  EXPECT_LT((lidar - s2 * Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_LT((imu - (s2 + t2) * Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  params.lever_arm_start_coupling = false;  // the default: the IMU start is what is known
+  const auto [lidar_off, imu_off] = start_covariances(params);
+  EXPECT_LT((lidar_off - (s2 + t2) * Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_LT((imu_off - s2 * Eigen::Matrix3d::Identity()).norm(), 1e-12);
+}
+
 TEST(LocalizerModel, SaturatedAxisInflatesProcessNoise) {
   limo::ImuParams imu;
   limo::Localizer loc({}, imu);

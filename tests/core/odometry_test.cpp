@@ -32,8 +32,9 @@ Eigen::Isometry3d make_pose(const Vector3d& rotvec, const Vector3d& t) {
   return T;
 }
 
-RunResult run(limo::Params params, double duration, const Eigen::Isometry3d& T_imu_lidar) {
-  const Trajectory traj = racing_trajectory();
+RunResult run(limo::Params params, double duration, const Eigen::Isometry3d& T_imu_lidar,
+              Sway sway = {}) {
+  const Trajectory traj = racing_trajectory(1.0, 20.0, 500.0 * M_PI / 180.0, sway);
   const Scene scene = racing_scene();
   const SpinningLidar lidar;
   const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, duration, 400.0);
@@ -119,9 +120,14 @@ INSTANTIATE_TEST_SUITE_P(Schedules, EndToEnd,
                                            E2eCase{"dt20ms_online", 0.02, false}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
+struct ExtrinsicsRun {
+  double rot_deg;
+  Vector3d dp_cm;  // estimate - truth
+};
+
+/// Extrinsics started 5 deg and 10 cm off (both along fixed, mixed axes), estimated online.
+ExtrinsicsRun run_extrinsics(limo::Params p, double duration, const Sway& sway) {
   const Eigen::Isometry3d T_true = make_pose(Vector3d(0.02, -0.01, 0.03), Vector3d(0.3, 0.05, 0.5));
-  limo::Params p;
   p.localizer.estimate_extrinsics = true;
   p.localizer.init_gravity_std = 0.5;
   // A calibration run: plain least squares. The robust kernel assumes a calibrated mount and
@@ -131,23 +137,47 @@ TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
   const Vector3d pos_err = Vector3d(0.06, -0.06, 0.05).normalized() * 0.10;
   p.odometry.rotvec_imu_lidar = limo::so3::log(T_true.linear() * limo::so3::exp(rot_err));
   p.odometry.p_imu_lidar = T_true.translation() + pos_err;
-  const RunResult r = run(p, 30.0, T_true);
-  const double rot_deg =
+  const RunResult r = run(p, duration, T_true, sway);
+  ExtrinsicsRun e;
+  e.rot_deg =
       Eigen::AngleAxisd(T_true.linear().transpose() * r.last.q_imu_lidar.toRotationMatrix())
           .angle() *
       180 / M_PI;
-  const Vector3d dp = 100 * (r.last.p_imu_lidar - T_true.translation());
+  e.dp_cm = 100 * (r.last.p_imu_lidar - T_true.translation());
   std::printf(
-      "extrinsics after 30 s: %.3f deg; translation error x %.2f y %.2f z %.2f cm "
+      "extrinsics after %.0f s: %.3f deg; translation error x %.2f y %.2f z %.2f cm "
       "(from 5 deg, 10 cm: x 6.09 y -6.09 z 5.08 cm)\n",
-      rot_deg, dp.x(), dp.y(), dp.z());
-  // Measured: 0.43 deg after 30 s; x/y within 0.3 cm.
-  EXPECT_LT(rot_deg, 0.5);
-  EXPECT_LT(dp.head<2>().norm(), 2.0);
+      duration, e.rot_deg, e.dp_cm.x(), e.dp_cm.y(), e.dp_cm.z());
+  return e;
+}
+
+TEST(EndToEndExtrinsics, ConvergeFromFiveDegreesAndTenCentimetres) {
+  // The racing run: a car's yaw, its few degrees of roll and pitch.
+  const ExtrinsicsRun e = run_extrinsics(limo::Params{}, 30.0, Sway{});
+  // Measured: 0.46 deg after 30 s; x/y within 0.3 cm.
+  EXPECT_LT(e.rot_deg, 0.5);
+  EXPECT_LT(e.dp_cm.head<2>().norm(), 2.0);
   // The vertical lever arm is unobservable on a planar trajectory (a yaw rotation does not
   // move a vertical offset, and the car barely rolls or pitches): it stays near its prior
-  // error (measured 6.7 cm) and only shifts map and trajectory by a constant height.
-  EXPECT_LT(std::abs(dp.z()), 10.0);
+  // error (measured 7.0 cm) and only shifts map and trajectory by a constant height.
+  EXPECT_LT(std::abs(e.dp_cm.z()), 10.0);
+}
+
+TEST(EndToEndExtrinsics, CalibrationSwaysRecoverTheLeverArmHeight) {
+  // A calibration run: the same lap with the body swung in roll (up to 23 deg, 1 Hz) and pitch
+  // (up to 17 deg, 0.8 Hz), which tilts the vertical lever arm and so makes it observable.
+  Sway sway;
+  sway.roll = 0.2;
+  sway.roll_w = 6.0;
+  sway.pitch = 0.15;
+  sway.pitch_w = 5.0;
+  limo::Params p;
+  p.localizer.lever_arm_start_coupling = true;
+  const ExtrinsicsRun e = run_extrinsics(p, 15.0, sway);
+  // Measured: 0.16 deg, (0.21, -0.24, -0.71) cm after 15 s. Without the start coupling the
+  // first update pins the lever arm to its prior and the height only creeps: 2.5 cm.
+  EXPECT_LT(e.rot_deg, 0.5);
+  EXPECT_LT(e.dp_cm.norm(), 2.0);
 }
 
 TEST(OdometryMapping, UnmatchedSlicesAreMappedOnlyAfterTheConfiguredStarvation) {

@@ -232,11 +232,19 @@ inline Jet spin_burst(Jet t, double ts, double T, double angle) {
   return Jet(angle) * (u - Jet(1.0 / (2 * M_PI)) * sin(Jet(2 * M_PI) * u));
 }
 
+/// Body sway on top of the ellipse: each term swings as amplitude x (1 - cos(w t)) from rest,
+/// so roll and pitch range over [0, 2 amplitude].
+struct Sway {
+  double heave = 0.05, heave_w = 3.0;  ///< m, rad/s
+  double roll = 0.03, roll_w = 2.1;    ///< rad, rad/s
+  double pitch = 0.02, pitch_w = 1.7;  ///< rad, rad/s
+};
+
 /// A racing-like run in a 120 x 90 m room: static for `t_static`, then round an ellipse
 /// (40 x 25 m) accelerating to `peak_speed` m/s, with spin bursts (peak `spin_rate`, rad/s),
-/// small roll/pitch and heave.
+/// and a car's few degrees of roll/pitch and few centimetres of heave (`sway`).
 inline Trajectory racing_trajectory(double t_static = 1.0, double peak_speed = 20.0,
-                                    double spin_rate = 500.0 * M_PI / 180.0) {
+                                    double spin_rate = 500.0 * M_PI / 180.0, Sway sway = {}) {
   const double a = 40.0, b = 25.0;
   const double w = peak_speed / a;  // rad/s of the ellipse parameter at full speed
   const double burst_T = 2 * (2 * M_PI) / spin_rate;  // a full turn with peak = spin_rate
@@ -249,9 +257,9 @@ inline Trajectory racing_trajectory(double t_static = 1.0, double peak_speed = 2
     const auto onset = [&](double amp, double w) {
       return t.v > t_static ? Jet(amp) * (Jet(1.0) - cos(Jet(w) * (t - Jet(t_static)))) : Jet(0.0);
     };
-    p[2] = Jet(1.0) + onset(0.05, 3.0);
-    e[0] = onset(0.03, 2.1);
-    e[1] = onset(0.02, 1.7);
+    p[2] = Jet(1.0) + onset(sway.heave, sway.heave_w);
+    e[0] = onset(sway.roll, sway.roll_w);
+    e[1] = onset(sway.pitch, sway.pitch_w);
     e[2] = th + Jet(M_PI / 2) + spin_burst(t, t_static + 5.0, burst_T, 2 * M_PI) -
            spin_burst(t, t_static + 8.0, burst_T, 2 * M_PI);
   }};

@@ -66,6 +66,12 @@ struct LocalizerParams {
   /// 0.001 keeps truly unobservable directions (plane-only scenes: ~0).
   double degeneracy_threshold = 0.001;
   bool estimate_extrinsics = true;  ///< online LiDAR-IMU extrinsic estimation
+  /// With estimate_extrinsics: the start position is as uncertain as the lever arm and
+  /// correlated with it (the first rotation is mapped with the prior lever arm, so the map
+  /// fixes where the LiDAR starts, not the IMU). On for a calibration run with roll/pitch
+  /// swings, which then recovers the lever arm's height; off for planar driving, where that
+  /// height is unobservable (yaw does not move it) and is best left at its prior.
+  bool lever_arm_start_coupling = false;
   double init_rot_std = 1e-3;       ///< rad, initial attitude uncertainty
   double init_pos_std = 1e-3;       ///< m, initial position uncertainty
   double init_vel_std = 1e-2;       ///< m/s, initial velocity uncertainty
