@@ -2,7 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "registration p95 0.14 m > 0.03 m (rel 0.15 %, max err 0.29 m, max yaw err meet theirs): a 0.07 deg pitch error taken in at the launch, and z drifts 0.13 m by the end of the spin"
+known_failure: "registration p95 0.13 m > 0.03 m (rel 0.16 %, max err 0.29 m, max yaw err meet theirs): a 0.07 deg pitch error taken in at the launch, and z drifts 0.13 m by the end of the spin"
 sensors:
   lidar: {model: HDL-32E}
 criteria:

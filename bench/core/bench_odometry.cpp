@@ -52,9 +52,11 @@ void BM_OdometryUpdate(benchmark::State& state) {
   params.odometry.p_imu_lidar = Eigen::Vector3d(0.3, 0.0, 0.5);
   params.localizer.estimate_extrinsics = state.range(0) != 0;
   params.localizer.max_points = int(state.range(1));
+  params.localizer.rematch_distance = 1e-3 * double(state.range(2));
   std::vector<double> per_update_ms;
   double total_s = 0, cpu_s = 0;
   limo::StageSeconds stages;
+  limo::OdometryDiagnostics diag;
   for (auto _ : state) {
     const std::clock_t c0 = std::clock();
     limo::Odometry odom(params);
@@ -72,7 +74,8 @@ void BM_OdometryUpdate(benchmark::State& state) {
       benchmark::DoNotOptimize(out.data());
     }
     cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
-    stages = odom.diagnostics().stage_s;
+    diag = odom.diagnostics();
+    stages = diag.stage_s;
   }
   std::sort(per_update_ms.begin(), per_update_ms.end());
   const auto pct = [&](double q) {
@@ -91,14 +94,24 @@ void BM_OdometryUpdate(benchmark::State& state) {
   state.counters["localize_ms"] = per * stages.localize;
   state.counters["map_ms"] = per * stages.map;
   state.counters["other_ms"] = per * stages.other;
+  // The Localizer's work: iterations and neighbour searches per update and per point.
+  const double updates = std::max<double>(1.0, double(diag.updates));
+  state.counters["iterations"] = double(diag.iterations) / updates;
+  state.counters["searches_per_point"] =
+      double(diag.neighbour_searches) / std::max<double>(1.0, double(diag.points_localized));
 }
-// Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter).
+// Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter),
+// rematch distance in mm (0 = neighbours searched at every iteration).
 BENCHMARK(BM_OdometryUpdate)
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({1, 200})
-    ->Args({1, 100})
-    ->ArgNames({"extrinsics", "max_points"})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 0, 10})
+    ->Args({1, 0, 20})
+    ->Args({1, 0, 50})
+    ->Args({1, 200, 0})
+    ->Args({1, 100, 0})
+    ->Args({1, 100, 20})
+    ->ArgNames({"extrinsics", "max_points", "rematch_mm"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -255,30 +255,53 @@ struct Localizer::Matches {
   std::vector<CompactRow> H;  // columns: kMeasuredBlocks
   std::vector<double> r;      // residuals, m
   std::vector<double> w;      // weights: lidar_noise / (variance of the residual)
+  int searches = 0;           // neighbour searches done for these matches
+};
+
+std::optional<PlaneFit> Localizer::fit_plane(const Vector3d& q, const Mapper& map,
+                                             std::vector<Vector3d>& nbrs) const {
+  map.nearest(q, params_.num_neighbours, params_.max_neighbour_distance, nbrs);
+  if (int(nbrs.size()) < params_.num_neighbours) return std::nullopt;
+  std::optional<PlaneFit> plane =
+      PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
+  if (plane || params_.wide_neighbours <= params_.num_neighbours) return plane;
+  // Neighbours along a line are most often one scan ring of the ground (rings a metre or more
+  // apart far from a low LiDAR): a wider neighbourhood reaches the next ring.
+  map.nearest(q, params_.wide_neighbours, params_.max_neighbour_distance, nbrs);
+  return PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
+}
+
+/// A point's plane from its last neighbour search, and where the point was then.
+struct Localizer::Neighbourhood {
+  bool searched = false;
+  Vector3d q = Vector3d::Zero();  // world position at the search
+  std::optional<PlaneFit> plane;  // nullopt: no plane there
 };
 
 Localizer::Matches Localizer::match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
-                                    const Mapper& map) const {
+                                    const Mapper& map, std::vector<Neighbourhood>& cache) const {
   Matches m;
   m.H.reserve(points_lidar.size());
   m.r.reserve(points_lidar.size());
+  cache.resize(points_lidar.size());
   const Eigen::Isometry3d T_world_lidar = x.T_world_imu() * x.T_imu_lidar();
   std::vector<Vector3d> nbrs;
   const Vector3d origin = T_world_lidar.translation();
-  for (const Vector3d& p : points_lidar) {
+  const double rematch2 = params_.rematch_distance * params_.rematch_distance;
+  for (std::size_t i = 0; i < points_lidar.size(); ++i) {
+    const Vector3d& p = points_lidar[i];
     const Vector3d q = T_world_lidar * p;
-    map.nearest(q, params_.num_neighbours, params_.max_neighbour_distance, nbrs);
-    if (int(nbrs.size()) < params_.num_neighbours) continue;
-    std::optional<PlaneFit> plane =
-        PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
-    if (!plane) {
-      // Neighbours along a line are most often one scan ring of the ground (rings a metre or
-      // more apart far from a low LiDAR): a wider neighbourhood reaches the next ring.
-      if (params_.wide_neighbours <= params_.num_neighbours) continue;
-      map.nearest(q, params_.wide_neighbours, params_.max_neighbour_distance, nbrs);
-      plane = PlaneFit::fit(nbrs, params_.min_plane_spread, params_.plane_threshold);
-      if (!plane) continue;
+    Neighbourhood& nb = cache[i];
+    // The neighbours are searched again unless the point moved less than rematch_distance
+    // since they were found (then the search would find the same ones).
+    if (!nb.searched || (q - nb.q).squaredNorm() >= rematch2) {
+      nb.searched = true;
+      nb.q = q;
+      nb.plane = fit_plane(q, map, nbrs);
+      ++m.searches;
     }
+    const std::optional<PlaneFit>& plane = nb.plane;
+    if (!plane) continue;
     const Vector3d normal = plane->normal();
     const double r = normal.dot(q - plane->centroid);
     if (std::abs(r) > params_.max_residual) continue;
@@ -319,10 +342,12 @@ LocalizerResult Localizer::update_first(std::span<const Eigen::Vector3d> points_
   MatrixN A;
   std::vector<double> abs_r;
   Eigen::VectorXd weights;
+  std::vector<Neighbourhood> neighbourhoods;
   for (int iter = 1; iter <= params_.max_iterations; ++iter) {
     // 1. Matches at the current estimate (recomputed at every iteration).
-    const Matches m = match(xj, points_lidar, map);
+    const Matches m = match(xj, points_lidar, map, neighbourhoods);
     result.matches = int(m.r.size());
+    result.neighbour_searches += m.searches;
     if (result.matches < params_.min_matches || m.r.empty()) break;
     result.iterations = iter;
     result.updated = true;

@@ -210,6 +210,9 @@ void Odometry::record(const Slice& slice, const LocalizerResult& result, bool tr
   diagnostics_.updates_skipped += !result.updated;
   diagnostics_.updates_degenerate += result.degenerate_directions > 0;
   diagnostics_.updates_unreliable += !trust;
+  diagnostics_.points_localized += std::uint64_t(result.points);
+  diagnostics_.neighbour_searches += std::uint64_t(result.neighbour_searches);
+  diagnostics_.iterations += std::uint64_t(result.iterations);
   if (result.updated) diagnostics_.last_update = result;
   // Bounded memory: data older than the horizon before the last mapped rotation goes.
   accumulator_.release(t_mapped_);

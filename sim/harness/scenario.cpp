@@ -41,6 +41,8 @@ void describe(Binder& b, LocalizerParams& s) {
   b.field("max_residual", s.max_residual, Range::above(0), "m");
   b.field("wide_neighbours", s.wide_neighbours, Range::at_least(0),
           "second, wider plane fit when the first neighbours lie on a line (0 = off)");
+  b.field("rematch_distance", s.rematch_distance, Range::at_least(0),
+          "m, an iteration searches again the neighbours of points that moved this far (0 = all)");
   b.field("robust_scale", s.robust_scale, Range::at_least(0),
           "m, Cauchy residual weights (0 = off)");
   b.field("lidar_noise", s.lidar_noise, Range::above(0), "m^2");

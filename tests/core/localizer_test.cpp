@@ -461,6 +461,77 @@ TEST(LocalizerDegeneracy, PlaneOnlySceneKeepsUnobservableDirectionsAtPrediction)
   }
 }
 
+TEST(LocalizerRematch, ReusedNeighboursGiveTheSameCorrectionWithFewerSearches) {
+  // A box-shaped room (ground and four walls, map points every 0.2 m); a scan from the true
+  // pose (1.5 m above the ground, level); the prediction 6 cm and 0.6 deg off, so that the
+  // first iteration moves every point by centimetres and the later ones by less. Each
+  // iteration searches every point again with rematch_distance 0 (exactly points x
+  // iterations); with 2 cm only the points that moved that far, and the corrections agree.
+  limo::Mapper map(limo::MapperParams{});
+  std::vector<Vector3d> room;
+  add_patch(room, -12, 12, -10, 10, 0.0);
+  for (double a = -12; a <= 12; a += 0.2) {
+    for (double z = 0.2; z <= 4.0; z += 0.2) {
+      room.emplace_back(a, -10, z);
+      room.emplace_back(a, 10, z);
+      if (std::abs(a) <= 10) {
+        room.emplace_back(-12, a, z);
+        room.emplace_back(12, a, z);
+      }
+    }
+  }
+  map.add(room, Vector3d::Zero());
+  const Vector3d p_true(1.0, -0.5, 1.5);
+  std::vector<Vector3d> scan;  // LiDAR = IMU frame, world-aligned at the truth
+  for (int i = 0; i < 600; ++i) {
+    const double az = 2 * M_PI * i / 600.0, el = -0.25 + 0.05 * (i % 8);
+    const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    double t = 1e9;  // first hit among the room's planes
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-9) continue;
+      const double bound[3][2] = {{-12, 12}, {-10, 10}, {0, 1e9}};
+      for (double b : bound[a]) {
+        const double ti = (b - p_true[a]) / d[a];
+        if (ti > 0) t = std::min(t, ti);
+      }
+    }
+    if (t < 1e8) scan.push_back(t * d);
+  }
+  State predicted;
+  predicted.p_world_imu = p_true + Vector3d(0.04, -0.03, 0.03);
+  predicted.q_world_imu = Eigen::Quaterniond(limo::so3::exp(Vector3d(0.004, -0.006, 0.008)));
+  const auto correct = [&](double rematch) {
+    limo::LocalizerParams lp;
+    lp.estimate_extrinsics = false;
+    lp.rematch_distance = rematch;
+    lp.convergence = 1e-6;
+    lp.max_iterations = 6;
+    limo::Localizer loc(lp);
+    limo::Covariance P = loc.initial_covariance();
+    P.block<6, 6>(0, 0) = 1e-2 * Eigen::Matrix<double, 6, 6>::Identity();
+    loc.reset(predicted, P);
+    const limo::LocalizerResult r = loc.update(scan, map);
+    EXPECT_TRUE(r.updated);
+    return std::pair<limo::LocalizerResult, State>(r, loc.state());
+  };
+  const auto [every, x_every] = correct(0.0);
+  const auto [reuse, x_reuse] = correct(0.02);
+  const auto [once, x_once] = correct(1e9);
+  ASSERT_GE(every.iterations, 3);
+  EXPECT_EQ(every.neighbour_searches, every.points * every.iterations);
+  EXPECT_EQ(once.neighbour_searches, once.points);  // the first iteration's search only
+  EXPECT_GT(reuse.neighbour_searches, reuse.points);  // the big first step moved them
+  EXPECT_LT(reuse.neighbour_searches, reuse.points * reuse.iterations);
+  std::printf("searches: %d every iteration (%d iterations), %d with 2 cm (%d), %d once (%d)\n",
+              every.neighbour_searches, every.iterations, reuse.neighbour_searches,
+              reuse.iterations, once.neighbour_searches, once.iterations);
+  for (const State* x : {&x_every, &x_reuse}) {
+    EXPECT_LT((x->p_world_imu - p_true).norm(), 1e-3);
+    EXPECT_LT(Eigen::AngleAxisd(x->q_world_imu).angle(), 1e-4);
+  }
+  EXPECT_LT((x_reuse.p_world_imu - x_every.p_world_imu).norm(), 1e-4);
+}
+
 // --- Real data: small_gicp's scan pair (tests/data/scanpair, MIT, (c) 2024 Kenji Koide) ---
 std::vector<Vector3d> read_ply_xyz(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -71,6 +71,7 @@ struct LocalizerResult {
   int iterations = 0;
   int points = 0;                 ///< points offered
   int matches = 0;                ///< point-to-plane matches at the last iteration
+  int neighbour_searches = 0;     ///< map neighbour searches, over all iterations
   double residual_rms = 0.0;      ///< m, at the last iteration
   int degenerate_directions = 0;  ///< of the pose block, filled from the prediction
   Eigen::Matrix<double, kPoseDim, 1> pose_eigenvalues = Eigen::Matrix<double, kPoseDim, 1>::Zero();
@@ -98,7 +99,9 @@ class Localizer {
   std::vector<State> predict(std::span<const ImuSample> imu, double t_end);
 
   /// Corrects the state with points (LiDAR frame, deskewed to the state's time) against the
-  /// map; matches are recomputed at every iteration (seed §5.4.1).
+  /// map; matches are recomputed at every iteration (seed §5.4.1): residuals and Jacobians at
+  /// the iteration's estimate, and the neighbours of every point that moved at least
+  /// LocalizerParams::rematch_distance since they were searched.
   LocalizerResult update(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map);
 
   const State& state() const { return x_; }
@@ -120,8 +123,12 @@ class Localizer {
 
  private:
   struct Matches;
-  Matches match(const State& x, std::span<const Eigen::Vector3d> points_lidar,
-                const Mapper& map) const;
+  struct Neighbourhood;
+  /// The plane of the map neighbours of q (world), or nullopt (too few, or no plane).
+  std::optional<PlaneFit> fit_plane(const Eigen::Vector3d& q, const Mapper& map,
+                                    std::vector<Eigen::Vector3d>& nbrs) const;
+  Matches match(const State& x, std::span<const Eigen::Vector3d> points_lidar, const Mapper& map,
+                std::vector<Neighbourhood>& cache) const;
   /// update() on the first N error-state dimensions (the extrinsics frozen when N < 24).
   template <int N>
   LocalizerResult update_first(std::span<const Eigen::Vector3d> points_lidar, const Mapper& map);

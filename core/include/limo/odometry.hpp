@@ -57,6 +57,9 @@ struct OdometryDiagnostics {
   std::uint64_t updates_unreliable = 0;    ///< kept out of the map
   std::uint64_t slices_realtime_late = 0;  ///< slices that started late under the real-time rule
   std::uint64_t rotations_mapped = 0;      ///< whole rotations' worth of points mapped
+  std::uint64_t points_localized = 0;    ///< points offered to the Localizer, over all updates
+  std::uint64_t neighbour_searches = 0;  ///< the Localizer's map neighbour searches (all iterations)
+  std::uint64_t iterations = 0;          ///< the Localizer's iterations, over all updates
   double last_slice_ms = 0.0;  ///< processing time of the last slice (scaled in realtime mode)
   double max_slice_ms = 0.0;
   double total_processing_s = 0.0;  ///< processing time of all slices

@@ -42,6 +42,12 @@ struct LocalizerParams {
   double min_plane_spread = 0.05;       ///< m, min std of the neighbours across their main line
   double max_residual = 1.0;            ///< m, point-to-plane residuals above this are not matches
   int wide_neighbours = 20;    ///< neighbours of a second, wider fit when the first lie on a line
+  /// m: an iteration searches a point's neighbours again only when it moved at least this far
+  /// since they were found; otherwise it reuses their plane (the residual and Jacobian are
+  /// recomputed all the same). 0 = search at every iteration, as the original does. 2 cm, a
+  /// tenth of the map voxel, cut the Localizer's time by 16-40 % in the scenario suite and
+  /// left every passing scenario's figures unchanged.
+  double rematch_distance = 0.02;
   /// m, Cauchy scale of the residual weights (0 = plain least squares). Below the LiDAR's range
   /// noise on purpose: the false planes of a sparse map (a cone and the ground fitted together,
   /// one ring across a wall) give residuals of 0.1-0.5 m, and must hardly count. The first
