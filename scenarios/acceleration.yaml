@@ -1,7 +1,6 @@
 # FS acceleration event (rules D5): 75 m flat out from a standing start, then braking.
 name: acceleration
 description: "FS acceleration: 75 m at full throttle to > 20 m/s, then braking to a stop"
-known_failure: "registration p95 0.12 m > 0.03 m (rel 0.09 %, max err 0.14 m meet 1 % / 0.3 m): a 0.07 deg pitch error taken in at the launch (the car squats 0.47 deg in 0.1 s against a map of standstill rings) persists along the straight, and z drifts 0.12 m by its end"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

@@ -3,7 +3,6 @@
 base: base/spin.yaml
 name: demo
 description: "demo: spin at > 500 deg/s at ~20 m/s, VLP-16"
-known_failure: "max err 0.523 m > 0.5 m (rel 0.18 %): VLP-16 through the 588 deg/s spin; the error is mostly along world y (0.51 m): a yaw error of ~0.1 deg taken in at the launch, ~0.2-0.3 deg after the spin, times the distance; seed-dependent (0.47 m on seed 2)"
 duration: 11.0
 sensors:
   lidar: {model: VLP-16}

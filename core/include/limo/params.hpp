@@ -44,9 +44,9 @@ struct LocalizerParams {
   int wide_neighbours = 20;    ///< neighbours of a second, wider fit when the first lie on a line
   /// m: an iteration searches a point's neighbours again only when it moved at least this far
   /// since they were found; otherwise it reuses their plane (the residual and Jacobian are
-  /// recomputed all the same). 0 = search at every iteration, as the original does. 2 cm, a
-  /// tenth of the map voxel, cut the Localizer's time by 16-40 % in the scenario suite and
-  /// left every passing scenario's figures unchanged.
+  /// recomputed all the same). 0 = search at every iteration, as the original does. 2 cm, well
+  /// under the map voxel, cut the Localizer's time by 16-40 % in the scenario suite and left
+  /// every passing scenario's figures unchanged.
   double rematch_distance = 0.02;
   /// m, Cauchy scale of the residual weights (0 = plain least squares). Below the LiDAR's range
   /// noise on purpose: the false planes of a sparse map (a cone and the ground fitted together,
@@ -91,7 +91,11 @@ struct LocalizerParams {
 
 /// Mapper: the map and its local box.
 struct MapperParams {
-  double voxel = 0.2;                  ///< m, one map point per voxel (the ikd-tree's downsampling)
+  /// m, one map point per voxel (the ikd-tree's downsampling). The original uses 0.2 m; 0.15 m
+  /// passed 13-14 of the 18 scenarios on seeds 1-3 against 11-12 with 0.2 m, for ~7 % more
+  /// time: with 0.2 m the launch of the straight-line runs leaves a ~0.05 deg pitch error on
+  /// every seed (registration p95 0.10-0.12 m on acceleration; 0.020-0.023 m with 0.15 m).
+  double voxel = 0.15;
   double local_map_half_size = 100.0;  ///< m, half side of the box kept around the car
   double box_move_margin = 20.0;       ///< m, the box moves when the car is this close to its side
   bool offline = true;  ///< true: map a rotation once it ended (seed §5.1.2); false: every slice
