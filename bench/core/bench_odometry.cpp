@@ -53,6 +53,7 @@ void BM_OdometryUpdate(benchmark::State& state) {
   params.localizer.estimate_extrinsics = state.range(0) != 0;
   params.localizer.max_points = int(state.range(1));
   params.localizer.rematch_distance = 1e-3 * double(state.range(2));
+  params.mapper.voxel = 1e-3 * double(state.range(3));
   std::vector<double> per_update_ms;
   double total_s = 0, cpu_s = 0;
   limo::StageSeconds stages;
@@ -101,17 +102,17 @@ void BM_OdometryUpdate(benchmark::State& state) {
       double(diag.neighbour_searches) / std::max<double>(1.0, double(diag.points_localized));
 }
 // Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter),
-// rematch distance in mm (0 = neighbours searched at every iteration).
+// rematch distance in mm (0 = neighbours searched at every iteration), map voxel in mm. The
+// first four are the defaults but one; the rest trade accuracy for speed.
 BENCHMARK(BM_OdometryUpdate)
-    ->Args({0, 0, 0})
-    ->Args({1, 0, 0})
-    ->Args({1, 0, 10})
-    ->Args({1, 0, 20})
-    ->Args({1, 0, 50})
-    ->Args({1, 200, 0})
-    ->Args({1, 100, 0})
-    ->Args({1, 100, 20})
-    ->ArgNames({"extrinsics", "max_points", "rematch_mm"})
+    ->Args({1, 0, 20, 150})  // the defaults
+    ->Args({0, 0, 20, 150})
+    ->Args({1, 0, 0, 150})
+    ->Args({1, 0, 20, 200})  // the original's map voxel
+    ->Args({1, 200, 20, 150})
+    ->Args({1, 100, 20, 150})
+    ->Args({1, 100, 20, 200})
+    ->ArgNames({"extrinsics", "max_points", "rematch_mm", "map_voxel_mm"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 
