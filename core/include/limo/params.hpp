@@ -92,9 +92,10 @@ struct LocalizerParams {
 /// Mapper: the map and its local box.
 struct MapperParams {
   /// m, one map point per voxel (the ikd-tree's downsampling). The original uses 0.2 m; 0.15 m
-  /// passed 13-14 of the 18 scenarios on seeds 1-3 against 11-12 with 0.2 m, for ~7 % more
-  /// time: with 0.2 m the launch of the straight-line runs leaves a ~0.05 deg pitch error on
-  /// every seed (registration p95 0.10-0.12 m on acceleration; 0.020-0.023 m with 0.15 m).
+  /// passed 13-14 of the 18 scenarios on seeds 1-3 against 11-12 with 0.2 m, for 13 % of the
+  /// real-time factor (bench_odometry): with 0.2 m the launch of the straight-line runs leaves
+  /// a ~0.05 deg pitch error on every seed (registration p95 0.10-0.12 m on acceleration;
+  /// 0.020-0.023 m with 0.15 m).
   double voxel = 0.15;
   double local_map_half_size = 100.0;  ///< m, half side of the box kept around the car
   double box_move_margin = 20.0;       ///< m, the box moves when the car is this close to its side
