@@ -16,6 +16,7 @@
 
 #include "limo/kinematics.hpp"
 #include "limo/so3.hpp"
+#include "synthetic.hpp"
 
 namespace {
 
@@ -482,20 +483,13 @@ TEST(LocalizerRematch, ReusedNeighboursGiveTheSameCorrectionWithFewerSearches) {
   }
   map.add(room, Vector3d::Zero());
   const Vector3d p_true(1.0, -0.5, 1.5);
+  limo::synthetic::Scene scene;  // the same room, open above (the scan never reaches 4 m)
+  scene.room = Eigen::AlignedBox3d(Vector3d(-12, -10, 0), Vector3d(12, 10, 1e3));
   std::vector<Vector3d> scan;  // LiDAR = IMU frame, world-aligned at the truth
   for (int i = 0; i < 600; ++i) {
     const double az = 2 * M_PI * i / 600.0, el = -0.25 + 0.05 * (i % 8);
     const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-    double t = 1e9;  // first hit among the room's planes
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(d[a]) < 1e-9) continue;
-      const double bound[3][2] = {{-12, 12}, {-10, 10}, {0, 1e9}};
-      for (double b : bound[a]) {
-        const double ti = (b - p_true[a]) / d[a];
-        if (ti > 0) t = std::min(t, ti);
-      }
-    }
-    if (t < 1e8) scan.push_back(t * d);
+    if (const std::optional<double> t = scene.cast(p_true, d, 100.0)) scan.push_back(*t * d);
   }
   State predicted;
   predicted.p_world_imu = p_true + Vector3d(0.04, -0.03, 0.03);
