@@ -2,7 +2,7 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "registration p95 0.097 m > 0.03 m (0.093 / 0.103 m on seeds 2 / 3; rel 0.11 %, max err 0.30 m, max yaw err 0.2 deg meet theirs): the yaw error of the 588 deg/s spin (0.1-0.2 deg) times the distance after it moves the map sideways, y off by 0.30 m at the end"
+known_failure: "registration p95 0.039 m > 0.03 m (0.030 / 0.045 m on seeds 2 / 3; rel 0.07 %, max err 0.09 m, max yaw err 0.02 deg meet theirs): the yaw error of the spin is gone since the simulated gyro reads on time (it was 0.2 deg, the map 0.097 m off); left is a drift of ~1.3 cm/s in world y through the 7 s spin (y 0.09 m off at the end), which moves the map sideways"
 sensors:
   lidar: {model: HDL-32E}
 criteria:

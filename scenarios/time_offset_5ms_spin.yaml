@@ -4,7 +4,7 @@
 base: base/spin.yaml
 name: time_offset_5ms_spin
 description: "aggressive spin with the LiDAR clock 5 ms late, time offset estimated online"
-known_failure: "registration p95 0.065 m > 0.03 m, as aggressive (0.097 m there; rel 0.26 %, max err 0.10 m, max yaw err 0.30 deg meet theirs): the yaw error taken in through the 588 deg/s spin moves the map sideways; the offset ends at 4.47 ms (the gyro's 0.5 ms lag in the simulator included)"
+known_failure: "registration p95 0.045 m > 0.03 m, as aggressive (0.039 m there; 0.027 / 0.064 m on seeds 2 / 3; rel 0.08 %, max err 0.10 m meet theirs): the y drift through the 588 deg/s spin moves the map sideways; the offset itself ends 0.05 ms off"
 sensors:
   lidar: {model: HDL-32E}
 faults: {lidar_time_offset: 0.005}

@@ -1,7 +1,7 @@
 # Trackdrive on the FSG layout (AMZ FSSIM track file), two laps.
 name: trackdrive_fsg
 description: "FSG trackdrive (FSSIM track file), two laps, HDL-32E"
-known_failure: "registration p95 0.039 m > 0.03 m (rel 0.06 %, max err 0.05 m meet their targets; 0.025 / 0.027 m on seeds 2 / 3): the height error cycles between 0 and 4 cm with each lap, as a slightly tilted map makes it"
+known_failure: "registration p95 0.039 m > 0.03 m (rel 0.06 %, max err 0.04 m meet their targets; 0.024 / 0.025 m on seeds 2 / 3): the height error cycles between 0 and 4 cm with each lap, as a slightly tilted map makes it"
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

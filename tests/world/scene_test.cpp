@@ -248,6 +248,53 @@ TEST_F(WorldTest, GroundTruthIsConsistentWithFiniteDifferences) {
   EXPECT_GT(b.speed, 3.0);
 }
 
+// The gyro against the poses' own central difference, while a scripted torque spins the car up
+// (yaw acceleration ~100 rad/s^2). MuJoCo's semi-implicit Euler moves the pose at the rate of the
+// step after t; a gyro that reads the rate at t (MuJoCo's gyro sensor) is off by
+// dw/dt * dt / 2 = 0.035 rad/s here, 35x this test's tolerance (measured: 4e-6 rad/s).
+TEST_F(WorldTest, GyroIsTheCentralDifferenceOfThePosesInASpin) {
+  for (const bool isolated : {false, true}) {
+    WorldOptions opt;
+    opt.car.imu_isolator.enabled = isolated;
+    World world(make_acceleration(), opt);
+    CarCommand cmd;
+    cmd.throttle = 0.5;
+    world.set_command(cmd);
+    world.step_until(1.5);
+    cmd.external_torque_body = {0.0, 0.0, 12000.0};
+    world.set_command(cmd);
+    world.step_until(1.6);
+    const double dt = world.timestep();
+    double max_err = 0.0, max_lag = 0.0, max_v_err = 0.0, max_v_lag = 0.0;
+    GroundTruthSample prev = world.ground_truth();
+    world.step();
+    GroundTruthSample now = world.ground_truth();
+    for (int k = 0; k < 50; ++k) {
+      world.step();
+      const GroundTruthSample& next = world.ground_truth();
+      const Eigen::AngleAxisd dR(prev.T_world_imu.linear().transpose() * next.T_world_imu.linear());
+      // The central difference of the poses (the axis of a rotation is the same in the B
+      // frames at t - dt and t, to first order).
+      const Eigen::Vector3d w_fd = dR.axis() * dR.angle() / (2 * dt);
+      max_err = std::max(max_err, (now.gyro_imu - w_fd).norm());
+      max_lag = std::max(max_lag, (next.gyro_imu - now.gyro_imu).norm() / 2);
+      const Eigen::Vector3d v_fd =
+          (next.T_world_imu.translation() - prev.T_world_imu.translation()) / (2 * dt);
+      max_v_err = std::max(max_v_err, (now.v_world_imu - v_fd).norm());
+      max_v_lag = std::max(max_v_lag, (next.v_world_imu - now.v_world_imu).norm() / 2);
+      prev = now;
+      now = next;
+    }
+    EXPECT_GT(now.gyro_imu.z(), 3.0) << "the torque must spin the car";
+    EXPECT_GT(max_lag, 0.03) << "the half-step term this test must see";
+    EXPECT_LT(max_err, 1e-3) << "isolated " << isolated;
+    // Velocity: the site's path is curved (jerk ~2 w dw/dt r ~ 1000 m/s^3), so the central
+    // difference itself is off by jerk dt^2 / 6 ~ 2e-4 m/s; the half-step term is 0.005 m/s.
+    EXPECT_GT(max_v_lag, 0.003);
+    EXPECT_LT(max_v_err, 1e-3) << "isolated " << isolated;
+  }
+}
+
 TEST_F(WorldTest, FrictionPatchLookup) {
   GroundFriction f;
   f.mu_default = 1.2;

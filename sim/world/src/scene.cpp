@@ -470,7 +470,6 @@ std::string build_world_mjcf(const Track& track, const CarParams& car, const Sce
   os << "  </actuator>\n  <sensor>\n"
      << "    <accelerometer name=\"" << CarNames::kAccelerometer << "\" site=\""
      << CarNames::kImuSite << "\"/>\n"
-     << "    <gyro name=\"" << CarNames::kGyro << "\" site=\"" << CarNames::kImuSite << "\"/>\n"
      << "  </sensor>\n</mujoco>\n";
   return os.str();
 }

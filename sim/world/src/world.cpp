@@ -75,7 +75,6 @@ World::World(Track track, const WorldOptions& options, std::optional<Road> road)
   imu_site_ = require_id(m, mjOBJ_SITE, CarNames::kImuSite);
   lidar_site_ = require_id(m, mjOBJ_SITE, CarNames::kLidarSite);
   acc_adr_ = m->sensor_adr[require_id(m, mjOBJ_SENSOR, CarNames::kAccelerometer)];
-  gyro_adr_ = m->sensor_adr[require_id(m, mjOBJ_SENSOR, CarNames::kGyro)];
   ground_geom_ = require_id(m, mjOBJ_GEOM, "ground");
   for (int i = 0; i < 4; ++i) {
     const std::string tag = kTag[i];
@@ -393,12 +392,27 @@ void World::record_ground_truth(double t) {
   g.T_world_imu.translation() = vec3(d->site_xpos + 3 * imu_site_);
   g.T_world_lidar.linear() = rotation(d->site_xmat + 9 * lidar_site_);
   g.T_world_lidar.translation() = vec3(d->site_xpos + 3 * lidar_site_);
+  // Rates centred on t (see world.hpp): mj_objectVelocity reads cvel, computed in mj_step1 from
+  // the velocities at t; qvel already holds those at t + dt, mapped here by the site Jacobian at
+  // the kinematics of t (the ones the integrator used to advance the pose).
   mjtNum vel6[6];
   mj_objectVelocity(m, d, mjOBJ_SITE, imu_site_, vel6, 0);
-  g.v_world_imu = vec3(vel6 + 3);
-  g.w_imu = R_imu.transpose() * vec3(vel6);
+  jac_lin_.resize(3 * static_cast<std::size_t>(m->nv));
+  jac_ang_.resize(3 * static_cast<std::size_t>(m->nv));
+  mj_jacSite(m, d, jac_lin_.data(), jac_ang_.data(), imu_site_);
+  Eigen::Vector3d v_next = Eigen::Vector3d::Zero(), w_next = Eigen::Vector3d::Zero();
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < m->nv; ++j) {
+      v_next[r] += jac_lin_[r * m->nv + j] * d->qvel[j];
+      w_next[r] += jac_ang_[r * m->nv + j] * d->qvel[j];
+    }
+  }
+  g.v_world_imu = 0.5 * (vec3(vel6 + 3) + v_next);
+  g.w_imu = R_imu.transpose() * (0.5 * (vec3(vel6) + w_next));
+  // The accelerometer is already centred: qacc(t) = (v(t+dt) - v(t)) / dt is the second
+  // difference of the poses. (Its velocity-product terms use v(t): O(|w| |dw/dt| dt r).)
   g.specific_force_imu = vec3(d->sensordata + acc_adr_);
-  g.gyro_imu = vec3(d->sensordata + gyro_adr_);
+  g.gyro_imu = g.w_imu;
   g.a_world_imu = R_imu * g.specific_force_imu + vec3(m->opt.gravity);
   mjtNum cvel[6];
   mj_objectVelocity(m, d, mjOBJ_BODY, chassis_body_, cvel, 0);

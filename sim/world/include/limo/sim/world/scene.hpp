@@ -80,7 +80,6 @@ struct CarNames {
   static constexpr const char* kRoadHfield = "road";     ///< height-field asset of the road
   static constexpr const char* kLidarSite = "lidar";
   static constexpr const char* kAccelerometer = "imu_acc";
-  static constexpr const char* kGyro = "imu_gyro";
   /// Wheel index order everywhere: 0 front-left, 1 front-right, 2 rear-left, 3 rear-right.
   static constexpr const char* kWheel[4] = {"wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"};
 };

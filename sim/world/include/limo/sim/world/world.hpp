@@ -10,7 +10,11 @@
 // force only); all tire forces come from our tire model (tire_model.hpp) applied through
 // qfrc_applied at the contact patch. Each step: mj_step1 → tire/drive/brake/aero forces
 // from the current kinematics (normal loads from the previous step's contact solution) →
-// mj_step2. Ground truth is taken after mj_step2, consistent at time `t` of the step start.
+// mj_step2. Ground truth is taken after mj_step2, consistent at time `t` of the step start:
+// MuJoCo's Euler is semi-implicit (v(t+dt) = v(t) + a dt, then q(t+dt) = q(t) + v(t+dt) dt), so
+// the pose moves at v(t) over [t-dt, t] and at v(t+dt) over [t, t+dt]; the rates reported at t
+// (velocity, angular velocity, the gyro) are the mean of the two, the central difference of the
+// poses. MuJoCo's own gyro sensor reads v(t), the rate of the step before: half a step late.
 //
 // On a modelled road (SceneOptions.road, road.hpp) the wheels have no MuJoCo contact: each
 // tyre is a sphere of free radius wheel_radius + its static deflection, and its normal force is
@@ -59,7 +63,7 @@ struct GroundTruthSample {
                                                           ///< site in W (gravity not included)
   Eigen::Vector3d specific_force_imu = Eigen::Vector3d::Zero();  ///< m/s^2, B frame, MuJoCo
                                                                  ///< accelerometer (a - g)
-  Eigen::Vector3d gyro_imu = Eigen::Vector3d::Zero();            ///< rad/s, B frame, MuJoCo gyro
+  Eigen::Vector3d gyro_imu = Eigen::Vector3d::Zero();  ///< rad/s, B frame, ideal gyro (= w_imu)
   double speed = 0.0;     ///< m/s, |horizontal velocity| of the chassis
   double yaw_rate = 0.0;  ///< rad/s, world z component of the chassis angular velocity
   double roll = 0.0;      ///< rad, chassis roll (z-y-x Euler)
@@ -160,7 +164,8 @@ class World {
 
   // Ids resolved once.
   int chassis_body_ = -1, imu_site_ = -1, lidar_site_ = -1;
-  int acc_adr_ = -1, gyro_adr_ = -1;
+  int acc_adr_ = -1;
+  std::vector<mjtNum> jac_lin_, jac_ang_;  ///< 3 x nv site Jacobians (ground-truth rates)
   std::array<int, 4> wheel_body_{}, wheel_geom_{}, wheel_dof_{}, upright_body_{}, susp_qpos_{};
   std::array<int, 2> steer_act_{};
   std::array<int, 2> steer_qpos_{};
