@@ -321,6 +321,24 @@ TEST(SpinningLidar, InterpolatePoseIsExactForConstantTwist) {
   EXPECT_LT((mid.linear() - pose({0, 0, 0}, 0.225).linear()).norm(), 1e-12);
 }
 
+// The per-ray poses of a scan call (small rotations, the series branch) and of long calls (the
+// sine branch) against Eigen's slerp, on a rotation about a tilted axis.
+TEST(SpinningLidar, InterpolatePoseIsEigensSlerp) {
+  const Eigen::Quaterniond q_a(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  for (const double angle : {0.0, 1e-9, 1e-4, 0.01, 0.0199, 0.0201, 0.3, 3.0}) {
+    const Eigen::Quaterniond q_b = q_a * Eigen::Quaterniond(Eigen::AngleAxisd(
+                                             angle, Eigen::Vector3d(-2, 1, 0.5).normalized()));
+    Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = Eigen::Isometry3d::Identity();
+    a.linear() = q_a.toRotationMatrix();
+    b.linear() = q_b.toRotationMatrix();
+    for (const double s : {0.0, 0.1, 0.5, 0.93, 1.0}) {
+      const Eigen::Isometry3d T = interpolate_pose(a, 2.0, b, 3.0, 2.0 + s);
+      EXPECT_LT((T.linear() - q_a.slerp(s, q_b).toRotationMatrix()).norm(), 2e-15)
+          << "angle " << angle << " s " << s;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace limo::sim::sensors
 

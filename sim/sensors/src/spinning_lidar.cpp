@@ -34,17 +34,6 @@ void set_ftz_daz() {
 #endif
 }
 
-// Slerp of the rotation and lerp of the translation at fraction s of (t_a, t_b] (clamped).
-Eigen::Isometry3d slerp_lerp(const Eigen::Quaterniond& q_a, const Eigen::Vector3d& p_a,
-                             const Eigen::Quaterniond& q_b, const Eigen::Vector3d& p_b, double t_a,
-                             double t_b, double t) {
-  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q_a.slerp(s, q_b).toRotationMatrix();
-  T.translation() = (1.0 - s) * p_a + s * p_b;
-  return T;
-}
-
 // One lane of a packet: an active ray from o along d up to max_range, or an idle one (valid 0,
 // empty interval).
 void set_packet_lane(RTCRayHit16& packet, int* valid, std::size_t i, const Eigen::Vector3f& o,
@@ -106,12 +95,45 @@ std::vector<Eigen::Vector2d> footprint_pattern(int n) {
 
 Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
                                    const Eigen::Isometry3d& T_b, double t_b, double t) {
-  return slerp_lerp(Eigen::Quaterniond(T_a.linear()), T_a.translation(),
-                    Eigen::Quaterniond(T_b.linear()), T_b.translation(), t_a, t_b, t);
+  return SpinningLidar::Motion(t_a, t_b, T_a, T_b).at(t);
+}
+
+// The slerp's rotation from q_a to q_b as an axis and an angle, taken once per scan call: each
+// ray's pose then costs one sine and one cosine of a small angle (Eigen's slerp: an acos and
+// two sines per call).
+SpinningLidar::Motion::Motion(double t_a_, double t_b_, const Eigen::Isometry3d& T_a,
+                              const Eigen::Isometry3d& T_b)
+    : t_a(t_a_),
+      t_b(t_b_),
+      q_a(Eigen::Quaterniond(T_a.linear()).normalized()),
+      p_a(T_a.translation()),
+      p_b(T_b.translation()) {
+  Eigen::Quaterniond dq = q_a.conjugate() * Eigen::Quaterniond(T_b.linear()).normalized();
+  if (dq.w() < 0) dq.coeffs() = -dq.coeffs();  // the shorter way round, as slerp takes
+  const double sin_half = dq.vec().norm();
+  if (sin_half > 0) {
+    axis = dq.vec() / sin_half;
+    angle = 2.0 * std::atan2(sin_half, dq.w());
+  }
 }
 
 Eigen::Isometry3d SpinningLidar::Motion::at(double t) const {
-  return slerp_lerp(q_a, p_a, q_b, p_b, t_a, t_b, t);
+  const double s = t_b > t_a ? std::clamp((t - t_a) / (t_b - t_a), 0.0, 1.0) : 1.0;
+  const double x = 0.5 * s * angle;
+  double c, sn;
+  if (std::abs(x) < 0.01) {  // Taylor series, exact to double rounding here (x^7 / 7! < 2e-18)
+    const double x2 = x * x;
+    sn = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0));
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+  } else {
+    sn = std::sin(x);
+    c = std::cos(x);
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() =
+      (q_a * Eigen::Quaterniond(c, sn * axis.x(), sn * axis.y(), sn * axis.z())).toRotationMatrix();
+  T.translation() = (1.0 - s) * p_a + s * p_b;
+  return T;
 }
 
 SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, SpinningLidarConfig config)
@@ -129,8 +151,10 @@ SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, Spinnin
   for (const Eigen::Vector2d& q : footprint_pattern(config_.effects.footprint_rays))
     pattern_.emplace_back(q.x() * 0.5 * model_.beam_divergence_horizontal,
                           q.y() * 0.5 * model_.beam_divergence_vertical);
-  for (const Eigen::Vector2d& q : pattern_)
+  for (const Eigen::Vector2d& q : pattern_) {
     pattern_tan_.emplace_back(std::tan(q.x()), std::tan(q.y()));
+    pattern_inv_norm_.push_back(1.0 / std::sqrt(1.0 + pattern_tan_.back().squaredNorm()));
+  }
   // A beam's azimuth is spin * (head angle + rotation during its firing offset) + its azimuth
   // offset: its direction is the head rotation Rz(spin * head) applied to `direction0`.
   const double spin = model_.clockwise ? -1.0 : 1.0;
@@ -139,9 +163,13 @@ SpinningLidar::SpinningLidar(const EmbreeScene& scene, LidarModel model, Spinnin
         spin * 2.0 * std::numbers::pi * model_.rotation_rate * model_.beam_firing_offset(b) +
         model_.beam_azimuth_offset(b);
     const double el = model_.vertical_angle[b];
-    firing_order_.push_back({std::uint16_t(b), model_.beam_firing_offset(b),
-                             Eigen::Vector3d(std::cos(el) * std::cos(delta),
-                                             std::cos(el) * std::sin(delta), std::sin(el))});
+    const Eigen::Vector3d d0(std::cos(el) * std::cos(delta), std::cos(el) * std::sin(delta),
+                             std::sin(el));
+    Eigen::Vector3d h0 = Eigen::Vector3d::UnitZ().cross(d0);
+    if (h0.norm() < 1e-9) h0 = Eigen::Vector3d::UnitY();
+    h0.normalize();
+    firing_order_.push_back(
+        {std::uint16_t(b), model_.beam_firing_offset(b), d0, h0, d0.cross(h0).normalized()});
   }
   for (int c = 0; c < model_.columns; ++c) {
     const double head = spin * 2.0 * std::numbers::pi * double(c) / model_.columns;
@@ -253,12 +281,7 @@ void SpinningLidar::scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
                                 std::to_string(t_b) + " < t_a = " + std::to_string(t_a) + ")");
   if (t_b == t_a) return;
   set_ftz_daz();
-  const Motion motion{t_a,
-                      t_b,
-                      Eigen::Quaterniond(T_world_lidar_a.linear()),
-                      Eigen::Quaterniond(T_world_lidar_b.linear()),
-                      T_world_lidar_a.translation(),
-                      T_world_lidar_b.translation()};
+  const Motion motion(t_a, t_b, T_world_lidar_a, T_world_lidar_b);
   // Columns that may hold a ray fired in (t_a, t_b]: from the one containing t_a to the one
   // containing t_b (firing offsets are in [0, column_period)).
   const std::int64_t g_first = column_index(t_a) - 1, g_last = column_index(t_b);
@@ -541,10 +564,11 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
     const Beam* beam;
     double t;
     bool cast;
+    Eigen::Vector3d d, h, v;  // the beam's axes in the world frame (footprint_direction)
   };
   thread_local std::vector<Fired> fired;
   thread_local std::vector<Eigen::Vector3f> origin, direction;
-  thread_local std::vector<std::size_t> cast;
+  thread_local std::vector<std::size_t> cast;  // ray index f K + k of each direction
   thread_local std::vector<float> hit_range, hit_cos, hit_z;
   thread_local std::vector<unsigned> hit_geom;
   fired.clear();
@@ -563,23 +587,23 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       T = motion.at(t);
       T_time = t;
     }
-    const Eigen::Vector3d& d0 = beam.direction0;
-    const Eigen::Vector3d d_l(ch * d0.x() - sh * d0.y(), sh * d0.x() + ch * d0.y(), d0.z());
+    // The beam's axes turned by the head angle (z x d turns with d about z).
+    const auto head = [ch, sh](const Eigen::Vector3d& a) {
+      return Eigen::Vector3d(ch * a.x() - sh * a.y(), sh * a.x() + ch * a.y(), a.z());
+    };
+    const Eigen::Vector3d d_l = head(beam.direction0), h = head(beam.across0), v = head(beam.up0);
     const bool full = !centres || needs_footprint(*centres, g, beam.ring);
-    Eigen::Vector3d h = Eigen::Vector3d::UnitZ().cross(d_l);
-    if (h.norm() < 1e-9) h = Eigen::Vector3d::UnitY();
-    h.normalize();
-    const Eigen::Vector3d v = d_l.cross(h).normalized();
-    fired.push_back({&beam, t, full});
-    origin.push_back(T.translation().cast<float>());
     // footprint_direction in the world frame: the beam's axes rotated once.
-    const Eigen::Vector3d d_w = T.linear() * d_l, h_w = T.linear() * h, v_w = T.linear() * v;
+    const std::size_t f = fired.size();
+    fired.push_back({&beam, t, full, T.linear() * d_l, T.linear() * h, T.linear() * v});
+    origin.push_back(T.translation().cast<float>());
+    if (!full) continue;
     for (std::size_t k = 0; k < K; ++k) {
-      if (full) cast.push_back(direction.size());
-      direction.push_back(footprint_direction(d_w, h_w, v_w, k).cast<float>());
+      cast.push_back(f * K + k);
+      direction.push_back(footprint_direction(fired[f].d, fired[f].h, fired[f].v, k).cast<float>());
     }
   }
-  const std::size_t n_rays = direction.size();
+  const std::size_t n_rays = fired.size() * K;
   hit_range.assign(n_rays, -1.f);
   hit_cos.assign(n_rays, 0.f);
   hit_z.assign(n_rays, 0.f);
@@ -595,7 +619,7 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
     for (std::size_t i = 0; i < std::size_t(kPacket); ++i) {
       const bool active = i < used;
       const Eigen::Vector3f o = active ? origin[cast[first + i] / K] : Eigen::Vector3f::Zero();
-      const Eigen::Vector3f d = active ? direction[cast[first + i]] : Eigen::Vector3f::UnitX();
+      const Eigen::Vector3f d = active ? direction[first + i] : Eigen::Vector3f::UnitX();
       set_packet_lane(packet, valid, i, o, d, active, float(model_.max_range));
     }
     rtcIntersect16(valid, rtc_scene, &context, &packet);
@@ -603,7 +627,7 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
       const std::size_t r = cast[first + i];
       const Eigen::Vector3d n(packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]);
-      const Eigen::Vector3d d = direction[r].cast<double>();
+      const Eigen::Vector3d d = direction[first + i].cast<double>();
       hit_range[r] = packet.ray.tfar[i];
       hit_cos[r] = float(std::abs(n.dot(d)) / std::max(n.norm() * d.norm(), 1e-12));
       hit_z[r] = packet.ray.org_z[i] + packet.ray.tfar[i] * float(d.z());
@@ -611,22 +635,30 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
     }
   }
   rays_cast_.fetch_add(cast.size(), std::memory_order_relaxed);
-  // The others: their rays meet the plane of the central hit (ray-plane intersection).
+  // The others: their rays meet the plane of the central hit. In the beam's axes a footprint
+  // ray is (d + tx h - ty v) / sqrt(1 + tx^2 + ty^2) (footprint_direction), so its cosine with
+  // the plane's normal and its height follow from three dot products per pixel.
   for (std::size_t f = 0; f < fired.size(); ++f) {
     if (fired[f].cast) continue;
     const CentreHit& c = *centres->at(g, fired[f].beam->ring);
     if (c.range < 0) continue;  // the pixel and its neighbours all miss
+    const Eigen::Vector3d n = c.normal.cast<double>();
+    const Eigen::Vector3d o = origin[f].cast<double>();
+    const double dist = n.dot(c.point.cast<double>() - o);
+    const Eigen::Vector3d& d = fired[f].d;
+    const Eigen::Vector3d& h = fired[f].h;
+    const Eigen::Vector3d& v = fired[f].v;
+    const double nd = n.dot(d), nh = n.dot(h), nv = n.dot(v);
     for (std::size_t k = 0; k < K; ++k) {
       const std::size_t r = f * K + k;
-      const Eigen::Vector3f& o = origin[f];
-      const Eigen::Vector3f& d = direction[r];
-      const float dn = c.normal.dot(d);
-      if (!(std::abs(dn) > 1e-9f)) continue;
-      const float range = c.normal.dot(c.point - o) / dn;
-      if (!(range >= 0.f && range <= float(model_.max_range))) continue;
-      hit_range[r] = range;
-      hit_cos[r] = std::abs(dn) / std::max(d.norm(), 1e-12f);
-      hit_z[r] = o.z() + range * d.z();
+      const double tx = pattern_tan_[k].x(), ty = pattern_tan_[k].y(), s = pattern_inv_norm_[k];
+      const double dn = (nd + tx * nh - ty * nv) * s;
+      if (!(std::abs(dn) > 1e-9)) continue;
+      const double range = dist / dn;
+      if (!(range >= 0.0 && range <= model_.max_range)) continue;
+      hit_range[r] = float(range);
+      hit_cos[r] = float(std::abs(dn));
+      hit_z[r] = float(o.z() + range * (d.z() + tx * h.z() - ty * v.z()) * s);
       hit_geom[r] = c.geom;
     }
   }
@@ -645,6 +677,7 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
   for (std::size_t f = 0; f < fired.size(); ++f) {
     const Beam& beam = *fired[f].beam;
     parts.clear();
+    double range_lo = std::numeric_limits<double>::infinity(), range_hi = -range_lo;
     for (std::size_t k = 0; k < K; ++k) {
       const std::size_t r = f * K + k;
       if (hit_range[r] < 0) continue;
@@ -652,16 +685,22 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       const double rc =
           double(surfaces[hit_geom[r]].reflectivity_at(hit_z[r])) * double(hit_cos[r]);
       parts.push_back({range, share * rc / std::max(range * range, 1e-6), rc, hit_geom[r]});
+      range_lo = std::min(range_lo, range);
+      range_hi = std::max(range_hi, range);
     }
     if (parts.empty()) continue;
-    std::sort(parts.begin(), parts.end(),
-              [](const Part& a, const Part& b) { return a.range < b.range; });
-    // Echoes: runs of parts whose consecutive ranges are closer than the echo separation.
+    // Echoes: runs of parts whose consecutive ranges are closer than the echo separation. When
+    // the whole spread is within it (most pixels) they are one echo, and no order is needed.
+    const bool one_echo = range_hi - range_lo <= model_.echo_separation;
+    if (!one_echo) {
+      std::sort(parts.begin(), parts.end(),
+                [](const Part& a, const Part& b) { return a.range < b.range; });
+    }
     double best_power = -1.0, best_range = 0.0, best_var = 0.0, best_reflect_cos = 0.0;
     unsigned best_geom = 0;
     bool best_mixed = false;
     for (std::size_t a = 0; a < parts.size();) {
-      std::size_t e = a + 1;
+      std::size_t e = one_echo ? parts.size() : a + 1;
       while (e < parts.size() && parts[e].range - parts[e - 1].range <= model_.echo_separation) ++e;
       double power = 0.0, reflect_cos = 0.0, strongest = -1.0;
       unsigned geom = parts[a].geom;

@@ -120,13 +120,21 @@ class SpinningLidar {
     std::uint16_t ring;
     double firing_offset;        ///< s
     Eigen::Vector3d direction0;  ///< unit direction in L when the head angle is 0
+    /// The footprint's axes at head angle 0: across the scan (z x direction0, normalised) and
+    /// direction0 x that; both turn with the head as direction0 does.
+    Eigen::Vector3d across0, up0;
   };
+  friend Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d&, double,
+                                            const Eigen::Isometry3d&, double, double);
   /// The motion over one scan call: poses at both ends, for per-ray interpolation.
   struct Motion {
+    Motion(double t_a, double t_b, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b);
     double t_a, t_b;
-    Eigen::Quaterniond q_a, q_b;
+    Eigen::Quaterniond q_a;
     Eigen::Vector3d p_a, p_b;
-    Eigen::Isometry3d at(double t) const;
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< of the rotation q_a^-1 q_b (unit)
+    double angle = 0.0;                               ///< rad, its angle, in [0, pi]
+    Eigen::Isometry3d at(double t) const;             ///< slerp / lerp, clamped to [t_a, t_b]
   };
   struct CentreTable;
   void cast_column(std::int64_t column, const Motion& motion, std::vector<limo::Point>& out,
@@ -168,6 +176,7 @@ class SpinningLidar {
   std::vector<Eigen::Vector2d> head_cos_sin_;  ///< per column: cos, sin of the signed head angle
   std::vector<Eigen::Vector2d> pattern_;       ///< footprint pattern, scaled to half-angles (rad)
   std::vector<Eigen::Vector2d> pattern_tan_;   ///< tan of pattern_'s angles
+  std::vector<double> pattern_inv_norm_;       ///< 1 / |(1, tan x, tan y)|: normalises a ray
   std::vector<int> ring_below_, ring_above_;   ///< per ring: the neighbour down / up (-1: none)
   std::int64_t neighbour_columns_ = 1;         ///< column offset of the horizontal neighbours
   mutable std::atomic<std::uint64_t> rays_cast_{0};
