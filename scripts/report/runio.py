@@ -13,7 +13,7 @@ import os
 # timeseries.csv: one row per ground-truth sample (e.g. 100 Hz), units in the names.
 TIMESERIES_REQUIRED = ["t", "speed_mps", "yaw_rate_dps", "pos_err_m", "yaw_err_deg",
                        "err_x_m", "err_y_m", "err_z_m"]
-TIMESERIES_OPTIONAL = ["err_roll_deg", "err_pitch_deg", "lateral_err_m"]
+TIMESERIES_OPTIONAL = ["err_roll_deg", "err_pitch_deg", "lateral_err_m", "rss_mb"]
 # Written when the core estimated the LiDAR-IMU time offset (all three or none).
 TIMESERIES_TIME_OFFSET = ["time_offset_est_s", "time_offset_std_s", "time_offset_true_s"]
 

@@ -66,11 +66,12 @@ void write_imu(const fs::path& path, const std::vector<limo::ImuSample>& samples
 }  // namespace
 
 void write_timeseries(const fs::path& path, const std::vector<TimeseriesRow>& rows,
-                      bool time_offset) {
+                      bool time_offset, bool rss) {
   std::ofstream out = open_out(path);
   out << "t,speed_mps,yaw_rate_dps,pos_err_m,yaw_err_deg,err_x_m,err_y_m,err_z_m,"
          "err_roll_deg,err_pitch_deg,lateral_err_m";
-  out << (time_offset ? ",time_offset_est_s,time_offset_std_s,time_offset_true_s\n" : "\n");
+  out << (time_offset ? ",time_offset_est_s,time_offset_std_s,time_offset_true_s" : "");
+  out << (rss ? ",rss_mb\n" : "\n");
   char line[512];
   for (const TimeseriesRow& r : rows) {
     std::snprintf(line, sizeof line, "%.4f,%.4f,%.3f,%.5f,%.4f,%.5f,%.5f,%.5f,%.4f,%.4f,%.5f", r.t,
@@ -80,6 +81,10 @@ void write_timeseries(const fs::path& path, const std::vector<TimeseriesRow>& ro
     if (time_offset) {
       std::snprintf(line, sizeof line, ",%.7f,%.7f,%.7f", r.time_offset_est_s, r.time_offset_std_s,
                     r.time_offset_true_s);
+      out << line;
+    }
+    if (rss) {
+      std::snprintf(line, sizeof line, ",%.1f", r.rss_mb);
       out << line;
     }
     out << '\n';
@@ -155,7 +160,8 @@ RunOutcome run_scenario(const RunSetup& setup, const fs::path& out_dir,
     for (const Eigen::Vector3f& p : record.map_points) map_world.push_back(T * p);
   }
   write_ply(out_dir / "map.ply", map_world);
-  write_timeseries(out_dir / "timeseries.csv", scores.timeseries, scores.time_offset_estimated);
+  write_timeseries(out_dir / "timeseries.csv", scores.timeseries, scores.time_offset_estimated,
+                   scores.rss);
   write_updates(out_dir / "updates.csv", record.slices);
   if (!record.ride.empty()) {
     write_road(out_dir / "road.csv", record.ride);

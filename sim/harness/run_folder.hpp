@@ -39,9 +39,9 @@ RunOutcome run_scenario(const RunSetup& setup, const std::filesystem::path& out_
 /// Removes the report files (report.html, its PNGs and logs) of an earlier run in run_dir.
 void remove_stale_report(const std::filesystem::path& run_dir);
 /// timeseries.csv (scripts/report/README.md's columns); with `time_offset`, the columns of the
-/// core's LiDAR-IMU time offset estimate follow.
+/// core's LiDAR-IMU time offset estimate follow; with `rss`, the process' resident set (MB).
 void write_timeseries(const std::filesystem::path& path, const std::vector<TimeseriesRow>& rows,
-                      bool time_offset = false);
+                      bool time_offset = false, bool rss = false);
 /// Binary little-endian PLY with float x, y, z.
 void write_ply(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& points);
 

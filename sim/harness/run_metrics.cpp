@@ -180,6 +180,15 @@ Json timing_block(const RunRecord& r) {
   j["state_rate_hz"] = number(span > 0 ? double(r.estimates.size() - 1) / span : kNaN);
   j["dropped_slices"] = r.dropped_slices;
   j["peak_rss_mb"] = r.peak_rss_mb;
+  j["rss_end_mb"] = number(r.rss.empty() ? kNaN : r.rss.back().rss_mb);
+  j["record_end_mb"] = number(r.rss.empty() ? kNaN : r.rss.back().record_mb);
+  // Memory that grows with the distance after the first lap (or, off a loop, the first 100 m:
+  // start-up, the map's first fill) is a leak on a long run: the process' resident set, and the
+  // heap in use net of the run record's samples (the harness' scoring data, linear by design):
+  // the simulator's and the core's own.
+  const double from = r.lap_length_m > 0 ? r.lap_length_m : 100.0;
+  j["rss_growth_mb_per_km"] = number(rss_growth_mb_per_km(r.rss, from, false));
+  j["rss_net_growth_mb_per_km"] = number(rss_growth_mb_per_km(r.rss, from, true));
   // Where the core's time goes: ms per slice by pipeline stage.
   const double per_slice = r.slices.empty() ? kNaN : 1e3 / double(r.slices.size());
   Json stage;
@@ -394,6 +403,9 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
   const double offset_prior = setup.core_sensors(record.T_imu_lidar_true).lidar_time_offset;
   std::size_t next_slice = 0;
   double offset = offset_prior, offset_std = spec.core.localizer.init_time_offset_std;
+  std::size_t next_rss = 0;
+  double rss_mb = record.rss.empty() ? 0.0 : record.rss.front().rss_mb;
+  out.rss = !record.rss.empty();
 
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const std::size_t i = samples[k];
@@ -411,10 +423,14 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
         Eigen::AngleAxisd(T_true_imu.linear().transpose() * T_est_imu.linear()).axis();
     const double yaw_err =
         m::wrap_angle(m::yaw_of(T_est_imu.linear()) - m::yaw_of(T_true_imu.linear()));
+    while (next_rss < record.rss.size() && record.rss[next_rss].t <= g.t) {
+      rss_mb = record.rss[next_rss].rss_mb;
+      ++next_rss;
+    }
     out.timeseries.push_back({g.t, g.speed, g.yaw_rate * kDeg, e.norm(), yaw_err * kDeg, e.x(),
                               e.y(), e.z(), r.x() * kDeg, r.y() * kDeg,
                               k < limits.worst_signed.size() ? limits.worst_signed[k] : 0.0, offset,
-                              offset_std, faults.lidar_clock_offset(g.t)});
+                              offset_std, faults.lidar_clock_offset(g.t), rss_mb});
   }
   return out;
 }
@@ -478,6 +494,22 @@ std::vector<std::string> check_criteria(const std::vector<Criterion>& criteria,
     failures.push_back(os.str());
   }
   return failures;
+}
+
+double rss_growth_mb_per_km(const std::vector<RssSample>& rss, double from_distance_m,
+                            bool net_of_record) {
+  // Least-squares slope of the resident set against the distance driven.
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const RssSample& q : rss) {
+    if (q.distance_m < from_distance_m) continue;
+    const double x = q.distance_m / 1000.0;
+    const double y = net_of_record ? q.heap_mb - q.record_mb : q.rss_mb;
+    n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double den = n * sxx - sx * sx;
+  if (n < 3 || !(den > 1e-12 * std::max(1.0, n * sxx)))
+    return std::numeric_limits<double>::quiet_NaN();
+  return (n * sxy - sx * sy) / den;
 }
 
 }  // namespace limo::sim::harness

@@ -28,6 +28,12 @@ struct AlignedTrajectories {
 };
 AlignedTrajectories align_trajectories(const RunRecord& record);
 
+/// MB per km: the least-squares slope of the resident set (or, `net_of_record`, of the heap in
+/// use minus the run record's samples) against the distance driven, over the samples from
+/// `from_distance_m` on; NaN with fewer than 3 of them or no distance between.
+double rss_growth_mb_per_km(const std::vector<RssSample>& rss, double from_distance_m,
+                            bool net_of_record);
+
 /// One row of timeseries.csv (the report's contract, scripts/report/runio.py).
 struct TimeseriesRow {
   double t, speed_mps, yaw_rate_dps, pos_err_m, yaw_err_deg, err_x_m, err_y_m, err_z_m,
@@ -35,6 +41,7 @@ struct TimeseriesRow {
   /// s: the core's LiDAR-IMU time offset after its last slice up to t, its std, and the true
   /// offset at t (FaultConfig::lidar_clock_offset)
   double time_offset_est_s, time_offset_std_s, time_offset_true_s;
+  double rss_mb = 0.0;  ///< MB, the process' resident set (the last 1 Hz sample; limo run only)
 };
 
 struct Scores {
@@ -42,6 +49,7 @@ struct Scores {
   std::vector<TimeseriesRow> timeseries;  ///< at the truth rate, inside the estimate's span
   /// The core estimated the time offset: timeseries.csv gets its columns.
   bool time_offset_estimated = false;
+  bool rss = false;  ///< the rows carry the resident set (a simulated run)
 };
 
 /// m, distance to the true surface of each exact return (RunRecord::returns) placed with the

@@ -57,6 +57,15 @@ struct RideSample {
   double acc_z = 0.0;                  ///< m/s^2, true specific force along the IMU's z
 };
 
+/// The process' resident set at one instant (sampled once per simulated second).
+struct RssSample {
+  double t = 0.0;           ///< s
+  double distance_m = 0.0;  ///< m, driven by then
+  double rss_mb = 0.0;      ///< MB, resident set (VmRSS)
+  double heap_mb = 0.0;     ///< MB, heap in use (malloc's allocated blocks, mallinfo2)
+  double record_mb = 0.0;   ///< MB, of it the run record's own samples (RunRecord::sample_mb)
+};
+
 struct RunRecord {
   std::vector<TruthSample> truth;      ///< at the recording rate (every few physics steps)
   std::vector<RideSample> ride;        ///< same rate; only on a modelled road or with vibration
@@ -98,10 +107,23 @@ struct RunRecord {
   double wall_s = 0.0;               ///< s, the whole run
   std::uint64_t dropped_slices = 0;  ///< realtime: slices that started late (data skipped)
   double peak_rss_mb = 0.0;          ///< MB, process peak resident set
+  std::vector<RssSample> rss;        ///< the resident set over the run, 1 Hz (simulated time)
+  double lap_length_m = 0.0;         ///< m, one lap of a closed track (0: not a loop)
   limo::StageSeconds core_stage_s;   ///< s, the core's slice processing by pipeline stage
 
   std::vector<std::string> log;        ///< run.log lines
   std::optional<std::string> aborted;  ///< why the run stopped early (an exception)
+
+  /// MB allocated for the samples above that grow with the run (truth, ride, estimates,
+  /// slices, returns, IMU; their capacity): the scoring needs the whole trajectory, so these
+  /// grow by design (~7 MB per km at 10 m/s, mostly the 200 Hz truth), unlike the core's memory.
+  double sample_mb() const {
+    const double bytes = double(
+        truth.capacity() * sizeof(TruthSample) + ride.capacity() * sizeof(RideSample) +
+        estimates.capacity() * sizeof(limo::State) + slices.capacity() * sizeof(SliceRecord) +
+        returns.capacity() * sizeof(ReturnSample) + imu_fed.capacity() * sizeof(limo::ImuSample));
+    return bytes / (1024.0 * 1024.0);
+  }
 };
 
 }  // namespace limo::sim::harness

@@ -1,5 +1,6 @@
 #include "harness/runner.hpp"
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -45,6 +46,21 @@ double peak_rss_mb() {
   return double(usage.ru_maxrss) / 1024.0;
 }
 
+/// MB, the process' resident set now (/proc/self/statm: resident pages).
+double current_rss_mb() {
+  std::ifstream statm("/proc/self/statm");
+  double size = 0.0, resident = 0.0;
+  if (!(statm >> size >> resident)) return 0.0;
+  return resident * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+/// MB, the heap's blocks in use (glibc's mallinfo2: arena blocks plus mmap'd ones), exact where
+/// the resident set lags and leads allocations (pages kept after free, pages not yet touched).
+double heap_in_use_mb() {
+  const struct mallinfo2 mi = mallinfo2();
+  return double(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
+}
+
 }  // namespace
 
 Runner::Runner(const RunSetup& setup, RunnerOptions options)
@@ -75,6 +91,8 @@ Runner::Runner(const RunSetup& setup, RunnerOptions options)
   t_sensors_ = scenario_.start.settle;
   t_drive_ = scenario_.start.settle + scenario_.start.hold;
   next_truth_ = t_sensors_;
+  next_rss_ = t_sensors_;
+  rec_.lap_length_m = track().closed ? track().centreline().length() : 0.0;
 }
 
 Runner::~Runner() = default;
@@ -270,6 +288,11 @@ void Runner::record(const world::GroundTruthSample& now) {
   rec_.sim_duration = now.t - t_sensors_;
   acc_z_sum_ += now.specific_force_imu.z();
   ++acc_z_count_;
+  if (now.t + 1e-9 >= next_rss_) {
+    rec_.rss.push_back(
+        {now.t, rec_.distance, current_rss_mb(), heap_in_use_mb(), rec_.sample_mb()});
+    next_rss_ += 1.0;
+  }
   if (now.t + 1e-9 >= next_truth_) {
     rec_.truth.push_back({now.t, now.T_world_imu, now.speed, now.yaw_rate});
     if (record_ride_) {

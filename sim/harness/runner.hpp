@@ -95,6 +95,7 @@ class Runner {
   double t_drive_ = 0.0;                  ///< s, the driver starts (end of the hold phase)
   double next_control_ = 0.0;             ///< s
   double next_truth_ = 0.0;               ///< s
+  double next_rss_ = 0.0;                 ///< s, next resident-set sample (1 Hz)
   double last_imu_t_ = -1.0;              ///< s, last IMU sample fed
   bool moved_ = false;                    ///< the car has driven
   bool record_ride_ = false;              ///< road or vibration modelled: RunRecord::ride

@@ -548,6 +548,10 @@ const std::string_view kMetrics[] = {
     "timing.state_rate_hz",
     "timing.dropped_slices",
     "timing.peak_rss_mb",
+    "timing.rss_end_mb",
+    "timing.rss_growth_mb_per_km",
+    "timing.rss_net_growth_mb_per_km",
+    "timing.record_end_mb",
     "inputs.lidar_points",
     "inputs.lidar_points_used",
     "inputs.imu_samples",
@@ -655,6 +659,7 @@ void describe(Binder& b, Scenario& s) {
   b.field("description", s.description, "one line");
   b.field("known_failure", s.known_failure,
           "why the criteria do not hold yet (the suite expects the failure)");
+  b.field("in_suite", s.in_suite, "false: a benchmark-only run, not in the ctest suite");
   b.field("seed", s.seed, "noise seed");
   b.field("duration", s.duration, Range{0.1, 3600}, "s, simulated time limit");
   b.field("mode", s.mode, "lockstep or realtime");

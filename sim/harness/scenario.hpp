@@ -92,6 +92,9 @@ struct Scenario {
   /// the suite then expects that failure and reports it as a known failure, and turns red the
   /// day the criteria hold (remove the key then). Never a way to loosen the criteria.
   std::string known_failure;
+  /// false: a long run for benchmarks (scenarios/endurance.yaml), left out of the ctest suite
+  /// (tests/scenarios/CMakeLists.txt reads this key's line); `limo run` treats it as any other.
+  bool in_suite = true;
   std::uint64_t seed = 1;             ///< noise seed of every sensor (streams derive from it)
   double duration = 20.0;             ///< s, simulated time limit
   RunMode mode = RunMode::kLockstep;  ///< lockstep or realtime

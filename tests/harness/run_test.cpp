@@ -89,7 +89,8 @@ TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
        {"lateral_err_p95_m", "crossings_gt", "crossings_detected", "crossings_false", "cone_hits"}},
       {"timing",
        {"core_cpu_s", "core_wall_s", "core_realtime_factor", "run_wall_s", "run_realtime_factor",
-        "update_ms_p50", "update_ms_p99", "state_rate_hz", "dropped_slices", "peak_rss_mb"}},
+        "update_ms_p50", "update_ms_p99", "state_rate_hz", "dropped_slices", "peak_rss_mb",
+        "rss_end_mb", "record_end_mb", "rss_growth_mb_per_km", "rss_net_growth_mb_per_km"}},
       {"inputs",
        {"lidar_points", "lidar_points_used", "imu_samples", "lidar_lost_s", "imu_lost_s"}}};
   for (const auto& [block, keys] : blocks) {
@@ -135,7 +136,13 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
   std::getline(in, header);
   EXPECT_EQ(header,
             "t,speed_mps,yaw_rate_dps,pos_err_m,yaw_err_deg,err_x_m,err_y_m,err_z_m,"
-            "err_roll_deg,err_pitch_deg,lateral_err_m");
+            "err_roll_deg,err_pitch_deg,lateral_err_m,rss_mb");
+  // The resident set column: this very process' memory, a few tens of MB or more.
+  std::string row;
+  ASSERT_TRUE(std::getline(in, row));
+  const double rss = std::stod(row.substr(row.rfind(',') + 1));
+  EXPECT_GT(rss, 10.0) << row;
+  EXPECT_LE(rss, first_->metrics["timing"]["peak_rss_mb"].get<double>() + 1.0) << row;
   std::ifstream up(*dir_ / "a/updates.csv");
   std::getline(up, header);
   EXPECT_EQ(header,
@@ -163,14 +170,14 @@ TEST(TimeOffsetRun, TimeseriesAndMetricsCarryTheEstimateAndTheTrueClockOffset) {
   EXPECT_EQ(line,
             "t,speed_mps,yaw_rate_dps,pos_err_m,yaw_err_deg,err_x_m,err_y_m,err_z_m,"
             "err_roll_deg,err_pitch_deg,lateral_err_m,time_offset_est_s,time_offset_std_s,"
-            "time_offset_true_s");
+            "time_offset_true_s,rss_mb");
   int rows = 0;
   double first_est = 1.0, first_std = 0.0, last_std = 1.0;
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::stringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), 14u) << line;
+    ASSERT_EQ(v.size(), 15u) << line;
     EXPECT_NEAR(v[13], 0.005 + 1e-4 * v[0], 1e-7) << line;
     if (rows++ == 0) {
       first_est = v[11];
@@ -197,6 +204,23 @@ TEST(TimeOffsetRun, TimeseriesAndMetricsCarryTheEstimateAndTheTrueClockOffset) {
   EXPECT_GT(off.metrics["extrinsics"]["final_time_offset_err_s"].get<double>(),
             0.005 + 1e-4 * 0.9 * t_end);
   fs::remove_all(dir);
+}
+
+// The memory slope against a closed form: samples on known lines, some before the first lap.
+TEST(RssGrowth, IsTheLeastSquaresSlopeAfterTheFirstLap) {
+  std::vector<h::RssSample> rss;
+  for (int i = 0; i <= 40; ++i) {
+    const double d = 50.0 * i;  // m
+    // Start-up (before 300 m) steep; then gross 2 + 7 MB/km, of it the record 7 MB/km.
+    const double gross = d < 300 ? 10.0 + 0.5 * d : 150.0 + 2.0 * d / 1000.0 + 7.0 * d / 1000.0;
+    const double noise = (i % 2 == 0 ? 0.01 : -0.01);
+    rss.push_back({0.1 * i, d, gross + noise, gross - 40.0, 7.0 * d / 1000.0 + 1.0});
+  }
+  EXPECT_NEAR(h::rss_growth_mb_per_km(rss, 300.0, false), 9.0, 0.02);
+  EXPECT_NEAR(h::rss_growth_mb_per_km(rss, 300.0, true), 2.0, 1e-9);
+  EXPECT_GT(h::rss_growth_mb_per_km(rss, 0.0, false), 20.0);             // the start-up included
+  EXPECT_TRUE(std::isnan(h::rss_growth_mb_per_km(rss, 1950.0, false)));  // 2 samples left
+  EXPECT_TRUE(std::isnan(h::rss_growth_mb_per_km({}, 0.0, true)));
 }
 
 TEST_F(ShortRun, TheIdealWorldWritesNoRideData) {

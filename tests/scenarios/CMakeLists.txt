@@ -9,6 +9,11 @@ set(LIMO_SUITE_RESULTS ${CMAKE_BINARY_DIR}/results)
 set(LIMO_SCENARIO_TESTS "")
 foreach(file ${LIMO_SCENARIOS})
   get_filename_component(stem ${file} NAME_WE)
+  # `in_suite: false` (a top-level line): a benchmark-only run (e.g. the full endurance).
+  file(STRINGS ${file} not_in_suite REGEX "^in_suite: *false")
+  if(not_in_suite)
+    continue()
+  endif()
   add_test(NAME scenario_${stem}
     COMMAND ${CMAKE_COMMAND} -DLIMO=$<TARGET_FILE:limo> -DSCENARIO=${file}
             -DOUT=${LIMO_SUITE_RESULTS}/${stem} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake
