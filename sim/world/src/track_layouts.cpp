@@ -93,8 +93,11 @@ Track make_acceleration(const AccelerationParams& p) {
     t.cones.push_back({{x, -hw - 0.6}, ConeType::kBigOrange});
   }
   t.start = {{-p.start_offset, 0.0}, 0.0};
+  // The centreline (the driver's path; it brakes to a stop at its end) ends with the braking
+  // zone: 20 m past it the car met the venue's barrier (surroundings, 12 m beyond the cones) at
+  // 10 m/s in every acceleration run.
   std::vector<Eigen::Vector2d> c;
-  for (double x = -20.0; x <= total + 20.0 + 1e-9; x += 0.5) c.emplace_back(x, 0.0);
+  for (double x = -20.0; x <= total + 1e-9; x += 0.5) c.emplace_back(x, 0.0);
   t.build_from_centreline(Polyline(std::move(c), false), hw);
   return t;
 }
