@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -83,7 +84,16 @@ using Json = nlohmann::ordered_json;
                             0, field, what);
 }
 
-/// The scenario files an entry names: a path, or a glob in its last part ("../*.yaml").
+/// A top-level `in_suite: false` line: a benchmark-only scenario (the suite's CMake rule).
+bool benchmark_only(const fs::path& file) {
+  static const std::regex line(R"((^|\n)in_suite: *false)");
+  const std::optional<std::string> text = common::try_read_text(file);
+  return text && std::regex_search(*text, line);
+}
+
+/// The scenario files an entry names: a path, or a glob in its last part ("../*.yaml"). A glob
+/// leaves out the benchmark-only scenarios (`in_suite: false`), as the ctest suite does; a path
+/// names any.
 std::vector<fs::path> expand_entry(const fs::path& base, const std::string& entry) {
   const fs::path p = (base / entry).lexically_normal();
   const std::string name = p.filename().string();
@@ -91,7 +101,8 @@ std::vector<fs::path> expand_entry(const fs::path& base, const std::string& entr
   std::vector<fs::path> out;
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(p.parent_path(), ec)) {
-    if (e.is_regular_file() && fnmatch(name.c_str(), e.path().filename().c_str(), 0) == 0) {
+    if (e.is_regular_file() && fnmatch(name.c_str(), e.path().filename().c_str(), 0) == 0 &&
+        !benchmark_only(e.path())) {
       out.push_back(e.path());
     }
   }

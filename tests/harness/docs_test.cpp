@@ -16,6 +16,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -274,6 +275,19 @@ TEST(Docs, EveryShippedComparisonFileLoads) {
     }
   }
   EXPECT_GE(files, 3);
+}
+
+// A glob leaves out the benchmark-only scenarios (in_suite: false), as the ctest suite does: the
+// suite comparison has endurance_short but not the 22 km endurance.
+TEST(Docs, ComparisonGlobsLeaveOutBenchmarkOnlyScenarios) {
+  const auto spec =
+      limo::sim::compare::load_compare(kRepo / "scenarios/compare/suite_vs_fastlio2.yaml");
+  std::set<std::string> stems;
+  for (const limo::sim::compare::Case& c : limo::sim::compare::cases_of(spec))
+    stems.insert(c.scenario.stem().string());
+  EXPECT_TRUE(stems.count("endurance_short"));
+  EXPECT_TRUE(stems.count("lap_nominal"));
+  EXPECT_FALSE(stems.count("endurance"));
 }
 
 TEST(Docs, TheWordSplitterKeepsQuotesAndDropsOptionalParts) {
