@@ -4,7 +4,7 @@
 # after the first lap (timing.rss_net_growth_mb_per_km, the rss_mb column of timeseries.csv) and
 # the error bounded.
 name: endurance
-known_failure: "measured on seed 1 (22.0 km, 2257 s, 593 s of wall time): the error stays under 0.13 m for 19 km, then grows from ~1930 s (19.5 km: updates with 0.15-0.2 m residuals on the map's older layers) to max err 10.7 m, max yaw err 5.1 deg (rel 0.27 %); memory: peak RSS 430 MB > 300, of it 152 MB the harness' trajectory record (~7 MB/km by design), and the heap net of it grows 3.6 MB/km (the map: 1.43 M points at the end, still growing each lap)"
+known_failure: "measured on seed 1 (22.0 km, 2257 s, 593 s of wall time): the error stays under 0.13 m for 19 km, then grows from ~1930 s (19.5 km: updates with 0.15-0.2 m residuals on the map's older layers) to max err 10.7 m, max yaw err 5.1 deg (rel 0.27 %); memory: peak RSS 430 MB > 300, of it 152 MB the harness' trajectory record (~7 MB/km by design), and the heap net of it grows 3.6 MB/km (the map: 1.43 M points at the end, newly occupied 0.15 m voxels each lap)"
 description: "Formula Student endurance: 71 laps of the FSG layout (22 km), HDL-32E"
 in_suite: false   # ~10 min of wall time: a benchmark run (tests/scenarios/CMakeLists.txt)
 seed: 1
