@@ -68,6 +68,29 @@ expect_in() {
     fail "$what: '$text' not in $file"
   }
 }
+# Two CSV tables equal cell by cell but the timing.* columns (wall and CPU time, memory, which
+# differ between any two runs), with `rows` data rows.
+expect_same_table() {
+  local a=$1 b=$2 rows=$3
+  python3 - "$a" "$b" "$rows" <<'EOF'
+import csv, sys
+def table(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    keep = [i for i, h in enumerate(rows[0]) if not h.startswith("timing.")]
+    return [[r[i] for i in keep] for r in rows]
+local, slurm, rows = table(sys.argv[1]), table(sys.argv[2]), int(sys.argv[3])
+if len(local) != rows + 1:
+    sys.exit(f"{sys.argv[1]} has {len(local) - 1} rows, expected {rows}")
+for i, (a, b) in enumerate(zip(local, slurm)):
+    for h, x, y in zip(local[0], a, b):
+        if x != y:
+            sys.exit(f"row {i} column {h}: local {x!r}, slurm {y!r}")
+if len(local) != len(slurm) or local[0] != slurm[0]:
+    sys.exit(f"tables differ in shape: {len(local)} vs {len(slurm)} rows")
+print(f"{sys.argv[2]}: {len(local) - 1} rows x {len(local[0])} columns equal (timing.* excluded)")
+EOF
+}
 wait_until() {
   local what=$1
   shift
@@ -161,25 +184,7 @@ echo "== --collect: the same CSV as the local sweep"
 limo sweep "$SWEEP" --collect --out "$OUT"
 expect_code 0 "--collect after the rerun"
 for f in sweep.csv summary.md; do [ -f "$OUT/$f" ] || fail "--collect wrote no $f"; done
-# Timing columns (wall and CPU time, memory) differ between any two runs; all else must not.
-python3 - "$TMP/local/sweep.csv" "$OUT/sweep.csv" <<'EOF'
-import csv, sys
-def table(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    keep = [i for i, h in enumerate(rows[0]) if not h.startswith("timing.")]
-    return [[r[i] for i in keep] for r in rows]
-local, slurm = table(sys.argv[1]), table(sys.argv[2])
-if len(local) != 5:
-    sys.exit(f"local sweep.csv has {len(local) - 1} rows, expected 4")
-for i, (a, b) in enumerate(zip(local, slurm)):
-    for h, x, y in zip(local[0], a, b):
-        if x != y:
-            sys.exit(f"row {i} column {h}: local {x!r}, slurm {y!r}")
-if len(local) != len(slurm) or local[0] != slurm[0]:
-    sys.exit(f"tables differ in shape: {len(local)} vs {len(slurm)} rows")
-print(f"sweep.csv: {len(local) - 1} rows x {len(local[0])} columns equal (timing.* excluded)")
-EOF
+expect_same_table "$TMP/local/sweep.csv" "$OUT/sweep.csv" 4 || fail "sweep.csv differs"
 
 echo "== a comparison on Slurm (two presets and an outside command): the same table as locally"
 COMPARE="$HERE/data/tiny_compare.yaml"
@@ -193,17 +198,7 @@ expect_in "$TMP/cmp_slurm/jobs.tsv" "replay/runs/lap_s1" "the command method's t
 limo compare "$COMPARE" --method "$REPLAY" --collect --out "$TMP/cmp_slurm"
 expect_code 0 "compare --collect"
 [ ! -e "$TMP/cmp_slurm/logs" ] || fail "the tasks' sensor logs were left behind"
-python3 - "$TMP/cmp_local/comparison.csv" "$TMP/cmp_slurm/comparison.csv" <<'EOF2'
-import csv, sys
-def table(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    keep = [i for i, h in enumerate(rows[0]) if not h.startswith("timing.")]
-    return [[r[i] for i in keep] for r in rows]
-local, slurm = table(sys.argv[1]), table(sys.argv[2])
-if len(local) != 4 or local != slurm:
-    sys.exit(f"comparison.csv differs between local and Slurm runs:\n{local}\n{slurm}")
-print(f"comparison.csv: {len(local) - 1} rows equal (timing.* excluded)")
-EOF2
+expect_same_table "$TMP/cmp_local/comparison.csv" "$TMP/cmp_slurm/comparison.csv" 3 ||
+  fail "comparison.csv differs between local and Slurm runs"
 
 echo "PASS: sweep and comparison on Slurm = local; crash listed and resubmitted; bad input exits 2"

@@ -45,15 +45,7 @@ TEST_P(Deskew, RecoversTheStaticSceneToAMillimetre) {
   ASSERT_GT(pts.size(), 5000u);
   const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 1000.0);
   // The only state given is the true one at the sweep start.
-  limo::State x0;
-  const TruthSample g0 = traj.at(t0);
-  x0.t = t0;
-  x0.q_world_imu = Eigen::Quaterniond(g0.R);
-  x0.p_world_imu = g0.p;
-  x0.v_world = g0.v;
-  x0.gravity = Vector3d(0, 0, -kGravity);
-  x0.q_imu_lidar = Eigen::Quaterniond(T_il.linear());
-  x0.p_imu_lidar = T_il.translation();
+  const limo::State x0 = true_state(traj, t0, T_il);
   const std::vector<limo::State> states{x0};
   const limo::Compensator comp;
   const std::vector<Vector3d> out = comp.deskew(pts, states, imu, t1);
@@ -108,15 +100,9 @@ TEST(Deskew, PoseAtAnyTimeIsTheStrapdownIntegrationToIt) {
   // Localizer's propagation) integrates the whole state up to t: both must agree.
   const Trajectory traj = moving(Motion{"fast_spin", 20.0, 500.0 * M_PI / 180, 0.5});
   const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 400.0);
-  limo::State x0;
-  const TruthSample g0 = traj.at(0.2);
-  x0.t = 0.2;
-  x0.q_world_imu = Eigen::Quaterniond(g0.R);
-  x0.p_world_imu = g0.p;
-  x0.v_world = g0.v;
+  limo::State x0 = true_state(traj, 0.2, Eigen::Isometry3d::Identity());
   x0.bias_gyr = Vector3d(0.01, -0.02, 0.03);
   x0.bias_acc = Vector3d(-0.1, 0.2, 0.05);
-  x0.gravity = Vector3d(0, 0, -kGravity);
   const limo::Compensator comp;
   const std::vector<limo::State> states{x0};
   for (double t = 0.2; t < 0.3; t += 0.00137) {
@@ -137,13 +123,7 @@ TEST(Deskew, EachPointIsPlacedByThePoseAtItsOwnTime) {
   const Eigen::Isometry3d T_il = Eigen::Isometry3d::Identity();
   const std::vector<limo::Point> pts = lidar.scan(scene, traj, T_il, 0.3, 0.4);
   const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 400.0);
-  limo::State x0;
-  const TruthSample g0 = traj.at(0.3);
-  x0.t = 0.3;
-  x0.q_world_imu = Eigen::Quaterniond(g0.R);
-  x0.p_world_imu = g0.p;
-  x0.v_world = g0.v;
-  x0.gravity = Vector3d(0, 0, -kGravity);
+  const limo::State x0 = true_state(traj, 0.3, T_il);
   const std::vector<limo::State> states{x0};
   const limo::Compensator comp;
   const std::vector<Vector3d> world = comp.to_world(pts, states, imu);
@@ -173,15 +153,7 @@ TEST_P(Deskew, PointVelocitiesAreTheDerivativeOfTheDeskewInThePointTime) {
   const std::vector<limo::Point> pts = lidar.scan(scene, traj, T_il, t0, t1);
   ASSERT_GT(pts.size(), 1000u);
   const std::vector<limo::ImuSample> imu = imu_stream(traj, 0.0, 1.0, 1000.0);
-  limo::State x0;
-  const TruthSample g0 = traj.at(t0);
-  x0.t = t0;
-  x0.q_world_imu = Eigen::Quaterniond(g0.R);
-  x0.p_world_imu = g0.p;
-  x0.v_world = g0.v;
-  x0.gravity = Vector3d(0, 0, -kGravity);
-  x0.q_imu_lidar = Eigen::Quaterniond(T_il.linear());
-  x0.p_imu_lidar = T_il.translation();
+  const limo::State x0 = true_state(traj, t0, T_il);
   const std::vector<limo::State> states{x0};
   const limo::Compensator comp;
   const limo::Compensator::Deskewed d = comp.deskew_with_velocities(pts, states, imu, t1);

@@ -22,13 +22,8 @@ void add_patch(std::vector<Vector3d>& pts, double x0, double x1, double y0, doub
     for (double y = y0; y <= y1; y += 0.2) pts.emplace_back(x, y, z);
 }
 
-TEST(LocalizerRematch, ReusedNeighboursGiveTheSameCorrectionWithFewerSearches) {
-  // A box-shaped room (ground and four walls, map points every 0.2 m); a scan from the true
-  // pose (1.5 m above the ground, level); the prediction 6 cm and 0.6 deg off, so that the
-  // first iteration moves every point by centimetres and the later ones by less. Each
-  // iteration searches every point again with rematch_distance 0 (exactly points x
-  // iterations); with 2 cm only the points that moved that far, and the corrections agree.
-  limo::Mapper map(limo::MapperParams{});
+/// A box-shaped room: ground [-12, 12] x [-10, 10] and four walls 4 m high, every 0.2 m.
+std::vector<Vector3d> room_points() {
   std::vector<Vector3d> room;
   add_patch(room, -12, 12, -10, 10, 0.0);
   for (double a = -12; a <= 12; a += 0.2) {
@@ -41,16 +36,33 @@ TEST(LocalizerRematch, ReusedNeighboursGiveTheSameCorrectionWithFewerSearches) {
       }
     }
   }
-  map.add(room, Vector3d::Zero());
-  const Vector3d p_true(1.0, -0.5, 1.5);
-  limo::synthetic::Scene scene;  // the same room, open above (the scan never reaches 4 m)
+  return room;
+}
+
+/// 600 rays (8 elevations from -0.25 rad) from p in the same room, open above (the scan
+/// never reaches 4 m); LiDAR = IMU frame, world-aligned.
+std::vector<Vector3d> room_scan(const Vector3d& p) {
+  limo::synthetic::Scene scene;
   scene.room = Eigen::AlignedBox3d(Vector3d(-12, -10, 0), Vector3d(12, 10, 1e3));
-  std::vector<Vector3d> scan;  // LiDAR = IMU frame, world-aligned at the truth
+  std::vector<Vector3d> scan;
   for (int i = 0; i < 600; ++i) {
     const double az = 2 * M_PI * i / 600.0, el = -0.25 + 0.05 * (i % 8);
     const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-    if (const std::optional<double> t = scene.cast(p_true, d, 100.0)) scan.push_back(*t * d);
+    if (const std::optional<double> t = scene.cast(p, d, 100.0)) scan.push_back(*t * d);
   }
+  return scan;
+}
+
+TEST(LocalizerRematch, ReusedNeighboursGiveTheSameCorrectionWithFewerSearches) {
+  // A box-shaped room (ground and four walls, map points every 0.2 m); a scan from the true
+  // pose (1.5 m above the ground, level); the prediction 6 cm and 0.6 deg off, so that the
+  // first iteration moves every point by centimetres and the later ones by less. Each
+  // iteration searches every point again with rematch_distance 0 (exactly points x
+  // iterations); with 2 cm only the points that moved that far, and the corrections agree.
+  limo::Mapper map(limo::MapperParams{});
+  map.add(room_points(), Vector3d::Zero());
+  const Vector3d p_true(1.0, -0.5, 1.5);
+  const std::vector<Vector3d> scan = room_scan(p_true);
   State predicted;
   predicted.p_world_imu = p_true + Vector3d(0.04, -0.03, 0.03);
   predicted.q_world_imu = Eigen::Quaterniond(limo::so3::exp(Vector3d(0.004, -0.006, 0.008)));
@@ -92,28 +104,9 @@ TEST(LocalizerRematch, AfterConvergenceSearchesFirstAndAfterEachConvergedStep) {
   // offset prediction that never meets a 1e-12 threshold, 4 iterations: the first searches,
   // the second and third reuse, and the last searches once more because none converged.
   limo::Mapper map(limo::MapperParams{});
-  std::vector<Vector3d> room;
-  add_patch(room, -12, 12, -10, 10, 0.0);
-  for (double a = -12; a <= 12; a += 0.2) {
-    for (double z = 0.2; z <= 4.0; z += 0.2) {
-      room.emplace_back(a, -10, z);
-      room.emplace_back(a, 10, z);
-      if (std::abs(a) <= 10) {
-        room.emplace_back(-12, a, z);
-        room.emplace_back(12, a, z);
-      }
-    }
-  }
-  map.add(room, Vector3d::Zero());
+  map.add(room_points(), Vector3d::Zero());
   const Vector3d p_true(1.0, -0.5, 1.5);
-  limo::synthetic::Scene scene;
-  scene.room = Eigen::AlignedBox3d(Vector3d(-12, -10, 0), Vector3d(12, 10, 1e3));
-  std::vector<Vector3d> scan;
-  for (int i = 0; i < 600; ++i) {
-    const double az = 2 * M_PI * i / 600.0, el = -0.25 + 0.05 * (i % 8);
-    const Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-    if (const std::optional<double> t = scene.cast(p_true, d, 100.0)) scan.push_back(*t * d);
-  }
+  const std::vector<Vector3d> scan = room_scan(p_true);
   const auto correct = [&](const Vector3d& offset, double convergence) {
     limo::LocalizerParams lp;
     lp.estimate_extrinsics = false;

@@ -130,15 +130,7 @@ TEST(LocalizerModel, TimeOffsetColumnMatchesRedeskewingWithShiftedStamps) {
   const std::vector<limo::Point> pts = SpinningLidar{}.scan(scene, traj, T_il, t0, t1);
   ASSERT_GT(pts.size(), 1000u);
   const std::vector<limo::ImuSample> imu = imu_stream(traj, t0 - 0.1, t1 + 0.1, 400.0);
-  State x0;
-  const TruthSample g0 = traj.at(t0);
-  x0.t = t0;
-  x0.q_world_imu = Eigen::Quaterniond(g0.R);
-  x0.p_world_imu = g0.p;
-  x0.v_world = g0.v;
-  x0.gravity = Vector3d(0, 0, -kGravity);
-  x0.q_imu_lidar = Eigen::Quaterniond(T_il.linear());
-  x0.p_imu_lidar = T_il.translation();
+  const State x0 = true_state(traj, t0, T_il);
   const std::vector<State> states{x0};
   const limo::Compensator comp;
   const limo::Compensator::Deskewed d = comp.deskew_with_velocities(pts, states, imu, t1);

@@ -91,6 +91,21 @@ struct Trajectory {
 
 inline constexpr double kGravity = 9.81;
 
+/// The filter state that is the truth at t: pose and velocity of B, gravity, extrinsic T_il
+/// (biases zero, as the exact IMU streams have none).
+inline State true_state(const Trajectory& traj, double t, const Eigen::Isometry3d& T_il) {
+  const TruthSample g = traj.at(t);
+  State x;
+  x.t = t;
+  x.q_world_imu = Eigen::Quaterniond(g.R);
+  x.p_world_imu = g.p;
+  x.v_world = g.v;
+  x.gravity = Eigen::Vector3d(0, 0, -kGravity);
+  x.q_imu_lidar = Eigen::Quaterniond(T_il.linear());
+  x.p_imu_lidar = T_il.translation();
+  return x;
+}
+
 /// Exact IMU readings (specific force and rate in B) at `rate_hz`, optionally noisy.
 inline std::vector<ImuSample> imu_stream(const Trajectory& traj, double t0, double t1,
                                          double rate_hz, double acc_sigma = 0.0,

@@ -335,6 +335,9 @@ struct EmbreeScene::Impl {
 
   void add_analytic(Geometry&& g, SurfaceInfo&& info);
   void add_height_field(Geometry&& g, SurfaceInfo&& info);
+  /// geometries[id] as an Embree user geometry of `primitives` primitives (our callbacks).
+  void attach_user(unsigned id, unsigned primitives, RTCBoundsFunction bounds,
+                   RTCIntersectFunctionN intersect, RTCOccludedFunctionN occluded);
 };
 
 namespace {
@@ -483,6 +486,22 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
 
 }  // namespace
 
+void EmbreeScene::Impl::attach_user(unsigned id, unsigned primitives, RTCBoundsFunction bounds,
+                                    RTCIntersectFunctionN intersect,
+                                    RTCOccludedFunctionN occluded) {
+  RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(rg, primitives);
+  rtcSetGeometryUserData(rg, &geometries[id]);
+  rtcSetGeometryBoundsFunction(rg, bounds, nullptr);
+  rtcSetGeometryIntersectFunction(rg, intersect);
+  rtcSetGeometryOccludedFunction(rg, occluded);
+  rtcSetGeometryPointQueryFunction(rg, point_query_callback);
+  rtcSetGeometryMask(rg, 0xFFFFFFFFu);
+  rtcCommitGeometry(rg);
+  rtcAttachGeometryByID(scene, rg, id);
+  rtcReleaseGeometry(rg);
+}
+
 void EmbreeScene::Impl::add_analytic(Geometry&& g, SurfaceInfo&& info) {
   const unsigned id = unsigned(geometries.size());
   // Vertical extent of the (possibly tilted) primitive.
@@ -495,18 +514,7 @@ void EmbreeScene::Impl::add_analytic(Geometry&& g, SurfaceInfo&& info) {
   info.z_max = float(g.center.z() + half_z);
   geometries.push_back(std::move(g));
   surfaces.push_back(std::move(info));
-  Geometry* geo = &geometries.back();
-  RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(rg, 1);
-  rtcSetGeometryUserData(rg, geo);
-  rtcSetGeometryBoundsFunction(rg, bounds_callback, nullptr);
-  rtcSetGeometryIntersectFunction(rg, intersect_callback);
-  rtcSetGeometryOccludedFunction(rg, occluded_callback);
-  rtcSetGeometryPointQueryFunction(rg, point_query_callback);
-  rtcSetGeometryMask(rg, 0xFFFFFFFFu);
-  rtcCommitGeometry(rg);
-  rtcAttachGeometryByID(scene, rg, id);
-  rtcReleaseGeometry(rg);
+  attach_user(id, 1, bounds_callback, intersect_callback, occluded_callback);
 }
 
 void EmbreeScene::Impl::add_height_field(Geometry&& g, SurfaceInfo&& info) {
@@ -534,18 +542,8 @@ void EmbreeScene::Impl::add_height_field(Geometry&& g, SurfaceInfo&& info) {
   geometries.push_back(std::move(g));
   surfaces.push_back(std::move(info));
   height_fields.push_back(id);
-  Geometry* geo = &geometries.back();
-  RTCGeometry rg = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-  rtcSetGeometryUserPrimitiveCount(rg, n_tiles);
-  rtcSetGeometryUserData(rg, geo);
-  rtcSetGeometryBoundsFunction(rg, hfield_bounds_callback, nullptr);
-  rtcSetGeometryIntersectFunction(rg, hfield_intersect_callback);
-  rtcSetGeometryOccludedFunction(rg, hfield_occluded_callback);
-  rtcSetGeometryPointQueryFunction(rg, point_query_callback);
-  rtcSetGeometryMask(rg, 0xFFFFFFFFu);
-  rtcCommitGeometry(rg);
-  rtcAttachGeometryByID(scene, rg, id);
-  rtcReleaseGeometry(rg);
+  attach_user(id, n_tiles, hfield_bounds_callback, hfield_intersect_callback,
+              hfield_occluded_callback);
 }
 
 EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config)

@@ -34,6 +34,11 @@ void set_ftz_daz() {
 #endif
 }
 
+// A vector of L at head angle 0 turned about z by the head angle (cos ch, sin sh).
+Eigen::Vector3d turn_by_head(const Eigen::Vector3d& a, double ch, double sh) {
+  return {ch * a.x() - sh * a.y(), sh * a.x() + ch * a.y(), a.z()};
+}
+
 // One lane of a packet: an active ray from o along d up to max_range, or an idle one (valid 0,
 // empty interval).
 void set_packet_lane(RTCRayHit16& packet, int* valid, std::size_t i, const Eigen::Vector3f& o,
@@ -364,8 +369,7 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
   double lane_t[kPacket];
   // Beam direction in L at this column's head angle.
   auto direction_in_lidar = [ch, sh](const Beam& beam) {
-    const Eigen::Vector3d& d0 = beam.direction0;
-    return Eigen::Vector3d(ch * d0.x() - sh * d0.y(), sh * d0.x() + ch * d0.y(), d0.z());
+    return turn_by_head(beam.direction0, ch, sh);
   };
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   double T_time = std::numeric_limits<double>::quiet_NaN();
@@ -482,8 +486,7 @@ void SpinningLidar::cast_centres(std::int64_t g, const Motion& motion, CentreTab
           T_time = t;
         }
         table.poses[std::size_t(g - table.g0) * B + first + i] = T;
-        const Eigen::Vector3d& d0 = beam.direction0;
-        const Eigen::Vector3d d_l(ch * d0.x() - sh * d0.y(), sh * d0.x() + ch * d0.y(), d0.z());
+        const Eigen::Vector3d d_l = turn_by_head(beam.direction0, ch, sh);
         o = T.translation().cast<float>();
         d = (T.linear() * d_l).normalized().cast<float>();  // footprint_direction(.., 0)
         lane_ring[i] = beam.ring;
@@ -588,10 +591,9 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       T_time = t;
     }
     // The beam's axes turned by the head angle (z x d turns with d about z).
-    const auto head = [ch, sh](const Eigen::Vector3d& a) {
-      return Eigen::Vector3d(ch * a.x() - sh * a.y(), sh * a.x() + ch * a.y(), a.z());
-    };
-    const Eigen::Vector3d d_l = head(beam.direction0), h = head(beam.across0), v = head(beam.up0);
+    const Eigen::Vector3d d_l = turn_by_head(beam.direction0, ch, sh),
+                          h = turn_by_head(beam.across0, ch, sh),
+                          v = turn_by_head(beam.up0, ch, sh);
     const bool full = !centres || needs_footprint(*centres, g, beam.ring);
     // footprint_direction in the world frame: the beam's axes rotated once.
     const std::size_t f = fired.size();

@@ -222,14 +222,33 @@ void World::apply_forces() {
   }
 }
 
-void World::apply_tire_force(int i) {
-  const mjModel* m = model_.get();
-  mjData* d = data_.get();
-  const CarParams& car = options_.car;
+WheelState& World::read_wheel_joints(int i) {
+  const mjData* d = data_.get();
   WheelState& w = wheels_[i];
   w.omega = d->qvel[wheel_dof_[i]];
   w.suspension = d->qpos[susp_qpos_[i]];
   w.steer = i < 2 ? d->qpos[steer_qpos_[i]] : 0.0;
+  return w;
+}
+
+double World::tire_force_in_plane(int i, const Eigen::Vector3d& fwd, const Eigen::Vector3d& lat,
+                                  const Eigen::Vector3d& v_hub) {
+  const CarParams& car = options_.car;
+  WheelState& w = wheels_[i];
+  w.mu = options_.scene.ground.mu_at(w.patch_xy);
+  TireKinematics k;
+  k.vx = v_hub.dot(fwd);
+  k.vy = v_hub.dot(lat);
+  k.omega_r = w.omega * car.wheel_radius;
+  w.force = compute_tire_force(k, w.fz, w.mu, i < 2 ? car.tire_front : car.tire_rear);
+  return k.vx;
+}
+
+void World::apply_tire_force(int i) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const CarParams& car = options_.car;
+  WheelState& w = read_wheel_joints(i);
 
   // Contact with the ground in this step's collision result?
   int contact = -1;
@@ -263,13 +282,8 @@ void World::apply_tire_force(int i) {
   w.road_height = patch.z();
 
   w.fz = std::max(0.0, fz_prev_[i]);
-  w.mu = options_.scene.ground.mu_at(w.patch_xy);
-  TireKinematics k;
-  k.vx = v_hub.dot(fwd);
-  k.vy = v_hub.dot(lat);
-  k.omega_r = w.omega * car.wheel_radius;
-  w.force = compute_tire_force(k, w.fz, w.mu, i < 2 ? car.tire_front : car.tire_rear);
-  const double rolling = -car.rolling_resistance * w.fz * std::tanh(k.vx / 0.5);
+  const double vx = tire_force_in_plane(i, fwd, lat, v_hub);
+  const double rolling = -car.rolling_resistance * w.fz * std::tanh(vx / 0.5);
   Eigen::Vector3d f = (w.force.fx + rolling) * fwd + w.force.fy * lat;
   Eigen::Vector3d torque0 = Eigen::Vector3d::Zero();
   mj_applyFT(m, d, f.data(), torque0.data(), patch.data(), wheel_body_[i], d->qfrc_applied);
@@ -279,10 +293,7 @@ void World::apply_road_tire_force(int i) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   const CarParams& car = options_.car;
-  WheelState& w = wheels_[i];
-  w.omega = d->qvel[wheel_dof_[i]];
-  w.suspension = d->qpos[susp_qpos_[i]];
-  w.steer = i < 2 ? d->qpos[steer_qpos_[i]] : 0.0;
+  WheelState& w = read_wheel_joints(i);
 
   // The tyre against the road: closest road point to the wheel centre.
   const Eigen::Vector3d centre = vec3(d->xpos + 3 * wheel_body_[i]);
@@ -309,17 +320,12 @@ void World::apply_road_tire_force(int i) {
   if (fwd.norm() > 1e-6) {
     fwd.normalize();
     const Eigen::Vector3d lat = n.cross(fwd);
-    w.mu = options_.scene.ground.mu_at(w.patch_xy);
-    TireKinematics k;
-    k.vx = v_hub.dot(fwd);
-    k.vy = v_hub.dot(lat);
-    k.omega_r = w.omega * car.wheel_radius;
-    w.force = compute_tire_force(k, w.fz, w.mu, i < 2 ? car.tire_front : car.tire_rear);
+    const double vx = tire_force_in_plane(i, fwd, lat, v_hub);
     f += w.force.fx * fwd + w.force.fy * lat;
     // Rolling resistance retards the car, not the wheel's spin: at the hub. (At the patch, as
     // apply_tire_force has it, its torque spins the wheel up until the slip's traction cancels
     // it, and the car then rolls without resistance.)
-    Eigen::Vector3d rolling = -car.rolling_resistance * w.fz * std::tanh(k.vx / 0.5) * fwd;
+    Eigen::Vector3d rolling = -car.rolling_resistance * w.fz * std::tanh(vx / 0.5) * fwd;
     Eigen::Vector3d hub = centre, zero = Eigen::Vector3d::Zero();
     mj_applyFT(m, d, rolling.data(), zero.data(), hub.data(), wheel_body_[i], d->qfrc_applied);
   }

@@ -146,6 +146,12 @@ class World {
   void apply_forces();
   void apply_tire_force(int wheel);
   void apply_road_tire_force(int wheel);
+  /// The wheel's joint state (spin, suspension, steer) into wheels_[wheel], which it returns.
+  WheelState& read_wheel_joints(int wheel);
+  /// The tire model's force in the contact plane spanned by fwd and lat (unit) at the wheel's
+  /// normal load and friction (wheels_[wheel].force, .mu); returns the hub's forward speed.
+  double tire_force_in_plane(int wheel, const Eigen::Vector3d& fwd, const Eigen::Vector3d& lat,
+                             const Eigen::Vector3d& v_hub);
   void apply_drivetrain_vibration();
   void record_contacts();
   void record_ground_truth(double t);
