@@ -8,7 +8,6 @@
 // BM_Ikd_MovingMap runs the whole Mapper cycle (insert + local-box delete) over many
 // rotations to expose the amortised and the worst-case rebuild cost.
 #include <benchmark/benchmark.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +19,7 @@
 #include <time.h>
 
 #include "limo/ikd_tree.hpp"
+#include "nanoflann_cloud.hpp"
 
 namespace {
 
@@ -81,17 +81,8 @@ std::vector<Vec> localizer_queries(std::size_t n) {
   return q;
 }
 
-struct Cloud {
-  std::vector<Vec> pts;
-  std::size_t kdtree_get_point_count() const { return pts.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][int(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using StaticTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud>,
-                                                       Cloud, 3, std::uint32_t>;
+using limo::bench::Cloud;
+using limo::bench::StaticTree;
 
 /// CPU time of this thread (ms): per-update figures free of preemption by other jobs
 /// on a shared machine (the wall-clock p99 there measures the load, not the tree).

@@ -10,7 +10,6 @@
 // ground, partly beyond it. BM_Knn5 also counts the share of queries whose 5 neighbours
 // match the exact (ikd-tree) ones, outside the timing.
 #include <benchmark/benchmark.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +19,7 @@
 
 #include "limo/ikd_tree.hpp"
 #include "limo/voxel_hash_map.hpp"
+#include "nanoflann_cloud.hpp"
 
 namespace {
 
@@ -68,17 +68,8 @@ std::vector<Vec> localizer_queries(std::size_t n) {
   return make_rotation(3, std::min(kRotationRadius, 0.45f * map_side(n)), kQueries);
 }
 
-struct Cloud {
-  std::vector<Vec> pts;
-  std::size_t kdtree_get_point_count() const { return pts.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][int(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using StaticTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud>,
-                                                       Cloud, 3, std::uint32_t>;
+using limo::bench::Cloud;
+using limo::bench::StaticTree;
 
 limo::IkdTree make_ikd(const std::vector<Vec>& pts) {
   limo::IkdTree tree(limo::IkdTreeParams{.downsample_voxel = kVoxel});
