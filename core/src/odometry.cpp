@@ -26,7 +26,8 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
       sensors_(sensors),
       accumulator_(params.accumulator),
       localizer_(params.localizer, params.imu),
-      mapper_(params.mapper) {
+      mapper_(params.mapper),
+      fused_(params.fused_map) {
   if (!(sensors.lidar_sweep_period > 0.0) || !std::isfinite(sensors.lidar_sweep_period))
     throw std::invalid_argument("limo::SensorSetup: lidar_sweep_period must be > 0 s");
   if (!sensors.p_imu_lidar.allFinite() || !sensors.rotvec_imu_lidar.allFinite())
@@ -402,6 +403,18 @@ void Odometry::map_interval(double t1, double t2) {
   }
   const std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
   mapper_.add(world, states.back().p_world_imu);
+  if (params_.fused_map.enabled) {  // the map as a product: the points near the sensor
+    const double r2 = params_.fused_map.max_range * params_.fused_map.max_range;
+    thread_local std::vector<float> intensity;
+    thread_local std::vector<char> near;
+    intensity.resize(keep.size());
+    near.resize(keep.size());
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      intensity[i] = keep[i].intensity;
+      near[i] = keep[i].xyz().squaredNorm() <= r2;
+    }
+    fused_.add(world, intensity, near);
+  }
 }
 
 }  // namespace limo

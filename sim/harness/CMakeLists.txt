@@ -5,6 +5,7 @@ add_library(limo_harness
   scenario.cpp
   runner.cpp
   run_metrics.cpp
+  map_product.cpp
   run_folder.cpp
   exporter.cpp
   log_replay.cpp

@@ -1,5 +1,7 @@
 #include "harness/run_folder.hpp"
 
+#include "harness/map_product.hpp"
+
 #include <bit>
 #include <cstdio>
 #include <fstream>
@@ -160,6 +162,12 @@ RunOutcome run_scenario(const RunSetup& setup, const fs::path& out_dir,
     for (const Eigen::Vector3f& p : record.map_points) map_world.push_back(T * p);
   }
   write_ply(out_dir / "map.ply", map_world);
+  std::vector<Eigen::Vector3f> fused;
+  fused.reserve(scores.fused_world.size());
+  for (const limo::FusedMap::Point& q : scores.fused_world) fused.push_back(q.p);
+  write_ply(out_dir / "map_fused.ply", fused);
+  write_cones_eufs_csv(out_dir / "cones.csv", scores.cones, runner.track().start);
+  write_cones_fssim_yaml(out_dir / "cones.yaml", scores.cones, runner.track().start);
   write_timeseries(out_dir / "timeseries.csv", scores.timeseries, scores.time_offset_estimated,
                    scores.rss);
   write_updates(out_dir / "updates.csv", record.slices);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "harness/map_product.hpp"
 #include "limo/sim/metrics/evaluation.hpp"
 #include "limo/sim/metrics/polyline.hpp"
 #include "limo/sim/metrics/statistics.hpp"
@@ -145,7 +146,8 @@ Json error_block(const AlignedTrajectories& tr, std::vector<std::string>& notes)
   return j;
 }
 
-Json map_block(const Scenario& spec, const RunRecord& record, const sensors::EmbreeScene& scene) {
+Json map_block(const Scenario& spec, const RunRecord& record, const sensors::EmbreeScene& scene,
+               const std::vector<limo::FusedMap::Point>& fused_world) {
   std::vector<double> d;
   if (record.T_world_coreworld) {
     d.reserve(record.map_points.size());
@@ -162,6 +164,15 @@ Json map_block(const Scenario& spec, const RunRecord& record, const sensors::Emb
   j["registration_samples"] = reg.size();
   j["registration_rms_m"] = number(m::rms(reg));
   j["registration_p95_m"] = number(reg.empty() ? kNaN : m::percentile(reg, 95.0));
+  // The fused map (the product): every k-th of its points scored, at most kFusedScored.
+  constexpr std::size_t kFusedScored = 200000;
+  const std::size_t stride = std::max<std::size_t>(1, fused_world.size() / kFusedScored + 1);
+  std::vector<double> f;
+  for (std::size_t i = 0; i < fused_world.size(); i += stride)
+    f.push_back(scene.distance_to_surface(fused_world[i].p.cast<double>()));
+  j["fused_points"] = fused_world.size();
+  j["fused_rms_to_surface_m"] = number(m::rms(f));
+  j["fused_p95_to_surface_m"] = number(f.empty() ? kNaN : m::percentile(f, 95.0));
   return j;
 }
 
@@ -356,7 +367,11 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
              {"peak_yaw_rate_dps", record.peak_yaw_rate * kDeg},
              {"speed_at_peak_yaw_mps", record.speed_at_peak_yaw}};
   j["error"] = error_block(tr, notes);
-  j["map"] = map_block(spec, record, scene);
+  out.fused_world = fused_in_world(record);
+  j["map"] = map_block(spec, record, scene, out.fused_world);
+  out.cones = limo::extract_cones(out.fused_world, spec.core.cone_map);
+  j["cones"] = cones_block(out.cones, track,
+                           match_cones(out.cones, track, tr.truth, spec.core.fused_map.max_range));
 
   // Truth samples inside the estimate's span: the time series and the track limits.
   std::vector<std::size_t> samples;

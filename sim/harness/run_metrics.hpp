@@ -10,6 +10,7 @@
 #include "common/json_path.hpp"
 #include "harness/run_record.hpp"
 #include "harness/scenario.hpp"
+#include "limo/cone_map.hpp"
 #include "limo/sim/metrics/trajectory.hpp"
 #include "limo/sim/sensors/embree_scene.hpp"
 #include "limo/sim/world/car_params.hpp"
@@ -50,6 +51,9 @@ struct Scores {
   /// The core estimated the time offset: timeseries.csv gets its columns.
   bool time_offset_estimated = false;
   bool rss = false;  ///< the rows carry the resident set (a simulated run)
+  /// The map as a product, in the true world (map_product.hpp): the fused map and its cones.
+  std::vector<limo::FusedMap::Point> fused_world;
+  std::vector<limo::MappedCone> cones;
 };
 
 /// m, distance to the true surface of each exact return (RunRecord::returns) placed with the

@@ -74,7 +74,8 @@ struct RunRecord {
   /// Pose of the core's world frame in the true world: set when the core initialises, from
   /// the true IMU pose at its start and its own initial state (origin alignment).
   std::optional<Eigen::Isometry3d> T_world_coreworld;
-  std::vector<Eigen::Vector3f> map_points;  ///< the core's map at the end, core world frame
+  std::vector<Eigen::Vector3f> map_points;          ///< the core's map at the end, core world frame
+  std::vector<limo::FusedMap::Point> fused_points;  ///< the core's fused map at the end, ditto
   /// Every k-th return while the core runs, noise-free (k doubles whenever the sample reaches
   /// its bound, so memory stays bounded on long runs).
   std::vector<ReturnSample> returns;

@@ -342,6 +342,7 @@ void Runner::finish() {
   if (const std::optional<limo::State> x = core_->latest_state()) rec_.final_state = *x;
   rec_.final_time_offset_std = core_->diagnostics().lidar_time_offset_std;
   rec_.map_points = core_->map().points();
+  rec_.fused_points = core_->fused_map().points();
   const limo::InputCounters& c = core_->counters();
   const limo::OdometryDiagnostics& d = core_->diagnostics();
   std::ostringstream os;

@@ -121,6 +121,32 @@ void describe(Binder& b, MapperParams& s) {
   b.field("hash_search_rings", s.hash_search_rings, Range{1, 4},
           "voxel_hash: shells of cells searched around the query's (exact within 2 x this voxels)");
 }
+void describe(Binder& b, FusedMapParams& s) {
+  b.field("enabled", s.enabled, "keep the fused map (the map as a product: map_fused.ply, cones)");
+  b.field("voxel", s.voxel, Range::above(0), "m, one fused point (the mean) per voxel");
+  b.field("max_range", s.max_range, Range::above(0), "m, farther points are not fused");
+  b.field("max_voxels", s.max_voxels, Range::at_least(1), "voxels held at most (32 bytes each)");
+}
+void describe(Binder& b, ConeShape& s) {
+  b.field("height", s.height, Range::above(0), "m, ground to tip");
+  b.field("plate", s.plate, Range::at_least(0), "m, base plate thickness");
+  b.field("bottom_radius", s.bottom_radius, Range::above(0), "m, body radius on the plate");
+  b.field("top_radius", s.top_radius, Range::at_least(0), "m, body radius at the tip");
+}
+void describe(Binder& b, ConeMapParams& s) {
+  b.field("ground_cell", s.ground_cell, Range::above(0), "m, cells of the ground height");
+  b.field("min_height", s.min_height, Range::at_least(0), "m above ground, lower is ground");
+  b.field("max_height", s.max_height, Range::above(0), "m above ground, higher is not a cone");
+  b.field("cluster_radius", s.cluster_radius, Range::above(0), "m, cluster linkage in x-y");
+  b.field("min_points", s.min_points, Range::at_least(3), "fused points a cone needs");
+  b.field("max_extent", s.max_extent, Range::above(0), "m, widest cluster (x-y box diagonal)");
+  b.field("min_cone_height", s.min_cone_height, Range::above(0), "m, lowest cone");
+  b.field("big_height", s.big_height, Range::above(0), "m, clusters this tall are big cones");
+  b.field("yellow_ratio", s.yellow_ratio, Range::above(0), "stripe/body intensity: below: yellow");
+  b.field("blue_ratio", s.blue_ratio, Range::above(0), "stripe/body intensity: above: blue");
+  b.field("small", s.small);
+  b.field("big", s.big);
+}
 void describe(Binder& b, OdometryParams& s) {
   // The schedule is stored as pairs in the core; YAML shows [[until_s, dt_s], ...].
   std::vector<std::array<double, 2>> schedule;
@@ -159,6 +185,8 @@ void describe(Binder& b, Params& s) {
   b.field("localizer", s.localizer);
   b.field("mapper", s.mapper);
   b.field("odometry", s.odometry);
+  b.field("fused_map", s.fused_map);
+  b.field("cone_map", s.cone_map);
 }
 }  // namespace limo
 

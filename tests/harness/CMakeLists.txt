@@ -17,3 +17,4 @@ limo_add_gtest(harness_compare_e2e_test SOURCES compare_e2e_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS compare TIMEOUT 900)
 target_compile_definitions(harness_compare_e2e_test PRIVATE LIMO_BIN="$<TARGET_FILE:limo>")
 add_dependencies(harness_compare_e2e_test limo)
+limo_add_gtest(harness_map_product_test SOURCES map_product_test.cpp LIBS limo_harness)

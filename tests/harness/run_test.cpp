@@ -63,8 +63,9 @@ h::RunOutcome* ShortRun::first_ = nullptr;
 h::RunOutcome* ShortRun::second_ = nullptr;
 
 TEST_F(ShortRun, RunFolderHoldsEveryFile) {
-  for (const char* f : {"metrics.json", "gt.tum", "est.tum", "map.ply", "run.log", "scenario.yaml",
-                        "timeseries.csv", "updates.csv"}) {
+  for (const char* f :
+       {"metrics.json", "gt.tum", "est.tum", "map.ply", "map_fused.ply", "cones.csv", "cones.yaml",
+        "run.log", "scenario.yaml", "timeseries.csv", "updates.csv"}) {
     EXPECT_TRUE(fs::is_regular_file(*dir_ / "a" / f)) << f;
   }
 }
@@ -84,7 +85,11 @@ TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
         "max_yaw_err_deg"}},
       {"map",
        {"points", "rms_to_surface_m", "p95_to_surface_m", "registration_samples",
-        "registration_rms_m", "registration_p95_m"}},
+        "registration_rms_m", "registration_p95_m", "fused_points", "fused_rms_to_surface_m",
+        "fused_p95_to_surface_m"}},
+      {"cones",
+       {"pos_err_p50_m", "pos_err_p95_m", "recall", "false_cones", "colour_accuracy", "estimated",
+        "visible", "matched", "confusion"}},
       {"track_limits",
        {"lateral_err_p95_m", "crossings_gt", "crossings_detected", "crossings_false", "cone_hits"}},
       {"timing",
@@ -112,11 +117,13 @@ TEST_F(ShortRun, MetricsJsonHasEveryDesignField) {
 TEST_F(ShortRun, SameScenarioAndSeedGiveIdenticalFigures) {
   const h::Json& a = first_->metrics;
   const h::Json& b = second_->metrics;
-  for (const char* block : {"gt", "error", "map", "track_limits", "inputs"}) {
+  for (const char* block : {"gt", "error", "map", "cones", "track_limits", "inputs"}) {
     EXPECT_EQ(a[block].dump(), b[block].dump()) << block;
   }
   EXPECT_EQ(read(*dir_ / "a/est.tum"), read(*dir_ / "b/est.tum"));
   EXPECT_EQ(read(*dir_ / "a/map.ply"), read(*dir_ / "b/map.ply"));
+  EXPECT_EQ(read(*dir_ / "a/map_fused.ply"), read(*dir_ / "b/map_fused.ply"));
+  EXPECT_EQ(read(*dir_ / "a/cones.csv"), read(*dir_ / "b/cones.csv"));
 }
 
 TEST_F(ShortRun, MapPlyIsBinaryLittleEndianWithTheCountedVertices) {

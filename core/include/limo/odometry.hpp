@@ -15,6 +15,7 @@
 
 #include "limo/accumulator.hpp"
 #include "limo/compensator.hpp"
+#include "limo/fused_map.hpp"
 #include "limo/localizer.hpp"
 #include "limo/mapper.hpp"
 #include "limo/params.hpp"
@@ -91,6 +92,9 @@ class Odometry {
   std::optional<State> latest_state() const;
 
   const Mapper& map() const { return mapper_; }
+  /// The map as a product (fused_map.hpp): the mapped points within fused_map.max_range of
+  /// the sensor, fused per voxel; empty with fused_map.enabled false.
+  const FusedMap& fused_map() const { return fused_; }
   const InputCounters& counters() const { return counters_; }
   const OdometryDiagnostics& diagnostics() const { return diagnostics_; }
   bool initialized() const { return initialized_; }
@@ -136,6 +140,7 @@ class Odometry {
   Compensator compensator_;
   Localizer localizer_;
   Mapper mapper_;
+  FusedMap fused_;
   InputCounters counters_;
   OdometryDiagnostics diagnostics_;
   std::function<void(const std::string&)> logger_;

@@ -132,6 +132,58 @@ struct MapperParams {
   int hash_search_rings = 3;
 };
 
+/// The fused map (fused_map.hpp): the map as a product, per small voxel the mean of every
+/// mapped point, apart from the localisation map.
+struct FusedMapParams {
+  bool enabled = true;  ///< false: no fused map (nothing is added)
+  double voxel = 0.05;  ///< m, edge of a fused voxel (> 0)
+  /// m, points farther from the sensor are left out (> 0): the near ones are the best measured
+  /// (beam footprint, deskew error and the sparse far ground all grow with range), and every
+  /// cone of a track passes within it. lap_nominal, seed 1: 0.05 m / 12 m gave 703 k voxels,
+  /// peak RSS 187 MB (151 MB without), cones p95 1.8 cm, colours all right; 0.05 m / 20 m 826 k
+  /// voxels, 248 MB; 0.1 m / 20 m 314 k voxels but 23 % of the colours wrong (the stripe is
+  /// 8 cm high: 10 cm voxels blur it)
+  double max_range = 12.0;
+  std::size_t max_voxels = 4000000;  ///< voxels held at most (>= 1; 32 bytes each)
+};
+
+/// A traffic cone's shape, as the cone map fits it (cone_map.hpp): a base plate, then a
+/// frustum narrowing from bottom_radius to top_radius. FS Handbook DV cones: small 228 x 228 x
+/// 325 mm, big 285 x 285 x 505 mm (base plate x height); the body radii as the simulator
+/// models them (0.82 of the plate's half side at the bottom, sim/world/src/scene.cpp).
+struct ConeShape {
+  double height = 0.325;          ///< m, ground to tip
+  double plate = 0.02;            ///< m, base plate thickness
+  double bottom_radius = 0.0935;  ///< m, body radius on the plate
+  double top_radius = 0.025;      ///< m, body radius at the tip
+  /// m, the body's radius at height h above the ground (the plate's top radius below it)
+  double radius_at(double h) const {
+    const double s = (h - plate) / (height - plate);
+    const double c = s < 0 ? 0 : (s > 1 ? 1 : s);
+    return bottom_radius + c * (top_radius - bottom_radius);
+  }
+};
+
+/// Cone extraction from the fused map (cone_map.hpp).
+struct ConeMapParams {
+  double ground_cell = 1.0;      ///< m, cells of the ground height estimate (> 0)
+  double min_height = 0.04;      ///< m above the ground: lower points are ground (or plate)
+  double max_height = 0.7;       ///< m above the ground: higher points are not cones
+  double cluster_radius = 0.12;  ///< m, points this close join one cluster (> 0)
+  int min_points = 8;            ///< fused points a cone needs (>= 3)
+  double max_extent = 0.45;      ///< m, a cluster wider (its box's diagonal in x-y) is not a cone
+  double min_cone_height = 0.2;  ///< m, a cluster lower than this is not a cone
+  double big_height = 0.42;      ///< m, clusters reaching higher are big cones
+  /// Colour from the stripe (FS rules: blue cones carry a white stripe, yellow ones a black
+  /// stripe, orange ones white stripes): mean intensity over 40-65 % of the height against the
+  /// body's above and below it. Below yellow_ratio: yellow; above blue_ratio: blue; between:
+  /// orange (a white stripe on a brighter body); no stripe points: unknown.
+  double yellow_ratio = 0.5;
+  double blue_ratio = 2.3;
+  ConeShape small;
+  ConeShape big{0.505, 0.03, 0.117, 0.03};
+};
+
 /// Preprocessing: which points of the stream the core uses, and how many per slice.
 struct PreprocessParams {
   double min_range = 1.0;    ///< m, closer points (the car itself) are never used; >= 0
@@ -183,6 +235,8 @@ struct Params {
   LocalizerParams localizer;
   MapperParams mapper;
   OdometryParams odometry;
+  FusedMapParams fused_map;
+  ConeMapParams cone_map;
 };
 
 }  // namespace limo

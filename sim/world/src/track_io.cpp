@@ -112,9 +112,9 @@ Track load_fssim_yaml(const std::string& path, const TrackGeometryParams& params
     fail(path, e.mark.line + 1, std::string("YAML error: ") + e.msg);
   }
   if (!root.IsMap()) fail(path, 0, "not a YAML map of cone lists");
-  static const char* kKnown[] = {
-      "cones_left", "cones_right", "cones_orange", "cones_orange_big", "starting_pose_front_wing",
-      "tk_device"};
+  static const char* kKnown[] = {"cones_left",       "cones_right",   "cones_orange",
+                                 "cones_orange_big", "cones_unknown", "starting_pose_front_wing",
+                                 "tk_device"};
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
     if (std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown)) {
@@ -131,6 +131,7 @@ Track load_fssim_yaml(const std::string& path, const TrackGeometryParams& params
   for (const auto& p : right) track.cones.push_back({p, ConeType::kYellow});
   for (const auto& p : orange) track.cones.push_back({p, ConeType::kOrange});
   for (const auto& p : big) track.cones.push_back({p, ConeType::kBigOrange});
+  track.unknown_cones = read_points(root, "cones_unknown", path, false);
   if (const YAML::Node sp = root["starting_pose_front_wing"]) {
     const int line = sp.Mark().line + 1;
     if (!sp.IsSequence() || sp.size() != 3) {
@@ -195,6 +196,8 @@ Track load_eufs_csv(const std::string& path, const TrackGeometryParams& params, 
       if (have_start) fail(path, line_no, "second car_start row");
       track.start = {xy, direction};
       have_start = true;
+    } else if (tag == "unknown") {
+      track.unknown_cones.push_back(xy);  // a cone map's cone of undetermined colour
     } else if (tag == "midpoint") {
       // Centreline hints: ignored, the centreline is derived from the cones.
     } else {

@@ -90,8 +90,11 @@ class Track {
  public:
   std::string name;         ///< e.g. the file stem, "skidpad", "acceleration"
   std::vector<Cone> cones;  ///< every cone, in file order
-  Pose2d start;             ///< start pose of the car's reference point (front wing in FSSIM)
-  bool closed = true;       ///< true: a loop (trackdrive/autocross), false: open (acceleration)
+  /// Cones of undetermined colour (a cone map's: EUFS tag `unknown`, FSSIM `cones_unknown`);
+  /// not placed in the world, not part of the boundaries.
+  std::vector<Eigen::Vector2d> unknown_cones;
+  Pose2d start;        ///< start pose of the car's reference point (front wing in FSSIM)
+  bool closed = true;  ///< true: a loop (trackdrive/autocross), false: open (acceleration)
 
   /// Builds boundaries, centreline and curvature from `left`/`right` ordered cone lists.
   /// Throws std::invalid_argument if fewer than 2 cones per side, NaN, or a boundary or the

@@ -1,0 +1,73 @@
+// FusedMap: the map as a product (issue #21). The localisation map keeps one point per 15 cm
+// voxel (the one nearest the voxel's centre), so each of its points carries the sensor's full
+// range noise. The fused map keeps, per small voxel, the running mean of every point that fell
+// in it (position and intensity) and how many did: on a surface the mean's scatter off the
+// surface falls as 1/sqrt(count), and the intensity mean is what the cone colours are read from
+// (cone_map.hpp). It is fed by Odometry with the same re-deskewed points the Mapper gets
+// (rotations mapped offline, seed §5.1.2), and is never searched: it costs one hash insert
+// per point and nothing in the Localizer.
+//
+// Memory: the table grows to hold params.max_voxels voxels at most (32 bytes each, the
+// table at least 3/8 full); points that would open a voxel beyond that are counted in refused()
+// instead. A track's surfaces within max_range of the driven line fill a bounded set of voxels, so
+// laps over the same track do not grow it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "limo/params.hpp"
+#include "limo/voxel_key.hpp"
+
+namespace limo {
+
+class FusedMap {
+ public:
+  /// One voxel's fused point.
+  struct Point {
+    Eigen::Vector3f p = Eigen::Vector3f::Zero();  ///< m, mean of the voxel's points
+    float intensity = 0.f;                        ///< mean of their intensities
+    std::uint32_t count = 0;                      ///< points fused
+  };
+
+  explicit FusedMap(const FusedMapParams& params = {});
+
+  /// Fuses one world point (m) with its intensity. Non-finite points are ignored.
+  void add(const Eigen::Vector3d& p, float intensity);
+  /// Fuses world[i] with intensity[i] for every i where use[i] (the spans of equal length), as
+  /// add() one by one, with the table slots fetched a few points ahead.
+  void add(std::span<const Eigen::Vector3d> world, std::span<const float> intensity,
+           std::span<const char> use);
+
+  /// Every voxel with at least min_count points, in no particular order.
+  std::vector<Point> points(std::uint32_t min_count = 1) const;
+
+  std::size_t size() const { return size_; }          ///< voxels held
+  std::uint64_t fused() const { return fused_; }      ///< points fused since construction
+  std::uint64_t refused() const { return refused_; }  ///< points left out: the table was full
+  const FusedMapParams& params() const { return params_; }
+
+ private:
+  struct Cell {
+    std::uint64_t key = kEmpty;
+    float sx = 0.f, sy = 0.f, sz = 0.f;  // sums of the offsets from the voxel's lower corner
+    float si = 0.f;                      // sum of the intensities
+    std::uint32_t n = 0;
+  };
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+
+  void grow();
+  /// Adds p (finite) to voxel v whose packed key is `key`.
+  void add_to(const Eigen::Vector3d& p, const VoxelIndex& v, std::uint64_t key, float intensity);
+
+  FusedMapParams params_;
+  std::vector<Cell> table_;  // open addressing, linear probing, size a power of two
+  std::size_t size_ = 0;
+  std::uint64_t fused_ = 0, refused_ = 0;
+};
+
+}  // namespace limo

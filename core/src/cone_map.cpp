@@ -1,0 +1,274 @@
+#include "limo/cone_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <unordered_map>
+
+#include <Eigen/Dense>
+
+#include "limo/voxel_key.hpp"
+
+namespace limo {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::uint64_t cell_key(std::int64_t ix, std::int64_t iy) {
+  return (std::uint64_t(ix + kVoxelKeyHalf) << 32) ^ std::uint64_t(iy + kVoxelKeyHalf);
+}
+
+void check(const ConeMapParams& p) {
+  auto fail = [](const char* field, const char* what) {
+    throw std::invalid_argument(std::string("limo::Params: cone_map.") + field + " " + what);
+  };
+  if (!(p.ground_cell > 0)) fail("ground_cell", "must be > 0");
+  if (!(p.cluster_radius > 0)) fail("cluster_radius", "must be > 0");
+  if (!(p.min_height >= 0 && p.max_height > p.min_height))
+    fail("max_height", "must be > min_height >= 0");
+  if (p.min_points < 3) fail("min_points", "must be >= 3");
+  if (!(p.max_extent > 0)) fail("max_extent", "must be > 0");
+  for (const ConeShape* s : {&p.small, &p.big}) {
+    if (!(s->height > s->plate && s->plate >= 0 && s->bottom_radius > 0 && s->top_radius >= 0))
+      fail(s == &p.small ? "small" : "big",
+           "must have height > plate >= 0, bottom_radius > 0, top_radius >= 0");
+  }
+}
+
+/// Union-find with path halving.
+struct Sets {
+  std::vector<std::size_t> parent;
+  explicit Sets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::size_t find(std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+  void join(std::size_t a, std::size_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+const char* cone_colour_name(ConeColour c) {
+  switch (c) {
+    case ConeColour::kBlue:
+      return "blue";
+    case ConeColour::kYellow:
+      return "yellow";
+    case ConeColour::kOrange:
+      return "orange";
+    case ConeColour::kBigOrange:
+      return "big_orange";
+    case ConeColour::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+Eigen::Vector2d fit_cone_axis(std::span<const Eigen::Vector3d> xyz, double ground_z,
+                              const ConeShape& shape, const Eigen::Vector2d& start, double* rms) {
+  Eigen::Vector2d c = start;
+  // The body only: the plate is square, and the tip's few points carry little.
+  std::vector<Eigen::Vector3d> body;
+  for (const Eigen::Vector3d& p : xyz) {
+    const double h = p.z() - ground_z;
+    if (h > shape.plate + 0.01 && h < shape.height) body.push_back(p);
+  }
+  if (rms) *rms = kNaN;
+  if (body.size() < 3) return start;
+  constexpr double kHuber = 0.03;  // m: residuals beyond it weigh less (a stray voxel)
+  for (int it = 0; it < 30; ++it) {
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector3d& p : body) {
+      const Eigen::Vector2d q = p.head<2>() - c;
+      const double d = q.norm();
+      if (d < 1e-9) continue;
+      const double r = d - shape.radius_at(p.z() - ground_z);
+      const Eigen::Vector2d J = -q / d;  // dr/dc
+      const double w = std::abs(r) <= kHuber ? 1.0 : kHuber / std::abs(r);
+      H += w * J * J.transpose();
+      g += w * J * r;
+    }
+    if (std::abs(H.determinant()) < 1e-18) break;
+    const Eigen::Vector2d step = -H.ldlt().solve(g);
+    // A step longer than the cone is wide is a fit running off: halve it.
+    const double limit = shape.bottom_radius;
+    c += step.norm() > limit ? Eigen::Vector2d(step * (limit / step.norm())) : step;
+    if (step.norm() < 1e-7) break;
+  }
+  if (rms) {
+    double sum = 0.0;
+    for (const Eigen::Vector3d& p : body) {
+      const double r = (p.head<2>() - c).norm() - shape.radius_at(p.z() - ground_z);
+      sum += r * r;
+    }
+    *rms = std::sqrt(sum / double(body.size()));
+  }
+  return c;
+}
+
+std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
+                                      const ConeMapParams& params) {
+  check(params);
+  // 1. Ground height per cell: the 10th percentile of the heights there (the ground's points
+  // outnumber a cone's, and the fused noise is small).
+  std::unordered_map<std::uint64_t, std::vector<float>> column;
+  auto cell_of = [&](const Eigen::Vector3f& p) {
+    return cell_key(floor_index(double(p.x()) / params.ground_cell),
+                    floor_index(double(p.y()) / params.ground_cell));
+  };
+  for (const FusedMap::Point& q : points)
+    if (q.p.allFinite()) column[cell_of(q.p)].push_back(q.p.z());
+  std::unordered_map<std::uint64_t, float> ground;
+  for (auto& [key, z] : column) {
+    const std::size_t k = z.size() / 10;
+    std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(k), z.end());
+    ground[key] = z[k];
+  }
+
+  // 2. Candidates, in a fixed order (the input's order does not matter).
+  struct Candidate {
+    Eigen::Vector3f p;
+    float h, intensity;
+  };
+  std::vector<Candidate> cand;
+  // The ground's own points, by cells of kRingOuter: the ground right around a cone is
+  // measured from them (a cell's percentile is off by the slope across the cell).
+  constexpr double kRingInner = 0.25, kRingOuter = 0.6;  // m, around a cone's axis
+  std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3f>> ground_points;
+  auto ring_cell = [&](double v) { return floor_index(v / kRingOuter); };
+  for (const FusedMap::Point& q : points) {
+    if (!q.p.allFinite()) continue;
+    const float h = q.p.z() - ground.at(cell_of(q.p));
+    if (h >= params.min_height && h <= params.max_height) {
+      cand.push_back({q.p, h, q.intensity});
+    } else if (h < params.min_height) {
+      ground_points[cell_key(ring_cell(q.p.x()), ring_cell(q.p.y()))].push_back(q.p);
+    }
+  }
+  // Median height of the ground points kRingInner..kRingOuter from xy (NaN: none).
+  auto ground_around = [&](const Eigen::Vector2d& xy) {
+    std::vector<float> z;
+    const std::int64_t cx = ring_cell(xy.x()), cy = ring_cell(xy.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = ground_points.find(cell_key(cx + dx, cy + dy));
+        if (it == ground_points.end()) continue;
+        for (const Eigen::Vector3f& p : it->second) {
+          const double d = (p.head<2>().cast<double>() - xy).norm();
+          if (d >= kRingInner && d <= kRingOuter) z.push_back(p.z());
+        }
+      }
+    if (z.empty()) return kNaN;
+    std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
+    return double(z[z.size() / 2]);
+  };
+  std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
+    if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
+    return a.p.z() < b.p.z();
+  });
+  const double r = params.cluster_radius;
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
+  auto grid_x = [&](double v) { return floor_index(v / r); };
+  for (std::size_t i = 0; i < cand.size(); ++i)
+    grid[cell_key(grid_x(cand[i].p.x()), grid_x(cand[i].p.y()))].push_back(i);
+  Sets sets(cand.size());
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    const std::int64_t gx = grid_x(cand[i].p.x()), gy = grid_x(cand[i].p.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = grid.find(cell_key(gx + dx, gy + dy));
+        if (it == grid.end()) continue;
+        for (std::size_t j : it->second) {
+          if (j <= i) continue;
+          if ((cand[i].p.head<2>() - cand[j].p.head<2>()).squaredNorm() <= r * r) sets.join(i, j);
+        }
+      }
+    }
+  }
+  std::unordered_map<std::size_t, std::vector<std::size_t>> clusters;
+  std::vector<std::size_t> roots;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    const std::size_t root = sets.find(i);
+    auto& members = clusters[root];
+    if (members.empty()) roots.push_back(root);
+    members.push_back(i);
+  }
+
+  // 3-4. Cone tests, shape fit, colour.
+  std::vector<MappedCone> cones;
+  for (std::size_t root : roots) {
+    const std::vector<std::size_t>& m = clusters[root];
+    if (int(m.size()) < params.min_points) continue;
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d hi = -lo, mean = Eigen::Vector2d::Zero();
+    double top = 0.0, ground_z = 0.0;
+    for (std::size_t i : m) {
+      const Eigen::Vector2d xy = cand[i].p.head<2>().cast<double>();
+      lo = lo.cwiseMin(xy), hi = hi.cwiseMax(xy);
+      mean += xy;
+      top = std::max(top, double(cand[i].h));
+      ground_z += double(cand[i].p.z() - cand[i].h);
+    }
+    mean /= double(m.size());
+    ground_z /= double(m.size());
+    if ((hi - lo).norm() > params.max_extent || top < params.min_cone_height) continue;
+    // The ground right around the cone, when it was seen there; the heights follow it.
+    const double around = ground_around(mean);
+    if (std::isfinite(around)) {
+      top += ground_z - around;
+      for (std::size_t i : m) cand[i].h = float(double(cand[i].p.z()) - around);
+      ground_z = around;
+    }
+    const bool big = top >= params.big_height;
+    const ConeShape& shape = big ? params.big : params.small;
+    std::vector<Eigen::Vector3d> xyz;
+    xyz.reserve(m.size());
+    for (std::size_t i : m) xyz.push_back(cand[i].p.cast<double>());
+    MappedCone cone;
+    cone.ground_z = ground_z;
+    cone.height = top;
+    cone.points = int(m.size());
+    cone.xy = fit_cone_axis(xyz, ground_z, shape, mean, &cone.fit_rms);
+    // Stripe against body, by height fractions of the known shape (the edges left out: a
+    // fused voxel there mixes both).
+    double stripe = 0, body = 0;
+    int n_stripe = 0, n_body = 0;
+    for (std::size_t i : m) {
+      const double f = double(cand[i].h) / shape.height;
+      if (f >= 0.44 && f <= 0.61) {
+        stripe += cand[i].intensity;
+        ++n_stripe;
+      } else if ((f >= 0.08 && f <= 0.33) || (f >= 0.72 && f <= 0.95)) {
+        body += cand[i].intensity;
+        ++n_body;
+      }
+    }
+    cone.stripe_ratio =
+        (n_stripe > 0 && n_body > 0 && body > 0) ? (stripe / n_stripe) / (body / n_body) : kNaN;
+    if (big) {
+      cone.colour = ConeColour::kBigOrange;
+    } else if (!std::isfinite(cone.stripe_ratio)) {
+      cone.colour = ConeColour::kUnknown;
+    } else if (cone.stripe_ratio < params.yellow_ratio) {
+      cone.colour = ConeColour::kYellow;
+    } else if (cone.stripe_ratio > params.blue_ratio) {
+      cone.colour = ConeColour::kBlue;
+    } else {
+      cone.colour = ConeColour::kOrange;
+    }
+    cones.push_back(cone);
+  }
+  std::sort(cones.begin(), cones.end(), [](const MappedCone& a, const MappedCone& b) {
+    return a.xy.x() != b.xy.x() ? a.xy.x() < b.xy.x() : a.xy.y() < b.xy.y();
+  });
+  return cones;
+}
+
+}  // namespace limo
