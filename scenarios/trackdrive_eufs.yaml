@@ -20,3 +20,12 @@ criteria:
   - {metric: error.max_yaw_err_deg, max: 1.0}
   - {metric: map.registration_p95_m, max: 0.03}
   - {metric: track_limits.crossings_gt, max: 0}   # the car never leaves the track
+  # The map as a product (issue #21): the cone map within ~2 cm of the cones (thesis §7.2.1,
+  # soft requirement B.1), every cone found, none invented, their colours read; the fused map
+  # under the HDL-32E's 2 cm range noise; no false track-limit crossings.
+  - {metric: cones.pos_err_p95_m, max: 0.02}
+  - {metric: cones.recall, min: 0.98}
+  - {metric: cones.false_cones, max: 0}
+  - {metric: cones.colour_accuracy, min: 0.95}
+  - {metric: map.fused_p95_to_surface_m, max: 0.02}
+  - {metric: track_limits.crossings_false, max: 0}

@@ -70,13 +70,20 @@ const char* cone_colour_name(ConeColour c) {
 }
 
 Eigen::Vector2d fit_cone_axis(std::span<const Eigen::Vector3d> xyz, double ground_z,
-                              const ConeShape& shape, const Eigen::Vector2d& start, double* rms) {
+                              const ConeShape& shape, const Eigen::Vector2d& start, double* rms,
+                              std::span<const double> weights) {
+  if (!weights.empty() && weights.size() != xyz.size())
+    throw std::invalid_argument("fit_cone_axis: weights and points differ in number");
   Eigen::Vector2d c = start;
   // The body only: the plate is square, and the tip's few points carry little.
   std::vector<Eigen::Vector3d> body;
-  for (const Eigen::Vector3d& p : xyz) {
-    const double h = p.z() - ground_z;
-    if (h > shape.plate + 0.01 && h < shape.height) body.push_back(p);
+  std::vector<double> weight;
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    const double h = xyz[i].z() - ground_z;
+    if (h > shape.plate + 0.01 && h < shape.height) {
+      body.push_back(xyz[i]);
+      weight.push_back(weights.empty() ? 1.0 : weights[i]);
+    }
   }
   if (rms) *rms = kNaN;
   if (body.size() < 3) return start;
@@ -84,13 +91,14 @@ Eigen::Vector2d fit_cone_axis(std::span<const Eigen::Vector3d> xyz, double groun
   for (int it = 0; it < 30; ++it) {
     Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
-    for (const Eigen::Vector3d& p : body) {
+    for (std::size_t i = 0; i < body.size(); ++i) {
+      const Eigen::Vector3d& p = body[i];
       const Eigen::Vector2d q = p.head<2>() - c;
       const double d = q.norm();
       if (d < 1e-9) continue;
       const double r = d - shape.radius_at(p.z() - ground_z);
       const Eigen::Vector2d J = -q / d;  // dr/dc
-      const double w = std::abs(r) <= kHuber ? 1.0 : kHuber / std::abs(r);
+      const double w = weight[i] * (std::abs(r) <= kHuber ? 1.0 : kHuber / std::abs(r));
       H += w * J * J.transpose();
       g += w * J * r;
     }
@@ -102,12 +110,13 @@ Eigen::Vector2d fit_cone_axis(std::span<const Eigen::Vector3d> xyz, double groun
     if (step.norm() < 1e-7) break;
   }
   if (rms) {
-    double sum = 0.0;
-    for (const Eigen::Vector3d& p : body) {
-      const double r = (p.head<2>() - c).norm() - shape.radius_at(p.z() - ground_z);
-      sum += r * r;
+    double sum = 0.0, wsum = 0.0;
+    for (std::size_t i = 0; i < body.size(); ++i) {
+      const double r = (body[i].head<2>() - c).norm() - shape.radius_at(body[i].z() - ground_z);
+      sum += weight[i] * r * r;
+      wsum += weight[i];
     }
-    *rms = std::sqrt(sum / double(body.size()));
+    *rms = wsum > 0 ? std::sqrt(sum / wsum) : kNaN;
   }
   return c;
 }
@@ -135,6 +144,7 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
   struct Candidate {
     Eigen::Vector3f p;
     float h, intensity;
+    std::uint32_t count;
   };
   std::vector<Candidate> cand;
   // The ground's own points, by cells of kRingOuter: the ground right around a cone is
@@ -146,7 +156,7 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
     if (!q.p.allFinite()) continue;
     const float h = q.p.z() - ground.at(cell_of(q.p));
     if (h >= params.min_height && h <= params.max_height) {
-      cand.push_back({q.p, h, q.intensity});
+      cand.push_back({q.p, h, q.intensity, q.count});
     } else if (h < params.min_height) {
       ground_points[cell_key(ring_cell(q.p.x()), ring_cell(q.p.y()))].push_back(q.p);
     }
@@ -229,13 +239,17 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
     const bool big = top >= params.big_height;
     const ConeShape& shape = big ? params.big : params.small;
     std::vector<Eigen::Vector3d> xyz;
+    std::vector<double> counts;
     xyz.reserve(m.size());
-    for (std::size_t i : m) xyz.push_back(cand[i].p.cast<double>());
+    for (std::size_t i : m) {
+      xyz.push_back(cand[i].p.cast<double>());
+      counts.push_back(std::max(1.0, double(cand[i].count)));
+    }
     MappedCone cone;
     cone.ground_z = ground_z;
     cone.height = top;
     cone.points = int(m.size());
-    cone.xy = fit_cone_axis(xyz, ground_z, shape, mean, &cone.fit_rms);
+    cone.xy = fit_cone_axis(xyz, ground_z, shape, mean, &cone.fit_rms, counts);
     // Stripe against body, by height fractions of the known shape (the edges left out: a
     // fused voxel there mixes both).
     double stripe = 0, body = 0;

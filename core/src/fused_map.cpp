@@ -24,21 +24,16 @@ FusedMap::FusedMap(const FusedMapParams& params) : params_(params) {
     throw std::invalid_argument("limo::Params: fused_map.voxel must be > 0");
   if (!(params.max_range > 0))
     throw std::invalid_argument("limo::Params: fused_map.max_range must be > 0");
-  if (params.max_voxels < 1)
-    throw std::invalid_argument("limo::Params: fused_map.max_voxels must be >= 1");
-  table_.resize(1024);
+  if (params.max_voxels < 1 || params.max_voxels > 100000000)
+    throw std::invalid_argument("limo::Params: fused_map.max_voxels must be in [1, 1e8]");
 }
 
-void FusedMap::grow() {
-  std::vector<Cell> old(table_.size() * 2);
-  old.swap(table_);
-  const std::size_t mask = table_.size() - 1;
-  for (const Cell& c : old) {
-    if (c.key == kEmpty) continue;
-    std::size_t i = mix(c.key) & mask;
-    while (table_[i].key != kEmpty) i = (i + 1) & mask;
-    table_[i] = c;
-  }
+void FusedMap::allocate() {
+  // The whole table at once, at most 3/4 full at max_voxels: it never grows during a run (a
+  // doubling would hold both tables at once, and a run's memory would step up mid-lap).
+  std::size_t n = 1024;
+  while (4 * params_.max_voxels > 3 * n) n *= 2;
+  table_.assign(n, Cell{});
 }
 
 void FusedMap::add(const Eigen::Vector3d& p, float intensity) {
@@ -56,6 +51,7 @@ void FusedMap::add(std::span<const Eigen::Vector3d> world, std::span<const float
   // Keys first, then the inserts with the slot of the point kAhead later fetched: the table is
   // tens of megabytes, and a slot's cache miss is what an insert waits for.
   constexpr std::size_t kAhead = 8;
+  if (table_.empty()) allocate();
   thread_local std::vector<std::pair<std::uint64_t, std::size_t>> keyed;  // key, point index
   keyed.clear();
   for (std::size_t i = 0; i < world.size(); ++i) {
@@ -73,17 +69,13 @@ void FusedMap::add(std::span<const Eigen::Vector3d> world, std::span<const float
 
 void FusedMap::add_to(const Eigen::Vector3d& p, const VoxelIndex& v, std::uint64_t key,
                       float intensity) {
+  if (table_.empty()) allocate();
   const std::size_t mask = table_.size() - 1;
   std::size_t i = mix(key) & mask;
   while (table_[i].key != kEmpty && table_[i].key != key) i = (i + 1) & mask;
   if (table_[i].key == kEmpty) {
     if (size_ >= params_.max_voxels) {
       ++refused_;
-      return;
-    }
-    if (4 * (size_ + 1) > 3 * table_.size()) {  // keep the table at most 3/4 full
-      grow();
-      add_to(p, v, key, intensity);
       return;
     }
     table_[i].key = key;

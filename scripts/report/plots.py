@@ -4,7 +4,8 @@
     /usr/bin/python3 scripts/report/plots.py RUN_DIR
 
 Writes plot_errors.png, plot_profile.png, plot_axes.png (from timeseries.csv),
-plot_time_offset.png (when the run estimated the LiDAR-IMU time offset),
+plot_time_offset.png (when the run estimated the LiDAR-IMU time offset), plot_cone_map.png
+(from cones.csv and cones_gt.csv, if present),
 plot_latency.png, plot_degeneracy.png (from updates.csv, if present), plot_road.png (from
 road.csv, if present) and plot_imu_psd.png (from imu.csv, if present). Exit status 2 with a
 message naming the file and line when an input is missing or malformed.
@@ -242,6 +243,42 @@ def plot_imu_psd(imu, run_dir):
     return _save(fig, os.path.join(run_dir, "plot_imu_psd.png"))
 
 
+CONE_COLOURS = {"blue": "#1f4fd1", "yellow": "#e0b000", "orange": "#ff7f0e",
+                "big_orange": "#d95f02", "unknown": "#777777"}
+
+
+def plot_cone_map(est, gt, out_dir):
+    """The estimated cone map (filled, its colour as read) over the true cones (rings), and
+    each estimated cone's distance to the nearest true one."""
+    import numpy as np
+    plt = _pyplot()
+    fig, (ax, hx) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [2, 1]})
+    for tag, xs, ys in gt:
+        ax.scatter(xs, ys, s=60, facecolors="none", edgecolors=CONE_COLOURS.get(tag, "k"),
+                   linewidths=1.2, label=f"true {tag} ({len(xs)})")
+    for tag, xs, ys in est:
+        ax.scatter(xs, ys, s=12, c=CONE_COLOURS.get(tag, "k"), marker="o",
+                   label=f"mapped {tag} ({len(xs)})")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Cone map (fill: colour read from the stripes; ring: true cone)")
+    ax.legend(fontsize=7, loc="best")
+    true_xy = np.array([(x, y) for _, xs, ys in gt for x, y in zip(xs, ys)])
+    est_xy = np.array([(x, y) for _, xs, ys in est for x, y in zip(xs, ys)])
+    if len(true_xy) and len(est_xy):
+        d = np.sqrt(((est_xy[:, None, :] - true_xy[None, :, :]) ** 2).sum(-1)).min(axis=1)
+        d_cm = 100.0 * d[d <= 0.5]
+        hx.hist(d_cm, bins=30, color="#555")
+        if len(d_cm):
+            hx.axvline(np.percentile(d_cm, 95), color="#c62828", ls="--",
+                       label=f"p95 {np.percentile(d_cm, 95):.1f} cm")
+            hx.legend()
+        hx.set_xlabel("distance to the nearest true cone [cm] (within 50 cm)")
+        hx.set_ylabel("mapped cones")
+    return _save(fig, os.path.join(out_dir, "plot_cone_map.png"))
+
+
 def make_plots(run_dir):
     """Writes all plots the data allows; returns the list of PNG file names written."""
     if not os.path.isdir(run_dir):
@@ -261,6 +298,11 @@ def make_plots(run_dir):
         written += [plot_latency(up, run_dir), plot_degeneracy(up, run_dir)]
     if rd is not None:
         written.append(plot_road(rd, run_dir))
+    if os.path.exists(os.path.join(run_dir, "cones.csv")) and \
+            os.path.exists(os.path.join(run_dir, "cones_gt.csv")):
+        written.append(plot_cone_map(runio.read_cones(os.path.join(run_dir, "cones.csv")),
+                                     runio.read_cones(os.path.join(run_dir, "cones_gt.csv")),
+                                     run_dir))
     if os.path.exists(os.path.join(run_dir, "imu.csv")):
         name = plot_imu_psd(runio.read_imu(run_dir), run_dir)
         if name:

@@ -137,7 +137,8 @@ def build_run_report(run_dir):
     body.append(figures(renders, captions) if renders else
                 '<p class="muted">No renders in this run folder.</p>')
     body.append("<h2>Plots</h2>" + figures(plot_names))
-    files = [n for n in ("gt.tum", "est.tum", "map.ply", "run.log", "metrics.json",
+    files = [n for n in ("gt.tum", "est.tum", "map.ply", "map_fused.ply", "cones.csv",
+                         "cones.yaml", "cones_gt.csv", "run.log", "metrics.json",
                          "timeseries.csv", "updates.csv", "road.csv", "imu.csv")
              if os.path.isfile(os.path.join(run_dir, n))]
     body.append("<h2>Files</h2><p>" +

@@ -136,6 +136,32 @@ def read_tum(path):
     return rows
 
 
+CONE_TAGS = ("blue", "yellow", "orange", "big_orange", "unknown")
+
+
+def read_cones(path):
+    """A cone map in the EUFS CSV layout (tag,x,y,...; car_start and midpoint rows skipped).
+    Returns [(tag, xs, ys)] per tag present, in CONE_TAGS order."""
+    if not os.path.isfile(path):
+        raise RunDataError(f"{path}: file not found")
+    by_tag = {t: ([], []) for t in CONE_TAGS}
+    with open(path, newline="") as f:
+        rows = csv.reader(f)
+        header = next(rows, None)
+        if not header or header[:3] != ["tag", "x", "y"]:
+            raise RunDataError(f"{path}:1: header must start with tag,x,y")
+        for lineno, row in enumerate(rows, start=2):
+            if not row or row[0] in ("car_start", "midpoint"):
+                continue
+            if row[0] not in by_tag:
+                raise RunDataError(f"{path}:{lineno}: unknown tag '{row[0]}'")
+            if len(row) < 3:
+                raise RunDataError(f"{path}:{lineno}: expected tag,x,y")
+            by_tag[row[0]][0].append(_finite(row[1], f"{path}:{lineno}"))
+            by_tag[row[0]][1].append(_finite(row[2], f"{path}:{lineno}"))
+    return [(t, xs, ys) for t, (xs, ys) in by_tag.items() if xs]
+
+
 def read_metrics(run_dir):
     path = os.path.join(run_dir, "metrics.json")
     if not os.path.isfile(path):

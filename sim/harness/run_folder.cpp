@@ -168,6 +168,15 @@ RunOutcome run_scenario(const RunSetup& setup, const fs::path& out_dir,
   write_ply(out_dir / "map_fused.ply", fused);
   write_cones_eufs_csv(out_dir / "cones.csv", scores.cones, runner.track().start);
   write_cones_fssim_yaml(out_dir / "cones.yaml", scores.cones, runner.track().start);
+  // The true cones beside them, in the same format (as gt.tum beside est.tum).
+  std::vector<limo::MappedCone> true_cones;
+  for (const world::Cone& c : runner.track().cones) {
+    limo::MappedCone m;
+    m.xy = c.xy;
+    m.colour = colour_of(c.type);
+    true_cones.push_back(m);
+  }
+  write_cones_eufs_csv(out_dir / "cones_gt.csv", true_cones, runner.track().start);
   write_timeseries(out_dir / "timeseries.csv", scores.timeseries, scores.time_offset_estimated,
                    scores.rss);
   write_updates(out_dir / "updates.csv", record.slices);

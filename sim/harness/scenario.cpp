@@ -125,7 +125,8 @@ void describe(Binder& b, FusedMapParams& s) {
   b.field("enabled", s.enabled, "keep the fused map (the map as a product: map_fused.ply, cones)");
   b.field("voxel", s.voxel, Range::above(0), "m, one fused point (the mean) per voxel");
   b.field("max_range", s.max_range, Range::above(0), "m, farther points are not fused");
-  b.field("max_voxels", s.max_voxels, Range::at_least(1), "voxels held at most (32 bytes each)");
+  b.field("max_voxels", s.max_voxels, Range{1, 1e8},
+          "voxels held at most (the table, 43 bytes a voxel, is allocated at the first point)");
 }
 void describe(Binder& b, ConeShape& s) {
   b.field("height", s.height, Range::above(0), "m, ground to tip");
@@ -562,6 +563,17 @@ const std::string_view kMetrics[] = {
     "map.registration_samples",
     "map.registration_rms_m",
     "map.registration_p95_m",
+    "map.fused_points",
+    "map.fused_rms_to_surface_m",
+    "map.fused_p95_to_surface_m",
+    "cones.pos_err_p50_m",
+    "cones.pos_err_p95_m",
+    "cones.recall",
+    "cones.false_cones",
+    "cones.colour_accuracy",
+    "cones.estimated",
+    "cones.visible",
+    "cones.matched",
     "track_limits.lateral_err_p95_m",
     "track_limits.crossings_gt",
     "track_limits.crossings_detected",

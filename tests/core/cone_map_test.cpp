@@ -91,6 +91,46 @@ TEST(ConeFit, NoisyOneSidedViewStaysWithinAFewMillimetres) {
   EXPECT_LT((c - axis).norm(), 0.004);
 }
 
+TEST(ConeFit, FusedVoxelsWeighedByTheirCountsAreNotPulledTowardsTheSensor) {
+  // A cone seen from one side by a sensor 4 m away, 2 cm range noise along each beam, its
+  // returns fused into 5 cm voxels: the voxels outside the curved surface outnumber those
+  // inside, so unweighted means sit out by ~sigma^2 / r and pull the axis towards the sensor;
+  // weighed by their counts (the raw points' least squares) they do not.
+  const ConeShape shape;
+  const Eigen::Vector2d axis(10.0, 3.0);
+  const Eigen::Vector3d sensor(10.0, -1.0, 0.3 + 0.6);  // 4 m on -y, 0.6 m up
+  const double z0 = ground_at(axis.x(), axis.y());
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  limo::FusedMapParams fp;
+  fp.voxel = 0.05;
+  limo::FusedMap fused(fp);
+  for (int pass = 0; pass < 40; ++pass) {  // many sweeps of the same view
+    for (double h = shape.plate + 0.005; h < shape.height; h += 0.004) {
+      for (double a = 200.0; a <= 340.0; a += 1.0) {  // the side facing the sensor
+        const double r = shape.radius_at(h);
+        const Eigen::Vector3d s(axis.x() + r * std::cos(a * kPi / 180),
+                                axis.y() + r * std::sin(a * kPi / 180), z0 + h);
+        const Eigen::Vector3d beam = (s - sensor).normalized();
+        fused.add(s + noise(rng) * beam, 1.f);
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<double> w;
+  for (const FusedMap::Point& q : fused.points()) {
+    xyz.push_back(q.p.cast<double>());
+    w.push_back(double(q.count));
+  }
+  const Eigen::Vector2d start = axis + Eigen::Vector2d(0.0, -0.05);
+  const Eigen::Vector2d weighted = limo::fit_cone_axis(xyz, z0, shape, start, nullptr, w);
+  const Eigen::Vector2d plain = limo::fit_cone_axis(xyz, z0, shape, start);
+  EXPECT_LT((weighted - axis).norm(), 0.003);
+  EXPECT_LT(plain.y() - axis.y(), -0.005);  // unweighted: pulled towards the sensor (-y)
+  EXPECT_THROW(limo::fit_cone_axis(xyz, z0, shape, start, nullptr, std::span(w).first(2)),
+               std::invalid_argument);
+}
+
 TEST(ConeMap, FindsEveryConeWithItsColourAndNothingElse) {
   ConeMapParams params;
   std::vector<FusedMap::Point> pts;

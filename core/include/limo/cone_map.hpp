@@ -44,11 +44,15 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
                                       const ConeMapParams& params = {});
 
 /// The axis (x, y) of a cone whose surface points `xyz` stand on ground height ground_z,
-/// fitted to `shape` from the start `start`: minimises the sum of (|p_xy - c| - r(h))^2 over
-/// the points above the plate. Returns the rms residual (m) in *rms; the points' count below
-/// 3 returns `start`.
+/// fitted to `shape` from the start `start`: minimises the sum of w (|p_xy - c| - r(h))^2 over
+/// the points above the plate, w their `weights` (empty: 1 each). Fused points are weighed by
+/// their counts: unweighted, the voxels outside a curved surface outnumber those inside it
+/// (a shell's voxels grow with its radius), and the noise's spread of sigma about a radius r
+/// puts the voxel set out by ~sigma^2 / r (4-9 mm on a cone under 2 cm range noise), which
+/// pulls a cone seen from one side towards the sensor (1.1 cm on trackdrive_eufs, seed 1).
+/// Returns the weighted rms residual (m) in *rms; below 3 points, `start`.
 Eigen::Vector2d fit_cone_axis(std::span<const Eigen::Vector3d> xyz, double ground_z,
                               const ConeShape& shape, const Eigen::Vector2d& start,
-                              double* rms = nullptr);
+                              double* rms = nullptr, std::span<const double> weights = {});
 
 }  // namespace limo

@@ -7,10 +7,12 @@
 // (rotations mapped offline, seed §5.1.2), and is never searched: it costs one hash insert
 // per point and nothing in the Localizer.
 //
-// Memory: the table grows to hold params.max_voxels voxels at most (32 bytes each, the
-// table at least 3/8 full); points that would open a voxel beyond that are counted in refused()
-// instead. A track's surfaces within max_range of the driven line fill a bounded set of voxels, so
-// laps over the same track do not grow it.
+// Memory: a fixed budget. At the first point the table is allocated whole for
+// params.max_voxels voxels (32 bytes a slot, at most 3/4 full: 64 MB for the default 1.5 M);
+// it never grows, so a long run's memory stays flat. Points that would open a voxel beyond
+// max_voxels are counted in refused() instead: on laps of one track the first laps fill the
+// table with the track's surfaces and later ones mostly refine them (what is refused then is
+// the noise's tails and the ground at the edge of max_range).
 #pragma once
 
 #include <cstddef>
@@ -60,7 +62,7 @@ class FusedMap {
   };
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
 
-  void grow();
+  void allocate();
   /// Adds p (finite) to voxel v whose packed key is `key`.
   void add_to(const Eigen::Vector3d& p, const VoxelIndex& v, std::uint64_t key, float intensity);
 

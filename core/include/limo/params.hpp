@@ -139,12 +139,14 @@ struct FusedMapParams {
   double voxel = 0.05;  ///< m, edge of a fused voxel (> 0)
   /// m, points farther from the sensor are left out (> 0): the near ones are the best measured
   /// (beam footprint, deskew error and the sparse far ground all grow with range), and every
-  /// cone of a track passes within it. lap_nominal, seed 1: 0.05 m / 12 m gave 703 k voxels,
-  /// peak RSS 187 MB (151 MB without), cones p95 1.8 cm, colours all right; 0.05 m / 20 m 826 k
-  /// voxels, 248 MB; 0.1 m / 20 m 314 k voxels but 23 % of the colours wrong (the stripe is
-  /// 8 cm high: 10 cm voxels blur it)
-  double max_range = 12.0;
-  std::size_t max_voxels = 4000000;  ///< voxels held at most (>= 1; 32 bytes each)
+  /// cone of a track (a few metres either side of the line) passes within it. lap_nominal,
+  /// seed 1: 0.05 m / 12 m gave 703 k voxels, cones p95 1.8 cm, colours all right; 0.05 m /
+  /// 20 m 826 k voxels; 0.1 m / 20 m 314 k voxels but 23 % of the colours wrong (the stripe is
+  /// 8 cm high: 10 cm voxels blur it). Two FSG laps fill 1.6 M voxels at 12 m
+  double max_range = 8.0;
+  /// voxels held at most (>= 1): the table is allocated for them at the first point (32 bytes
+  /// a slot, 4/3 slots a voxel rounded up to a power of two: 64 MB for 1.5 M)
+  std::size_t max_voxels = 1500000;
 };
 
 /// A traffic cone's shape, as the cone map fits it (cone_map.hpp): a base plate, then a
