@@ -38,50 +38,69 @@ void FusedMap::allocate() {
 
 void FusedMap::add(const Eigen::Vector3d& p, float intensity) {
   if (!p.allFinite()) return;
-  const VoxelIndex v = voxel_of(p, params_.voxel);
   std::uint64_t key = 0;
-  if (!pack_voxel(v, key)) return;  // beyond the key's range (millions of voxels away)
-  add_to(p, v, key, intensity);
+  if (!pack_voxel(voxel_of(p, params_.voxel), key)) return;  // beyond the key's range
+  if (table_.empty()) allocate();
+  const std::size_t slot = find_or_open(key, std::size_t(mix(key)) & (table_.size() - 1));
+  if (slot != kNoSlot) accumulate(table_[slot], p, key, intensity);
 }
 
 void FusedMap::add(std::span<const Eigen::Vector3d> world, std::span<const float> intensity,
                    std::span<const char> use) {
   if (world.size() != intensity.size() || world.size() != use.size())
     throw std::invalid_argument("FusedMap::add: spans of different lengths");
-  // Keys first, then the inserts with the slot of the point kAhead later fetched: the table is
-  // tens of megabytes, and a slot's cache miss is what an insert waits for.
-  constexpr std::size_t kAhead = 8;
   if (table_.empty()) allocate();
-  thread_local std::vector<std::pair<std::uint64_t, std::size_t>> keyed;  // key, point index
+  // Keys and home slots first, then the inserts with the slot of the point kAhead later
+  // fetched: the table is tens of megabytes, and a slot's cache miss is what an insert waits
+  // for. Consecutive points of a scan often share a voxel: they reuse its slot.
+  constexpr std::size_t kAhead = 16;
+  struct Keyed {
+    std::uint64_t key;
+    std::size_t home, point;
+  };
+  thread_local std::vector<Keyed> keyed;
   keyed.clear();
+  const std::size_t mask = table_.size() - 1;
   for (std::size_t i = 0; i < world.size(); ++i) {
     if (!use[i] || !world[i].allFinite()) continue;
     std::uint64_t key = 0;
-    if (pack_voxel(voxel_of(world[i], params_.voxel), key)) keyed.emplace_back(key, i);
+    if (pack_voxel(voxel_of(world[i], params_.voxel), key))
+      keyed.push_back({key, std::size_t(mix(key)) & mask, i});
   }
+  std::uint64_t last_key = kEmpty;
+  std::size_t last_slot = 0;
   for (std::size_t k = 0; k < keyed.size(); ++k) {
-    if (k + kAhead < keyed.size())
-      __builtin_prefetch(&table_[mix(keyed[k + kAhead].first) & (table_.size() - 1)]);
-    const std::size_t i = keyed[k].second;
-    add_to(world[i], unpack_voxel(keyed[k].first), keyed[k].first, intensity[i]);
+    if (k + kAhead < keyed.size()) __builtin_prefetch(&table_[keyed[k + kAhead].home]);
+    const Keyed& q = keyed[k];
+    if (q.key == last_key) {
+      accumulate(table_[last_slot], world[q.point], q.key, intensity[q.point]);
+      continue;
+    }
+    const std::size_t slot = find_or_open(q.key, q.home);
+    if (slot == kNoSlot) continue;
+    accumulate(table_[slot], world[q.point], q.key, intensity[q.point]);
+    last_key = q.key;
+    last_slot = slot;
   }
 }
 
-void FusedMap::add_to(const Eigen::Vector3d& p, const VoxelIndex& v, std::uint64_t key,
-                      float intensity) {
-  if (table_.empty()) allocate();
+std::size_t FusedMap::find_or_open(std::uint64_t key, std::size_t home) {
   const std::size_t mask = table_.size() - 1;
-  std::size_t i = mix(key) & mask;
+  std::size_t i = home;
   while (table_[i].key != kEmpty && table_[i].key != key) i = (i + 1) & mask;
   if (table_[i].key == kEmpty) {
     if (size_ >= params_.max_voxels) {
       ++refused_;
-      return;
+      return kNoSlot;
     }
     table_[i].key = key;
     ++size_;
   }
-  Cell& c = table_[i];
+  return i;
+}
+
+void FusedMap::accumulate(Cell& c, const Eigen::Vector3d& p, std::uint64_t key, float intensity) {
+  const VoxelIndex v = unpack_voxel(key);
   const double e = params_.voxel;
   c.sx += float(p.x() - double(v[0]) * e);
   c.sy += float(p.y() - double(v[1]) * e);

@@ -388,6 +388,7 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
       {"crossings_gt", limits.crossings_gt},
       {"crossings_detected", limits.crossings_detected},
       {"crossings_false", limits.crossings_false},
+      {"crossings_missed", limits.crossings_gt - limits.crossings_detected},
       {"cone_hits", cone_hits(tr.truth, track, car)}};
   j["timing"] = timing_block(record);
   j["inputs"] = {{"lidar_points", record.lidar_points},

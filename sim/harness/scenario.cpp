@@ -578,6 +578,7 @@ const std::string_view kMetrics[] = {
     "track_limits.crossings_gt",
     "track_limits.crossings_detected",
     "track_limits.crossings_false",
+    "track_limits.crossings_missed",
     "track_limits.cone_hits",
     "timing.core_cpu_s",
     "timing.core_realtime_factor",

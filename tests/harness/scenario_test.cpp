@@ -77,7 +77,19 @@ TEST(SuiteScenarios, EveryCircuitScenarioFailsWhenTheCarLeavesTheTrack) {
     const bool guarded = std::any_of(s.criteria.begin(), s.criteria.end(), [](const auto& c) {
       return c.metric == "track_limits.crossings_gt" && c.max && *c.max == 0.0;
     });
-    EXPECT_TRUE(guarded) << entry.path() << " has no {metric: track_limits.crossings_gt, max: 0}";
+    // Or it leaves the track by design (track_limits_excursion.yaml), and says so: the
+    // crossings must happen, and each must be detected.
+    const auto has = [&](const char* metric, auto test) {
+      return std::any_of(s.criteria.begin(), s.criteria.end(),
+                         [&](const auto& c) { return c.metric == metric && test(c); });
+    };
+    const bool on_purpose =
+        has("track_limits.crossings_gt", [](const auto& c) { return c.min && *c.min >= 1.0; }) &&
+        has("track_limits.crossings_missed", [](const auto& c) { return c.max && *c.max == 0.0; });
+    EXPECT_TRUE(guarded || on_purpose)
+        << entry.path()
+        << " has no {metric: track_limits.crossings_gt, max: 0} (nor, leaving the track on "
+           "purpose, crossings_gt min >= 1 and crossings_missed max 0)";
   }
   EXPECT_GE(circuits, 13);
 }

@@ -63,8 +63,11 @@ class FusedMap {
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
 
   void allocate();
-  /// Adds p (finite) to voxel v whose packed key is `key`.
-  void add_to(const Eigen::Vector3d& p, const VoxelIndex& v, std::uint64_t key, float intensity);
+  static constexpr std::size_t kNoSlot = ~std::size_t(0);
+  /// The slot of `key` (probing from its home slot), opened if new; kNoSlot when full.
+  std::size_t find_or_open(std::uint64_t key, std::size_t home);
+  /// Adds point p (finite, in the voxel of `key`) to cell c.
+  void accumulate(Cell& c, const Eigen::Vector3d& p, std::uint64_t key, float intensity);
 
   FusedMapParams params_;
   std::vector<Cell> table_;  // open addressing, linear probing, size a power of two
