@@ -1,7 +1,9 @@
 // limo odometry LOG_DIR --out DIR [--config FILE] [--set core.key=value ...]
 // Runs the core on a sensor log in `limo export`'s layout (recorded data in the same layout
-// works too) and writes est.tum, map.ply, metrics.json (timing; with the log's gt.tum, the
-// trajectory figures), timeseries.csv and run.log. Exit 0, or 2 on bad input.
+// works too) and writes est.tum, map.ply, the map as a product (map_fused.ply, cones.csv,
+// cones.yaml; in the core's frame as est.tum), metrics.json (timing, the final LiDAR-IMU time
+// offset; with the log's gt.tum, the trajectory figures), timeseries.csv and run.log. Exit 0,
+// or 2 on bad input.
 #include <cstdio>
 #include <iostream>
 #include <string>

@@ -10,6 +10,7 @@
 
 #include "common/files.hpp"
 #include "harness/config.hpp"
+#include "harness/map_product.hpp"
 #include "harness/run_folder.hpp"
 #include "harness/scenario.hpp"
 #include "limo/sim/metrics/statistics.hpp"
@@ -120,6 +121,7 @@ ReplayResult replay_log(const sensors::KittiReader& log, const ReplayOptions& op
   }
   out.log_duration_s = t_last - t_first;
   out.map = core.map().points();
+  out.fused = core.fused_map().points();
   out.diagnostics = core.diagnostics();
   out.counters = core.counters();
   return out;
@@ -134,6 +136,14 @@ Json write_replay_folder(const sensors::KittiReader& log, const ReplayResult& r,
   for (const limo::State& x : r.states) est.push_back(x.t, x.T_world_imu());
   m::write_tum((out_dir / "est.tum").string(), est);
   write_ply(out_dir / "map.ply", r.map);
+  // The map as a product, in the core's frame as est.tum (no true cones in a log to score
+  // them against): the fused map and the cones extracted from it, the start at the origin.
+  std::vector<Eigen::Vector3f> fused;
+  for (const limo::FusedMap::Point& q : r.fused) fused.push_back(q.p);
+  write_ply(out_dir / "map_fused.ply", fused);
+  const std::vector<limo::MappedCone> cones = limo::extract_cones(r.fused, core.cone_map);
+  write_cones_eufs_csv(out_dir / "cones.csv", cones, world::Pose2d{});
+  write_cones_fssim_yaml(out_dir / "cones.yaml", cones, world::Pose2d{});
 
   Json j;
   j["method"] = core.preset;
@@ -162,7 +172,13 @@ Json write_replay_folder(const sensors::KittiReader& log, const ReplayResult& r,
       {"cpu_ms_per_rotation",
        number(r.log_duration_s > 0 ? 1e3 * r.core_cpu_s / (r.log_duration_s * log.rotation_rate())
                                    : NAN)}};
-  j["map"] = {{"points", r.map.size()}};
+  j["map"] = {{"points", r.map.size()}, {"fused_points", r.fused.size()}};
+  j["cones"] = {{"estimated", cones.size()}};
+  // The LiDAR-IMU time offset the core ended with (its prior when not estimated), and its std.
+  if (!r.states.empty()) {
+    j["extrinsics"] = {{"final_time_offset_s", r.states.back().lidar_time_offset},
+                       {"final_time_offset_std_s", number(r.diagnostics.lidar_time_offset_std)}};
+  }
   j["inputs"] = {{"lidar_points", r.points},
                  {"lidar_points_used", r.counters.points_accepted},
                  {"imu_samples", r.counters.imu_accepted}};

@@ -29,13 +29,14 @@ struct ReplayOptions {
 };
 
 struct ReplayResult {
-  std::vector<limo::State> states;   ///< in time order, the core's world frame
-  std::vector<Eigen::Vector3f> map;  ///< the final map, same frame
-  std::vector<double> slice_ms;      ///< processing time of each slice (wall clock)
-  double core_cpu_s = 0.0;           ///< s, CPU time of the core's calls (this thread)
-  double core_wall_s = 0.0;          ///< s, wall time of the core's calls
-  double log_duration_s = 0.0;       ///< s, from the first to the last sample of the log
-  std::uint64_t points = 0;          ///< points read from the log
+  std::vector<limo::State> states;           ///< in time order, the core's world frame
+  std::vector<Eigen::Vector3f> map;          ///< the final map, same frame
+  std::vector<limo::FusedMap::Point> fused;  ///< the fused map (the product), same frame
+  std::vector<double> slice_ms;              ///< processing time of each slice (wall clock)
+  double core_cpu_s = 0.0;                   ///< s, CPU time of the core's calls (this thread)
+  double core_wall_s = 0.0;                  ///< s, wall time of the core's calls
+  double log_duration_s = 0.0;               ///< s, from the first to the last sample of the log
+  std::uint64_t points = 0;                  ///< points read from the log
   limo::OdometryDiagnostics diagnostics;
   limo::InputCounters counters;
 };

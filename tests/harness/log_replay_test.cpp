@@ -34,6 +34,24 @@ fs::path scratch(const std::string& tag) {
   return d;
 }
 
+/// The cones of a cone map's EUFS CSV (car_start left out), placed by T in x-y.
+std::vector<Eigen::Vector2d> cone_positions(const fs::path& csv, const Eigen::Isometry3d& T) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<Eigen::Vector2d> out;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string tag, x, y;
+    std::getline(row, tag, ',');
+    std::getline(row, x, ',');
+    std::getline(row, y, ',');
+    if (tag == "car_start") continue;
+    out.push_back((T * Eigen::Vector3d(std::stod(x), std::stod(y), 0.0)).head<2>());
+  }
+  return out;
+}
+
 TEST(Replay, ReplayingARunsOwnExportReproducesTheLiveLockstepRun) {
   // The same scenario and seed: `limo run` (live) and `limo export` + replay. The core sees the
   // same samples, but point times pass through the log's float32 offsets from each sweep's
@@ -64,6 +82,23 @@ TEST(Replay, ReplayingARunsOwnExportReproducesTheLiveLockstepRun) {
               live.size(), max_dp, max_dt);
   EXPECT_LT(max_dt, 1e-6);
   EXPECT_LT(max_dp, 1e-3);
+  // The replay's products: its cone map (core frame) placed like its trajectory is the live
+  // run's (true world), cone for cone.
+  const h::Json j = h::write_replay_folder(log, r, options.core, dir / "replay");
+  for (const char* f : {"map_fused.ply", "cones.csv", "cones.yaml"})
+    EXPECT_TRUE(fs::is_regular_file(dir / "replay" / f)) << f;
+  const std::vector<Eigen::Vector2d> live_cones =
+      cone_positions(dir / "live" / "cones.csv", Eigen::Isometry3d::Identity());
+  const std::vector<Eigen::Vector2d> replay_cones = cone_positions(dir / "replay" / "cones.csv", T);
+  ASSERT_GE(live_cones.size(), 10u);
+  ASSERT_EQ(replay_cones.size(), live_cones.size());
+  EXPECT_EQ(j["cones"]["estimated"].get<std::size_t>(), live_cones.size());
+  for (const Eigen::Vector2d& c : live_cones) {
+    double best = 1e9;
+    for (const Eigen::Vector2d& q : replay_cones) best = std::min(best, (q - c).norm());
+    EXPECT_LT(best, 1e-3) << c.transpose();
+  }
+  EXPECT_TRUE(j["extrinsics"].contains("final_time_offset_s"));
   fs::remove_all(dir);
 }
 
