@@ -259,10 +259,18 @@ def plot_cone_map(est, gt, out_dir):
     for tag, xs, ys in est:
         ax.scatter(xs, ys, s=12, c=CONE_COLOURS.get(tag, "k"), marker="o",
                    label=f"mapped {tag} ({len(xs)})")
-    ax.set_aspect("equal")
+    xs_all = [x for _, xs, _ in gt + est for x in xs]
+    ys_all = [y for _, _, ys in gt + est for y in ys]
+    span_x = (max(xs_all) - min(xs_all)) if xs_all else 1.0
+    span_y = (max(ys_all) - min(ys_all)) if ys_all else 1.0
+    # A straight (acceleration) would be a line at equal scales: its axes are not to scale.
+    to_scale = max(span_x, span_y) <= 6.0 * max(min(span_x, span_y), 1e-6)
+    if to_scale:
+        ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title("Cone map (fill: colour read from the stripes; ring: true cone)")
+    ax.set_title("Cone map (fill: colour read from the stripes; ring: true cone)" +
+                 ("" if to_scale else "\naxes not to scale"))
     ax.legend(fontsize=7, loc="best")
     true_xy = np.array([(x, y) for _, xs, ys in gt for x, y in zip(xs, ys)])
     est_xy = np.array([(x, y) for _, xs, ys in est for x, y in zip(xs, ys)])
