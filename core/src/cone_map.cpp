@@ -15,6 +15,8 @@ namespace limo {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Fused points a voxel needs to split a too-wide cluster (mixed pixels are seen rarely).
+constexpr std::uint32_t kSplitMinCount = 3;
 
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy) {
   return (std::uint64_t(ix + kVoxelKeyHalf) << 32) ^ std::uint64_t(iy + kVoxelKeyHalf);
@@ -183,38 +185,65 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
     if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
     return a.p.z() < b.p.z();
   });
-  const double r = params.cluster_radius;
-  std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
-  auto grid_x = [&](double v) { return floor_index(v / r); };
-  for (std::size_t i = 0; i < cand.size(); ++i)
-    grid[cell_key(grid_x(cand[i].p.x()), grid_x(cand[i].p.y()))].push_back(i);
-  Sets sets(cand.size());
-  for (std::size_t i = 0; i < cand.size(); ++i) {
-    const std::int64_t gx = grid_x(cand[i].p.x()), gy = grid_x(cand[i].p.y());
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        const auto it = grid.find(cell_key(gx + dx, gy + dy));
-        if (it == grid.end()) continue;
-        for (std::size_t j : it->second) {
-          if (j <= i) continue;
-          if ((cand[i].p.head<2>() - cand[j].p.head<2>()).squaredNorm() <= r * r) sets.join(i, j);
+  // Single-linkage clusters in x-y of the candidates `subset` (indices into cand, in order),
+  // at linkage distance r; each cluster's members in the subset's order.
+  auto cluster = [&](const std::vector<std::size_t>& subset, double r) {
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;  // position in subset
+    auto grid_x = [&](double v) { return floor_index(v / r); };
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      const Eigen::Vector3f& p = cand[subset[k]].p;
+      grid[cell_key(grid_x(p.x()), grid_x(p.y()))].push_back(k);
+    }
+    Sets sets(subset.size());
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      const Eigen::Vector3f& p = cand[subset[k]].p;
+      const std::int64_t gx = grid_x(p.x()), gy = grid_x(p.y());
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          const auto it = grid.find(cell_key(gx + dx, gy + dy));
+          if (it == grid.end()) continue;
+          for (std::size_t l : it->second) {
+            if (l <= k) continue;
+            if ((p.head<2>() - cand[subset[l]].p.head<2>()).squaredNorm() <= r * r) sets.join(k, l);
+          }
         }
       }
     }
-  }
-  std::unordered_map<std::size_t, std::vector<std::size_t>> clusters;
-  std::vector<std::size_t> roots;
-  for (std::size_t i = 0; i < cand.size(); ++i) {
-    const std::size_t root = sets.find(i);
-    auto& members = clusters[root];
-    if (members.empty()) roots.push_back(root);
-    members.push_back(i);
+    std::unordered_map<std::size_t, std::size_t> slot_of_root;
+    std::vector<std::vector<std::size_t>> out;
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      const auto [it, fresh] = slot_of_root.try_emplace(sets.find(k), out.size());
+      if (fresh) out.emplace_back();
+      out[it->second].push_back(subset[k]);
+    }
+    return out;
+  };
+  std::vector<std::size_t> all(cand.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<std::vector<std::size_t>> clusters;
+  for (std::vector<std::size_t>& m : cluster(all, params.cluster_radius)) {
+    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity());
+    Eigen::Vector2f hi = -lo;
+    for (std::size_t i : m)
+      lo = lo.cwiseMin(cand[i].p.head<2>()), hi = hi.cwiseMax(cand[i].p.head<2>());
+    if (double((hi - lo).norm()) <= params.max_extent || int(m.size()) < 2 * params.min_points) {
+      clusters.push_back(std::move(m));
+      continue;
+    }
+    // Too wide for a cone: two cones close together (a start line's big and small cone, half a
+    // metre apart) may be joined by mixed pixels, returns between an edge and what lies behind
+    // it. Those are seen rarely: the well-measured voxels alone, at half the linkage, split the
+    // cones apart (a wall stays too wide and is dropped below).
+    std::vector<std::size_t> solid;
+    for (std::size_t i : m)
+      if (cand[i].count >= kSplitMinCount) solid.push_back(i);
+    for (std::vector<std::size_t>& part : cluster(solid, 0.5 * params.cluster_radius))
+      clusters.push_back(std::move(part));
   }
 
   // 3-4. Cone tests, shape fit, colour.
   std::vector<MappedCone> cones;
-  for (std::size_t root : roots) {
-    const std::vector<std::size_t>& m = clusters[root];
+  for (const std::vector<std::size_t>& m : clusters) {
     if (int(m.size()) < params.min_points) continue;
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = -lo, mean = Eigen::Vector2d::Zero();

@@ -149,11 +149,16 @@ TEST(ConeMap, FindsEveryConeWithItsColourAndNothingElse) {
   };
   // Intensities as the FS colours make them: a white stripe on a dark blue body, a black
   // stripe on a bright yellow one, a white stripe on orange.
-  const std::vector<Truth> truth = {
-      {{2.0, 2.0}, ConeColour::kBlue},    {{2.0, -2.0}, ConeColour::kYellow},
-      {{7.0, 2.2}, ConeColour::kBlue},    {{7.0, -1.8}, ConeColour::kYellow},
-      {{12.0, 2.0}, ConeColour::kOrange}, {{12.0, -2.0}, ConeColour::kBigOrange},
-      {{17.0, 0.5}, ConeColour::kYellow}};
+  const std::vector<Truth> truth = {{{2.0, 2.0}, ConeColour::kBlue},
+                                    {{2.0, -2.0}, ConeColour::kYellow},
+                                    {{7.0, 2.2}, ConeColour::kBlue},
+                                    {{7.0, -1.8}, ConeColour::kYellow},
+                                    {{12.0, 2.0}, ConeColour::kOrange},
+                                    {{12.0, -2.0}, ConeColour::kBigOrange},
+                                    {{17.0, 0.5}, ConeColour::kYellow},
+                                    // A start line's pair, half a metre apart (see below).
+                                    {{19.5, -4.0}, ConeColour::kBlue},
+                                    {{19.5, -4.5}, ConeColour::kBigOrange}};
   for (std::size_t k = 0; k < truth.size(); ++k) {
     const Truth& t = truth[k];
     const double a0 = 40.0 * double(k), a1 = a0 + (k % 2 ? 200.0 : 354.0);  // some one-sided
@@ -169,6 +174,17 @@ TEST(ConeMap, FindsEveryConeWithItsColourAndNothingElse) {
         break;
       default:
         add_cone(pts, params.big, t.xy, a0, a1, 120.f, 200.f);
+    }
+  }
+  // Mixed pixels between the pair (returns between one cone's edge and the other, each seen
+  // once): they join the two into one cluster too wide for a cone.
+  for (double y = -4.42; y <= -4.05; y += 0.01) {
+    for (double h = 0.08; h <= 0.3; h += 0.05) {
+      FusedMap::Point q;
+      q.p = Eigen::Vector3f(19.5f, float(y), float(ground_at(19.5, y) + h));
+      q.intensity = 50.f;
+      q.count = 1;
+      pts.push_back(q);
     }
   }
   // A wall (5 m long, 1 m high) and a kerb (6 cm high, 3 m long, 0.5 m wide): not cones.
