@@ -42,8 +42,9 @@ std::string summarize_runs(const std::filesystem::path& dir) {
   std::sort(runs.begin(), runs.end());
   std::string out =
       "| scenario | seed | pass | sim s | dist m | peak m/s | peak deg/s | rel % | ATE m | "
-      "max err m | max yaw ° | map p95 m | reg p95 m | lat p95 m | RTF | failures |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "max err m | max yaw ° | map p95 m | reg p95 m | fused p95 m | cones p95 m | cone recall | "
+      "lat p95 m | RTF | failures |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int passed = 0, known = 0, unjudged = 0;
   for (const auto& run : runs) {
     const auto path = run / "metrics.json";
@@ -84,6 +85,9 @@ std::string summarize_runs(const std::filesystem::path& dir) {
         {"error.max_yaw_err_deg", "%.2f"},
         {"map.p95_to_surface_m", "%.3f"},
         {"map.registration_p95_m", "%.3f"},
+        {"map.fused_p95_to_surface_m", "%.3f"},
+        {"cones.pos_err_p95_m", "%.3f"},
+        {"cones.recall", "%.2f"},
         {"track_limits.lateral_err_p95_m", "%.3f"},
         {"timing.run_realtime_factor", "%.2f"}};
     for (const auto& [metric, format] : columns) row << " | " << fmt(metric_at(m, metric), format);
