@@ -1,15 +1,19 @@
 // Cone map (issue #21; thesis §7.2.1, soft requirement B.1: a map in which the cones can be
 // identified, "~2 cm error over the known specifications of the cone"). From the fused map
 // (fused_map.hpp), in four steps:
-//   1. the ground: per ground_cell in x-y, a low percentile of the points' heights;
+//   1. the ground: per ground_cell in x-y, a low percentile of the points' heights, then the
+//      median of the ground points right around each candidate cluster;
 //   2. cone candidates: the points between min_height and max_height above it, clustered by
-//      distance in x-y (single linkage at cluster_radius);
+//      distance in x-y (single linkage at cluster_radius); a cluster too wide for a cone is
+//      split once by its well-measured voxels at half the linkage (mixed pixels, seen rarely,
+//      join two cones half a metre apart);
 //   3. a cluster is a cone if it is as narrow and as tall as one (max_extent,
 //      min_cone_height); it is a big cone if it reaches big_height;
 //   4. its centre by a least-squares fit of the cone's known shape (ConeShape): each point's
 //      horizontal distance to the axis against the body's radius at its height (Gauss-Newton
-//      on the two axis coordinates), so a cone seen from one side is not pulled towards the
-//      sensor as its points' centroid is; its colour from its stripe (ConeMapParams).
+//      on the two axis coordinates, the voxels weighed by their counts), so a cone seen from
+//      one side is not pulled towards the sensor as its points' centroid is; its colour from
+//      its stripe (ConeMapParams).
 #pragma once
 
 #include <cstdint>
