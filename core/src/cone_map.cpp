@@ -18,8 +18,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Fused points a voxel needs to split a too-wide cluster (mixed pixels are seen rarely).
 constexpr std::uint32_t kSplitMinCount = 3;
 
+/// A cell of an x-y grid, keyed as voxel_key.hpp keys voxels (z index 0).
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy) {
-  return (std::uint64_t(ix + kVoxelKeyHalf) << 32) ^ std::uint64_t(iy + kVoxelKeyHalf);
+  return pack_voxel_wrapped({ix, iy, 0});
 }
 
 void check(const ConeMapParams& p) {
@@ -218,15 +219,21 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
     }
     return out;
   };
+  // The diagonal of a cluster's x-y box (m).
+  auto extent = [&](const std::vector<std::size_t>& m) {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d hi = -lo;
+    for (std::size_t i : m) {
+      const Eigen::Vector2d xy = cand[i].p.head<2>().cast<double>();
+      lo = lo.cwiseMin(xy), hi = hi.cwiseMax(xy);
+    }
+    return (hi - lo).norm();
+  };
   std::vector<std::size_t> all(cand.size());
   std::iota(all.begin(), all.end(), 0);
   std::vector<std::vector<std::size_t>> clusters;
   for (std::vector<std::size_t>& m : cluster(all, params.cluster_radius)) {
-    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity());
-    Eigen::Vector2f hi = -lo;
-    for (std::size_t i : m)
-      lo = lo.cwiseMin(cand[i].p.head<2>()), hi = hi.cwiseMax(cand[i].p.head<2>());
-    if (double((hi - lo).norm()) <= params.max_extent || int(m.size()) < 2 * params.min_points) {
+    if (extent(m) <= params.max_extent || int(m.size()) < 2 * params.min_points) {
       clusters.push_back(std::move(m));
       continue;
     }
@@ -245,19 +252,16 @@ std::vector<MappedCone> extract_cones(std::span<const FusedMap::Point> points,
   std::vector<MappedCone> cones;
   for (const std::vector<std::size_t>& m : clusters) {
     if (int(m.size()) < params.min_points) continue;
-    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-    Eigen::Vector2d hi = -lo, mean = Eigen::Vector2d::Zero();
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     double top = 0.0, ground_z = 0.0;
     for (std::size_t i : m) {
-      const Eigen::Vector2d xy = cand[i].p.head<2>().cast<double>();
-      lo = lo.cwiseMin(xy), hi = hi.cwiseMax(xy);
-      mean += xy;
+      mean += cand[i].p.head<2>().cast<double>();
       top = std::max(top, double(cand[i].h));
       ground_z += double(cand[i].p.z() - cand[i].h);
     }
     mean /= double(m.size());
     ground_z /= double(m.size());
-    if ((hi - lo).norm() > params.max_extent || top < params.min_cone_height) continue;
+    if (extent(m) > params.max_extent || top < params.min_cone_height) continue;
     // The ground right around the cone, when it was seen there; the heights follow it.
     const double around = ground_around(mean);
     if (std::isfinite(around)) {

@@ -36,51 +36,55 @@ void FusedMap::allocate() {
   table_.assign(n, Cell{});
 }
 
-void FusedMap::add(const Eigen::Vector3d& p, float intensity) {
-  if (!p.allFinite()) return;
-  std::uint64_t key = 0;
-  if (!pack_voxel(voxel_of(p, params_.voxel), key)) return;  // beyond the key's range
-  if (table_.empty()) allocate();
-  const std::size_t slot = find_or_open(key, std::size_t(mix(key)) & (table_.size() - 1));
-  if (slot != kNoSlot) accumulate(table_[slot], p, key, intensity);
+bool FusedMap::keyed(const Eigen::Vector3d& p, float intensity, Keyed& out) const {
+  const VoxelIndex v = voxel_of(p, params_.voxel);
+  if (!pack_voxel(v, out.key)) return false;  // beyond the key's range
+  out.home = std::size_t(mix(out.key)) & (table_.size() - 1);
+  const double e = params_.voxel;
+  out.dx = float(p.x() - double(v[0]) * e);
+  out.dy = float(p.y() - double(v[1]) * e);
+  out.dz = float(p.z() - double(v[2]) * e);
+  out.intensity = intensity;
+  return true;
 }
 
-void FusedMap::add(std::span<const Eigen::Vector3d> world, std::span<const float> intensity,
-                   std::span<const char> use) {
-  if (world.size() != intensity.size() || world.size() != use.size())
-    throw std::invalid_argument("FusedMap::add: spans of different lengths");
+void FusedMap::add(const Eigen::Vector3d& p, float intensity) {
+  if (!p.allFinite()) return;
+  if (table_.empty()) allocate();
+  Keyed q;
+  if (!keyed(p, intensity, q)) return;
+  const std::size_t slot = find_or_open(q.key, q.home);
+  if (slot != kNoSlot) accumulate(table_[slot], q);
+}
+
+void FusedMap::add(std::span<const limo::Point> points, std::span<const Eigen::Vector3d> world) {
+  if (points.size() != world.size())
+    throw std::invalid_argument("FusedMap::add: points and world positions differ in number");
   if (table_.empty()) allocate();
   // Keys and home slots first, then the inserts with the slot of the point kAhead later
   // fetched: the table is tens of megabytes, and a slot's cache miss is what an insert waits
   // for. Consecutive points of a scan often share a voxel: they reuse its slot.
   constexpr std::size_t kAhead = 16;
-  struct Keyed {
-    std::uint64_t key;
-    std::size_t home, point;
-  };
-  thread_local std::vector<Keyed> keyed;
-  keyed.clear();
-  const std::size_t mask = table_.size() - 1;
+  const double r2 = params_.max_range * params_.max_range;
+  thread_local std::vector<Keyed> batch;
+  batch.clear();
   for (std::size_t i = 0; i < world.size(); ++i) {
-    if (!use[i] || !world[i].allFinite()) continue;
-    std::uint64_t key = 0;
-    if (pack_voxel(voxel_of(world[i], params_.voxel), key))
-      keyed.push_back({key, std::size_t(mix(key)) & mask, i});
+    if (points[i].xyz().squaredNorm() > r2 || !world[i].allFinite()) continue;
+    Keyed q;
+    if (keyed(world[i], points[i].intensity, q)) batch.push_back(q);
   }
   std::uint64_t last_key = kEmpty;
   std::size_t last_slot = 0;
-  for (std::size_t k = 0; k < keyed.size(); ++k) {
-    if (k + kAhead < keyed.size()) __builtin_prefetch(&table_[keyed[k + kAhead].home]);
-    const Keyed& q = keyed[k];
-    if (q.key == last_key) {
-      accumulate(table_[last_slot], world[q.point], q.key, intensity[q.point]);
-      continue;
+  for (std::size_t k = 0; k < batch.size(); ++k) {
+    if (k + kAhead < batch.size()) __builtin_prefetch(&table_[batch[k + kAhead].home]);
+    const Keyed& q = batch[k];
+    if (q.key != last_key) {
+      const std::size_t slot = find_or_open(q.key, q.home);
+      if (slot == kNoSlot) continue;
+      last_key = q.key;
+      last_slot = slot;
     }
-    const std::size_t slot = find_or_open(q.key, q.home);
-    if (slot == kNoSlot) continue;
-    accumulate(table_[slot], world[q.point], q.key, intensity[q.point]);
-    last_key = q.key;
-    last_slot = slot;
+    accumulate(table_[last_slot], q);
   }
 }
 
@@ -99,13 +103,11 @@ std::size_t FusedMap::find_or_open(std::uint64_t key, std::size_t home) {
   return i;
 }
 
-void FusedMap::accumulate(Cell& c, const Eigen::Vector3d& p, std::uint64_t key, float intensity) {
-  const VoxelIndex v = unpack_voxel(key);
-  const double e = params_.voxel;
-  c.sx += float(p.x() - double(v[0]) * e);
-  c.sy += float(p.y() - double(v[1]) * e);
-  c.sz += float(p.z() - double(v[2]) * e);
-  c.si += intensity;
+void FusedMap::accumulate(Cell& c, const Keyed& q) {
+  c.sx += q.dx;
+  c.sy += q.dy;
+  c.sz += q.dz;
+  c.si += q.intensity;
   ++c.n;
   ++fused_;
 }

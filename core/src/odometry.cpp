@@ -403,18 +403,7 @@ void Odometry::map_interval(double t1, double t2) {
   }
   const std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
   mapper_.add(world, states.back().p_world_imu);
-  if (params_.fused_map.enabled) {  // the map as a product: the points near the sensor
-    const double r2 = params_.fused_map.max_range * params_.fused_map.max_range;
-    thread_local std::vector<float> intensity;
-    thread_local std::vector<char> near;
-    intensity.resize(keep.size());
-    near.resize(keep.size());
-    for (std::size_t i = 0; i < keep.size(); ++i) {
-      intensity[i] = keep[i].intensity;
-      near[i] = keep[i].xyz().squaredNorm() <= r2;
-    }
-    fused_.add(world, intensity, near);
-  }
+  if (params_.fused_map.enabled) fused_.add(keep, world);  // the map as a product
 }
 
 }  // namespace limo

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/json_path.hpp"
 #include "limo/sim/metrics/evaluation.hpp"
 #include "limo/sim/metrics/trajectory_io.hpp"
 #include "verbs.hpp"
@@ -20,6 +21,7 @@ namespace {
 
 namespace m = limo::sim::metrics;
 using Json = nlohmann::ordered_json;
+using common::json_number;
 
 struct EvalOptions {
   std::string gt_path, est_path;
@@ -32,14 +34,13 @@ struct EvalOptions {
   std::vector<int> deltas;
 };
 
-/// NaN (a figure with no samples) becomes null.
-Json number(double v) {
-  return std::isfinite(v) ? Json(v) : Json(nullptr);
-}
-
 Json stats_json(const m::ErrorStats& s) {
-  return Json{{"rmse", number(s.rmse)}, {"mean", number(s.mean)}, {"median", number(s.median)},
-              {"std", number(s.std)},   {"min", number(s.min)},   {"max", number(s.max)},
+  return Json{{"rmse", json_number(s.rmse)},
+              {"mean", json_number(s.mean)},
+              {"median", json_number(s.median)},
+              {"std", json_number(s.std)},
+              {"min", json_number(s.min)},
+              {"max", json_number(s.max)},
               {"count", s.count}};
 }
 
@@ -119,17 +120,17 @@ Json to_json(const m::Evaluation& r, const EvalOptions& o, const Loaded& gt, con
   j["distance_m"] = r.gt_length_m;
   j["alignment"] = o.align;
   j["alignment_scale"] = r.alignment.scale;
-  j["ate_rmse_m"] = number(r.ate.trans.rmse);
-  j["ate_mean_m"] = number(r.ate.trans.mean);
-  j["ate_max_m"] = number(r.ate.trans.max);
-  j["ate_rot_rmse_deg"] = number(r.ate.rot.rmse);
-  j["ate_unaligned_rmse_m"] = number(r.ate_unaligned.trans.rmse);
-  j["rpe_1s_trans_m"] = number(r.rpe_time.trans.rmse);
-  j["rpe_1s_rot_deg"] = number(r.rpe_time.rot.rmse);
+  j["ate_rmse_m"] = json_number(r.ate.trans.rmse);
+  j["ate_mean_m"] = json_number(r.ate.trans.mean);
+  j["ate_max_m"] = json_number(r.ate.trans.max);
+  j["ate_rot_rmse_deg"] = json_number(r.ate.rot.rmse);
+  j["ate_unaligned_rmse_m"] = json_number(r.ate_unaligned.trans.rmse);
+  j["rpe_1s_trans_m"] = json_number(r.rpe_time.trans.rmse);
+  j["rpe_1s_rot_deg"] = json_number(r.rpe_time.rot.rmse);
   j["rpe_1s_pairs"] = r.rpe_time.trans.count;
-  j["seed_relative_pct"] = number(r.incremental.relative_pct);
-  j["kitti_short_trans_pct"] = number(r.kitti_short.trans_pct);
-  j["kitti_short_rot_deg_per_m"] = number(r.kitti_short.rot_deg_per_m);
+  j["seed_relative_pct"] = json_number(r.incremental.relative_pct);
+  j["kitti_short_trans_pct"] = json_number(r.kitti_short.trans_pct);
+  j["kitti_short_rot_deg_per_m"] = json_number(r.kitti_short.rot_deg_per_m);
   j["kitti_short_segments"] = r.kitti_short.segments;
   j["final_pos_err_m"] = r.final_pos_err_m;
   j["max_pos_err_m"] = r.max_pos_err_m;

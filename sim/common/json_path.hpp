@@ -2,6 +2,7 @@
 // for criteria, sweeps, summaries and comparisons.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -17,5 +18,10 @@ std::optional<double> number_at(const nlohmann::ordered_json& j, const std::stri
 
 /// The number at a dotted path (infinities included), NaN when there is none.
 double metric_at(const nlohmann::ordered_json& j, const std::string& path);
+
+/// A figure for a metrics JSON: v, or null when it is not finite (nothing to measure).
+inline nlohmann::ordered_json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
 
 }  // namespace limo::sim::common

@@ -30,10 +30,6 @@ double thread_cpu_s() {
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
-Json number(double v) {
-  return std::isfinite(v) ? Json(v) : Json(nullptr);
-}
-
 /// What `limo odometry` reads of a YAML file: the core section, nothing else.
 struct CoreConfig {
   limo::Params core;
@@ -138,12 +134,8 @@ Json write_replay_folder(const sensors::KittiReader& log, const ReplayResult& r,
   write_ply(out_dir / "map.ply", r.map);
   // The map as a product, in the core's frame as est.tum (no true cones in a log to score
   // them against): the fused map and the cones extracted from it, the start at the origin.
-  std::vector<Eigen::Vector3f> fused;
-  for (const limo::FusedMap::Point& q : r.fused) fused.push_back(q.p);
-  write_ply(out_dir / "map_fused.ply", fused);
   const std::vector<limo::MappedCone> cones = limo::extract_cones(r.fused, core.cone_map);
-  write_cones_eufs_csv(out_dir / "cones.csv", cones, world::Pose2d{});
-  write_cones_fssim_yaml(out_dir / "cones.yaml", cones, world::Pose2d{});
+  write_map_product(out_dir, r.fused, cones, world::Pose2d{});
 
   Json j;
   j["method"] = core.preset;
@@ -154,7 +146,7 @@ Json write_replay_folder(const sensors::KittiReader& log, const ReplayResult& r,
   if (fs::is_regular_file(gt_file)) {
     const m::Trajectory gt = m::read_tum(gt_file.string());
     const TrajectoryScore s = score_trajectory(gt, est);
-    j["distance_m"] = number(gt.size() >= 2 ? gt.path_length() : NAN);
+    j["distance_m"] = json_number(gt.size() >= 2 ? gt.path_length() : NAN);
     j["error"] = s.error;
     notes = s.notes;
     write_timeseries(out_dir / "timeseries.csv", s.timeseries);
@@ -163,21 +155,23 @@ Json write_replay_folder(const sensors::KittiReader& log, const ReplayResult& r,
   }
   const double p50 = r.slice_ms.empty() ? NAN : m::percentile(r.slice_ms, 50.0);
   const double p99 = r.slice_ms.empty() ? NAN : m::percentile(r.slice_ms, 99.0);
-  j["timing"] = {
-      {"core_cpu_s", r.core_cpu_s},
-      {"core_wall_s", r.core_wall_s},
-      {"core_realtime_factor", number(r.core_cpu_s > 0 ? r.log_duration_s / r.core_cpu_s : NAN)},
-      {"update_ms_p50", number(p50)},
-      {"update_ms_p99", number(p99)},
-      {"cpu_ms_per_rotation",
-       number(r.log_duration_s > 0 ? 1e3 * r.core_cpu_s / (r.log_duration_s * log.rotation_rate())
-                                   : NAN)}};
+  j["timing"] = {{"core_cpu_s", r.core_cpu_s},
+                 {"core_wall_s", r.core_wall_s},
+                 {"core_realtime_factor",
+                  json_number(r.core_cpu_s > 0 ? r.log_duration_s / r.core_cpu_s : NAN)},
+                 {"update_ms_p50", json_number(p50)},
+                 {"update_ms_p99", json_number(p99)},
+                 {"cpu_ms_per_rotation",
+                  json_number(r.log_duration_s > 0
+                                  ? 1e3 * r.core_cpu_s / (r.log_duration_s * log.rotation_rate())
+                                  : NAN)}};
   j["map"] = {{"points", r.map.size()}, {"fused_points", r.fused.size()}};
   j["cones"] = {{"estimated", cones.size()}};
   // The LiDAR-IMU time offset the core ended with (its prior when not estimated), and its std.
   if (!r.states.empty()) {
-    j["extrinsics"] = {{"final_time_offset_s", r.states.back().lidar_time_offset},
-                       {"final_time_offset_std_s", number(r.diagnostics.lidar_time_offset_std)}};
+    j["extrinsics"] = {
+        {"final_time_offset_s", r.states.back().lidar_time_offset},
+        {"final_time_offset_std_s", json_number(r.diagnostics.lidar_time_offset_std)}};
   }
   j["inputs"] = {{"lidar_points", r.points},
                  {"lidar_points_used", r.counters.points_accepted},

@@ -7,17 +7,16 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/json_path.hpp"
+#include "harness/run_folder.hpp"
 #include "limo/sim/metrics/statistics.hpp"
 
 namespace limo::sim::harness {
 namespace {
 
 using Json = nlohmann::ordered_json;
+using common::json_number;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-Json number(double v) {
-  return std::isfinite(v) ? Json(v) : Json(nullptr);
-}
 
 std::ofstream open_text(const std::filesystem::path& path) {
   std::ofstream out(path);
@@ -74,6 +73,17 @@ limo::ConeColour colour_of(world::ConeType type) {
   return limo::ConeColour::kUnknown;
 }
 
+std::vector<limo::MappedCone> true_cones(const world::Track& track) {
+  std::vector<limo::MappedCone> out;
+  for (const world::Cone& c : track.cones) {
+    limo::MappedCone m;
+    m.xy = c.xy;
+    m.colour = colour_of(c.type);
+    out.push_back(m);
+  }
+  return out;
+}
+
 ConeMatch match_cones(const std::vector<limo::MappedCone>& estimated, const world::Track& track,
                       const metrics::Trajectory& truth, double visible_range, double match_radius) {
   ConeMatch m;
@@ -128,11 +138,12 @@ Json cones_block(const std::vector<limo::MappedCone>& estimated, const world::Tr
   for (bool v : match.visible) visible += v ? 1 : 0;
   const auto pct = [&](double q) { return err.empty() ? kNaN : metrics::percentile(err, q); };
   Json j;
-  j["pos_err_p50_m"] = number(pct(50.0));
-  j["pos_err_p95_m"] = number(pct(95.0));
-  j["recall"] = number(visible > 0 ? double(matched_visible) / double(visible) : kNaN);
+  j["pos_err_p50_m"] = json_number(pct(50.0));
+  j["pos_err_p95_m"] = json_number(pct(95.0));
+  j["recall"] = json_number(visible > 0 ? double(matched_visible) / double(visible) : kNaN);
   j["false_cones"] = false_cones;
-  j["colour_accuracy"] = number(err.empty() ? kNaN : double(right_colour) / double(err.size()));
+  j["colour_accuracy"] =
+      json_number(err.empty() ? kNaN : double(right_colour) / double(err.size()));
   j["estimated"] = estimated.size();
   j["visible"] = visible;
   j["matched"] = err.size();
@@ -173,6 +184,17 @@ void write_cones_fssim_yaml(const std::filesystem::path& path,
   out << "starting_pose_front_wing: [" << start.xy.x() << ", " << start.xy.y() << ", " << start.yaw
       << "]\n";
   if (!out) throw std::runtime_error(path.string() + ": write failed");
+}
+
+void write_map_product(const std::filesystem::path& dir,
+                       const std::vector<limo::FusedMap::Point>& fused,
+                       const std::vector<limo::MappedCone>& cones, const world::Pose2d& start) {
+  std::vector<Eigen::Vector3f> xyz;
+  xyz.reserve(fused.size());
+  for (const limo::FusedMap::Point& q : fused) xyz.push_back(q.p);
+  write_ply(dir / "map_fused.ply", xyz);
+  write_cones_eufs_csv(dir / "cones.csv", cones, start);
+  write_cones_fssim_yaml(dir / "cones.yaml", cones, start);
 }
 
 }  // namespace limo::sim::harness

@@ -22,6 +22,9 @@ std::vector<limo::FusedMap::Point> fused_in_world(const RunRecord& record);
 /// The colour a true cone type should be mapped as.
 limo::ConeColour colour_of(world::ConeType type);
 
+/// A track's cones as a cone map (their true positions and colours).
+std::vector<limo::MappedCone> true_cones(const world::Track& track);
+
 /// One estimated cone's match (index into the true cones, -1: a false cone).
 struct ConeMatch {
   std::vector<int> true_of_estimate;  ///< per estimated cone
@@ -50,5 +53,11 @@ void write_cones_eufs_csv(const std::filesystem::path& path,
                           const std::vector<limo::MappedCone>& cones, const world::Pose2d& start);
 void write_cones_fssim_yaml(const std::filesystem::path& path,
                             const std::vector<limo::MappedCone>& cones, const world::Pose2d& start);
+
+/// The map as a product in a run folder: map_fused.ply (the fused points), cones.csv and
+/// cones.yaml (both formats above), all in the frame the points and cones are given in.
+void write_map_product(const std::filesystem::path& dir,
+                       const std::vector<limo::FusedMap::Point>& fused,
+                       const std::vector<limo::MappedCone>& cones, const world::Pose2d& start);
 
 }  // namespace limo::sim::harness

@@ -162,21 +162,9 @@ RunOutcome run_scenario(const RunSetup& setup, const fs::path& out_dir,
     for (const Eigen::Vector3f& p : record.map_points) map_world.push_back(T * p);
   }
   write_ply(out_dir / "map.ply", map_world);
-  std::vector<Eigen::Vector3f> fused;
-  fused.reserve(scores.fused_world.size());
-  for (const limo::FusedMap::Point& q : scores.fused_world) fused.push_back(q.p);
-  write_ply(out_dir / "map_fused.ply", fused);
-  write_cones_eufs_csv(out_dir / "cones.csv", scores.cones, runner.track().start);
-  write_cones_fssim_yaml(out_dir / "cones.yaml", scores.cones, runner.track().start);
+  write_map_product(out_dir, scores.fused_world, scores.cones, runner.track().start);
   // The true cones beside them, in the same format (as gt.tum beside est.tum).
-  std::vector<limo::MappedCone> true_cones;
-  for (const world::Cone& c : runner.track().cones) {
-    limo::MappedCone m;
-    m.xy = c.xy;
-    m.colour = colour_of(c.type);
-    true_cones.push_back(m);
-  }
-  write_cones_eufs_csv(out_dir / "cones_gt.csv", true_cones, runner.track().start);
+  write_cones_eufs_csv(out_dir / "cones_gt.csv", true_cones(runner.track()), runner.track().start);
   write_timeseries(out_dir / "timeseries.csv", scores.timeseries, scores.time_offset_estimated,
                    scores.rss);
   write_updates(out_dir / "updates.csv", record.slices);

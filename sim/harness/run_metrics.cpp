@@ -20,11 +20,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDeg = 180.0 / M_PI;
 
-/// JSON number, or null when not finite (a figure with nothing to measure).
-Json number(double v) {
-  return std::isfinite(v) ? Json(v) : Json(nullptr);
-}
-
 Eigen::Isometry3d mount_pose(const world::Mount& mount) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(mount.rpy.z(), Eigen::Vector3d::UnitZ()) *
@@ -133,15 +128,15 @@ Json error_block(const AlignedTrajectories& tr, std::vector<std::string>& notes)
   } else {
     notes.push_back("fewer than 3 estimated poses: no trajectory metrics");
   }
-  j["seed_relative_pct"] = number(ok ? e.incremental.relative_pct : kNaN);
-  j["ate_rmse_m"] = number(ok ? e.ate.trans.rmse : kNaN);
-  j["rpe_1s_trans_m"] = number(ok ? e.rpe_time.trans.rmse : kNaN);
-  j["rpe_1s_rot_deg"] = number(ok ? e.rpe_time.rot.rmse : kNaN);
-  j["kitti_short_trans_pct"] = number(ok ? e.kitti_short.trans_pct : kNaN);
-  j["kitti_short_rot_deg_per_m"] = number(ok ? e.kitti_short.rot_deg_per_m : kNaN);
-  j["final_pos_err_m"] = number(ok ? e.final_pos_err_m : kNaN);
-  j["max_pos_err_m"] = number(ok ? e.max_pos_err_m : kNaN);
-  j["max_yaw_err_deg"] = number(ok ? e.max_yaw_err_deg : kNaN);
+  j["seed_relative_pct"] = json_number(ok ? e.incremental.relative_pct : kNaN);
+  j["ate_rmse_m"] = json_number(ok ? e.ate.trans.rmse : kNaN);
+  j["rpe_1s_trans_m"] = json_number(ok ? e.rpe_time.trans.rmse : kNaN);
+  j["rpe_1s_rot_deg"] = json_number(ok ? e.rpe_time.rot.rmse : kNaN);
+  j["kitti_short_trans_pct"] = json_number(ok ? e.kitti_short.trans_pct : kNaN);
+  j["kitti_short_rot_deg_per_m"] = json_number(ok ? e.kitti_short.rot_deg_per_m : kNaN);
+  j["final_pos_err_m"] = json_number(ok ? e.final_pos_err_m : kNaN);
+  j["max_pos_err_m"] = json_number(ok ? e.max_pos_err_m : kNaN);
+  j["max_yaw_err_deg"] = json_number(ok ? e.max_yaw_err_deg : kNaN);
   j["matched_poses"] = ok ? e.matched_poses : 0;
   return j;
 }
@@ -157,13 +152,13 @@ Json map_block(const Scenario& spec, const RunRecord& record, const sensors::Emb
   }
   Json j;
   j["points"] = record.map_points.size();
-  j["rms_to_surface_m"] = number(m::rms(d));
-  j["p95_to_surface_m"] = number(d.empty() ? kNaN : m::percentile(d, 95.0));
+  j["rms_to_surface_m"] = json_number(m::rms(d));
+  j["p95_to_surface_m"] = json_number(d.empty() ? kNaN : m::percentile(d, 95.0));
   const std::vector<double> reg = registration_errors(record, scene, spec.core.preprocess.min_range,
                                                       spec.core.preprocess.max_range);
   j["registration_samples"] = reg.size();
-  j["registration_rms_m"] = number(m::rms(reg));
-  j["registration_p95_m"] = number(reg.empty() ? kNaN : m::percentile(reg, 95.0));
+  j["registration_rms_m"] = json_number(m::rms(reg));
+  j["registration_p95_m"] = json_number(reg.empty() ? kNaN : m::percentile(reg, 95.0));
   // The fused map (the product): every k-th of its points scored, at most kFusedScored.
   constexpr std::size_t kFusedScored = 200000;
   const std::size_t stride = std::max<std::size_t>(1, fused_world.size() / kFusedScored + 1);
@@ -171,8 +166,8 @@ Json map_block(const Scenario& spec, const RunRecord& record, const sensors::Emb
   for (std::size_t i = 0; i < fused_world.size(); i += stride)
     f.push_back(scene.distance_to_surface(fused_world[i].p.cast<double>()));
   j["fused_points"] = fused_world.size();
-  j["fused_rms_to_surface_m"] = number(m::rms(f));
-  j["fused_p95_to_surface_m"] = number(f.empty() ? kNaN : m::percentile(f, 95.0));
+  j["fused_rms_to_surface_m"] = json_number(m::rms(f));
+  j["fused_p95_to_surface_m"] = json_number(f.empty() ? kNaN : m::percentile(f, 95.0));
   return j;
 }
 
@@ -183,31 +178,31 @@ Json timing_block(const RunRecord& r) {
   Json j;
   j["core_cpu_s"] = r.core_cpu_s;
   j["core_wall_s"] = r.core_wall_s;
-  j["core_realtime_factor"] = number(r.core_cpu_s > 0 ? r.sim_duration / r.core_cpu_s : kNaN);
+  j["core_realtime_factor"] = json_number(r.core_cpu_s > 0 ? r.sim_duration / r.core_cpu_s : kNaN);
   j["run_wall_s"] = r.wall_s;
-  j["run_realtime_factor"] = number(r.wall_s > 0 ? r.sim_duration / r.wall_s : kNaN);
-  j["update_ms_p50"] = number(latency.empty() ? kNaN : m::percentile(latency, 50.0));
-  j["update_ms_p99"] = number(latency.empty() ? kNaN : m::percentile(latency, 99.0));
-  j["state_rate_hz"] = number(span > 0 ? double(r.estimates.size() - 1) / span : kNaN);
+  j["run_realtime_factor"] = json_number(r.wall_s > 0 ? r.sim_duration / r.wall_s : kNaN);
+  j["update_ms_p50"] = json_number(latency.empty() ? kNaN : m::percentile(latency, 50.0));
+  j["update_ms_p99"] = json_number(latency.empty() ? kNaN : m::percentile(latency, 99.0));
+  j["state_rate_hz"] = json_number(span > 0 ? double(r.estimates.size() - 1) / span : kNaN);
   j["dropped_slices"] = r.dropped_slices;
   j["peak_rss_mb"] = r.peak_rss_mb;
-  j["rss_end_mb"] = number(r.rss.empty() ? kNaN : r.rss.back().rss_mb);
-  j["record_end_mb"] = number(r.rss.empty() ? kNaN : r.rss.back().record_mb);
+  j["rss_end_mb"] = json_number(r.rss.empty() ? kNaN : r.rss.back().rss_mb);
+  j["record_end_mb"] = json_number(r.rss.empty() ? kNaN : r.rss.back().record_mb);
   // Memory that grows with the distance after the first lap (or, off a loop, the first 100 m:
   // start-up, the map's first fill) is a leak on a long run: the process' resident set, and the
   // heap in use net of the run record's samples (the harness' scoring data, linear by design):
   // the simulator's and the core's own.
   const double from = r.lap_length_m > 0 ? r.lap_length_m : 100.0;
-  j["rss_growth_mb_per_km"] = number(rss_growth_mb_per_km(r.rss, from, false));
-  j["rss_net_growth_mb_per_km"] = number(rss_growth_mb_per_km(r.rss, from, true));
+  j["rss_growth_mb_per_km"] = json_number(rss_growth_mb_per_km(r.rss, from, false));
+  j["rss_net_growth_mb_per_km"] = json_number(rss_growth_mb_per_km(r.rss, from, true));
   // Where the core's time goes: ms per slice by pipeline stage.
   const double per_slice = r.slices.empty() ? kNaN : 1e3 / double(r.slices.size());
   Json stage;
-  stage["predict"] = number(per_slice * r.core_stage_s.predict);
-  stage["compensate"] = number(per_slice * r.core_stage_s.compensate);
-  stage["localize"] = number(per_slice * r.core_stage_s.localize);
-  stage["map"] = number(per_slice * r.core_stage_s.map);
-  stage["other"] = number(per_slice * r.core_stage_s.other);
+  stage["predict"] = json_number(per_slice * r.core_stage_s.predict);
+  stage["compensate"] = json_number(per_slice * r.core_stage_s.compensate);
+  stage["localize"] = json_number(per_slice * r.core_stage_s.localize);
+  stage["map"] = json_number(per_slice * r.core_stage_s.map);
+  stage["other"] = json_number(per_slice * r.core_stage_s.other);
   j["stage_ms_per_slice"] = stage;
   return j;
 }
@@ -345,10 +340,11 @@ Json ride_block(const RunRecord& r) {
     for (double x : v) sq += (x - mean) * (x - mean) / double(v.size() - 1);
     return std::sqrt(sq);
   };
-  return {{"road_height_std_m", number(stddev(road))},
-          {"suspension_travel_p99_m", number(travel.empty() ? kNaN : m::percentile(travel, 99.0))},
-          {"wheel_off_ground_s", off_ground},
-          {"vertical_acc_std_mps2", number(stddev(acc))}};
+  return {
+      {"road_height_std_m", json_number(stddev(road))},
+      {"suspension_travel_p99_m", json_number(travel.empty() ? kNaN : m::percentile(travel, 99.0))},
+      {"wheel_off_ground_s", off_ground},
+      {"vertical_acc_std_mps2", json_number(stddev(acc))}};
 }
 
 Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTrajectories& tr,
@@ -384,7 +380,8 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
   const TrackLimits limits = track_limits(tr, samples, track, car);
   j["track_limits"] = {
       {"lateral_err_p95_m",
-       number(limits.lateral_errors.empty() ? kNaN : m::percentile(limits.lateral_errors, 95.0))},
+       json_number(limits.lateral_errors.empty() ? kNaN
+                                                 : m::percentile(limits.lateral_errors, 95.0))},
       {"crossings_gt", limits.crossings_gt},
       {"crossings_detected", limits.crossings_detected},
       {"crossings_false", limits.crossings_false},
@@ -405,12 +402,12 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
   const double offset_est = record.final_state.lidar_time_offset;
   j["extrinsics"] = {
       {"final_rot_err_deg",
-       number(m::rotation_angle(T_true.linear().transpose() * T_est.linear()) * kDeg)},
-      {"final_trans_err_m", number((T_est.translation() - T_true.translation()).norm())},
-      {"final_time_offset_s", number(offset_est)},
+       json_number(m::rotation_angle(T_true.linear().transpose() * T_est.linear()) * kDeg)},
+      {"final_trans_err_m", json_number((T_est.translation() - T_true.translation()).norm())},
+      {"final_time_offset_s", json_number(offset_est)},
       {"final_time_offset_err_s",
-       number(std::abs(offset_est - faults.lidar_clock_offset(record.final_state.t)))},
-      {"final_time_offset_std_s", number(record.final_time_offset_std)}};
+       json_number(std::abs(offset_est - faults.lidar_clock_offset(record.final_state.t)))},
+      {"final_time_offset_std_s", json_number(record.final_time_offset_std)}};
   if (!record.ride.empty()) j["ride"] = ride_block(record);
   j["notes"] = notes;
 

@@ -98,5 +98,7 @@ std::vector<std::string> check_criteria(const std::vector<Criterion>& criteria,
 
 /// The value at a dotted path ("error.ate_rmse_m"), NaN if absent or not a number.
 using common::metric_at;
+/// v, or null when not finite (common/json_path.hpp).
+using common::json_number;
 
 }  // namespace limo::sim::harness

@@ -118,21 +118,27 @@ TEST(FusedMap, NeverHoldsMoreThanMaxVoxels) {
 }
 
 TEST(FusedMap, BatchInsertEqualsOneByOne) {
+  // The batch takes the sensor's points beside their world positions and fuses those within
+  // max_range of the sensor: every third point here lies beyond it.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-30.0, 30.0);
   std::vector<Eigen::Vector3d> pts;
-  std::vector<float> intensity;
+  std::vector<limo::Point> sensor;
   std::vector<char> use;
+  const double range = FusedMapParams{}.max_range;
   for (int k = 0; k < 50000; ++k) {
     pts.emplace_back(u(rng), u(rng), 0.1 * u(rng));
-    intensity.push_back(float(k % 256));
+    limo::Point q;
+    q.x = float(k % 3 != 0 ? 0.5 * range : 1.5 * range);
+    q.intensity = float(k % 256);
+    sensor.push_back(q);
     use.push_back(k % 3 != 0);
   }
   pts[5] = Eigen::Vector3d(std::nan(""), 0, 0);  // ignored either way
   FusedMap batch, single;
-  batch.add(pts, intensity, use);
+  batch.add(sensor, pts);
   for (std::size_t k = 0; k < pts.size(); ++k)
-    if (use[k]) single.add(pts[k], intensity[k]);
+    if (use[k]) single.add(pts[k], sensor[k].intensity);
   auto a = batch.points(), b = single.points();
   ASSERT_EQ(a.size(), b.size());
   auto order = [](const FusedMap::Point& p, const FusedMap::Point& q) {
@@ -144,7 +150,7 @@ TEST(FusedMap, BatchInsertEqualsOneByOne) {
     EXPECT_EQ(a[k].p, b[k].p);
     EXPECT_EQ(a[k].count, b[k].count);
   }
-  EXPECT_THROW(batch.add(pts, intensity, std::span<const char>(use).first(3)),
+  EXPECT_THROW(batch.add(std::span<const limo::Point>(sensor).first(3), pts),
                std::invalid_argument);
 }
 

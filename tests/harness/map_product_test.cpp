@@ -77,9 +77,7 @@ TEST(ConeScore, FiguresOfAHandBuiltConeMap) {
 
 TEST(ConeFiles, AreReadBackByTheTrackImporters) {
   const w::Track truth = w::load_track((kRepo / "scenes/tracks/fssim_FSG.yaml").string());
-  std::vector<MappedCone> cones;
-  for (const w::Cone& c : truth.cones)
-    cones.push_back(cone(c.xy.x(), c.xy.y(), h::colour_of(c.type)));
+  std::vector<MappedCone> cones = h::true_cones(truth);
   cones.push_back(cone(123.25, -45.5, ConeColour::kUnknown));
   cones.push_back(cone(-7.125, 3.0625, ConeColour::kUnknown));
   const fs::path dir =

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "limo/params.hpp"
+#include "limo/types.hpp"
 #include "limo/voxel_key.hpp"
 
 namespace limo {
@@ -38,12 +39,13 @@ class FusedMap {
 
   explicit FusedMap(const FusedMapParams& params = {});
 
-  /// Fuses one world point (m) with its intensity. Non-finite points are ignored.
+  /// Fuses one world point (m) with its intensity (no range gate: the sensor is not known).
+  /// Non-finite points are ignored.
   void add(const Eigen::Vector3d& p, float intensity);
-  /// Fuses world[i] with intensity[i] for every i where use[i] (the spans of equal length), as
-  /// add() one by one, with the table slots fetched a few points ahead.
-  void add(std::span<const Eigen::Vector3d> world, std::span<const float> intensity,
-           std::span<const char> use);
+  /// Fuses world[i], the world position of the sensor's points[i] (the spans of equal length),
+  /// with its intensity, for the points within params().max_range of the sensor: as add() one by
+  /// one, with the table slots fetched a few points ahead.
+  void add(std::span<const limo::Point> points, std::span<const Eigen::Vector3d> world);
 
   /// Every voxel with at least min_count points, in no particular order.
   std::vector<Point> points(std::uint32_t min_count = 1) const;
@@ -66,8 +68,16 @@ class FusedMap {
   static constexpr std::size_t kNoSlot = ~std::size_t(0);
   /// The slot of `key` (probing from its home slot), opened if new; kNoSlot when full.
   std::size_t find_or_open(std::uint64_t key, std::size_t home);
-  /// Adds point p (finite, in the voxel of `key`) to cell c.
-  void accumulate(Cell& c, const Eigen::Vector3d& p, std::uint64_t key, float intensity);
+  /// A point ready for its cell: its voxel's key, its offset from the voxel's lower corner.
+  struct Keyed {
+    std::uint64_t key;
+    std::size_t home;  // the key's first slot
+    float dx, dy, dz, intensity;
+  };
+  /// The key, home slot and offset of world point p (finite); false beyond the key's range.
+  bool keyed(const Eigen::Vector3d& p, float intensity, Keyed& out) const;
+  /// Adds the keyed point to cell c.
+  void accumulate(Cell& c, const Keyed& q);
 
   FusedMapParams params_;
   std::vector<Cell> table_;  // open addressing, linear probing, size a power of two
