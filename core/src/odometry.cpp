@@ -27,7 +27,8 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
       accumulator_(params.accumulator),
       localizer_(params.localizer, params.imu),
       mapper_(params.mapper),
-      fused_(params.fused_map) {
+      fused_(params.fused_map),
+      dynamic_(params.dynamic, sensors.lidar_sweep_period) {
   if (!(sensors.lidar_sweep_period > 0.0) || !std::isfinite(sensors.lidar_sweep_period))
     throw std::invalid_argument("limo::SensorSetup: lidar_sweep_period must be > 0 s");
   if (!sensors.p_imu_lidar.allFinite() || !sensors.rotvec_imu_lidar.allFinite())
@@ -191,12 +192,18 @@ std::vector<State> Odometry::step() {
     lap(stage.compensate);
     LocalizerResult result;
     if (!mapper_.empty() && !deskewed.points.empty()) {
-      result = localizer_.update(deskewed.points, mapper_, deskewed.velocities);
+      if (dynamic_.active()) {  // the mask: points in cells of recent dynamic points go
+        const Compensator::Deskewed kept = unmasked(deskewed, states.back());
+        result = localizer_.update(kept.points, mapper_, kept.velocities);
+      } else {
+        result = localizer_.update(deskewed.points, mapper_, deskewed.velocities);
+      }
     }
     lap(stage.localize);
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
     corrected.corrected = result.updated;
+    if (params_.dynamic.mode == DynamicParams::Mode::kDetect) observe_slice(corrected);
     const std::vector<State> slice_states =
         spread_correction(propagated, corrected, slice->t_begin);
     for (const State& x : slice_states) accumulator_.add(x);
@@ -290,6 +297,10 @@ Compensator::Deskewed Odometry::compensate(const Slice& slice, std::span<const S
   } else {
     all.points = compensator_.deskew(points, states, imu, slice.t_end);
   }
+  if (params_.dynamic.mode == DynamicParams::Mode::kDetect) {
+    slice_raw_ = points;
+    slice_deskewed_ = all.points;
+  }
   Compensator::Deskewed kept;
   const std::vector<std::size_t> keep = downsample(all.points);
   kept.points.reserve(keep.size());
@@ -299,6 +310,30 @@ Compensator::Deskewed Odometry::compensate(const Slice& slice, std::span<const S
     for (const std::size_t i : keep) kept.velocities.push_back(all.velocities[i]);
   }
   return kept;
+}
+
+Compensator::Deskewed Odometry::unmasked(const Compensator::Deskewed& slice,
+                                         const State& predicted) {
+  const Eigen::Isometry3d T = predicted.T_world_imu() * predicted.T_imu_lidar();
+  Compensator::Deskewed kept;
+  kept.points.reserve(slice.points.size());
+  for (std::size_t i = 0; i < slice.points.size(); ++i) {
+    if (dynamic_.masked(T * slice.points[i], predicted.t)) continue;
+    kept.points.push_back(slice.points[i]);
+    if (!slice.velocities.empty()) kept.velocities.push_back(slice.velocities[i]);
+  }
+  dynamic_.count_masked(slice.points.size() - kept.points.size());
+  return kept;
+}
+
+void Odometry::observe_slice(const State& corrected) {
+  const Eigen::Isometry3d T = corrected.T_world_imu() * corrected.T_imu_lidar();
+  std::vector<Eigen::Vector3d> world;
+  world.reserve(slice_deskewed_.size());
+  for (const Eigen::Vector3d& p : slice_deskewed_) world.push_back(T * p);
+  dynamic_.observe(slice_raw_, world, T, corrected.t);
+  slice_raw_.clear();
+  slice_deskewed_.clear();
 }
 
 std::vector<Point> Odometry::take_points(double& stamp_cursor, double t) const {
@@ -401,7 +436,23 @@ void Odometry::map_interval(double t1, double t2) {
     const bool in_doubtful = doubtful != unmappable_.end() && doubtful->first < p.t;
     if (!in_doubtful) keep.push_back(p);
   }
-  const std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
+  std::vector<Eigen::Vector3d> world = compensator_.to_world(keep, states, imu);
+  // Processing before mapping (seed §5.1.2): the dynamic points stay out of both maps.
+  const std::vector<bool> dynamic = dynamic_.classify(keep, world);
+  if (dynamic_.active()) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      if (dynamic[i]) continue;
+      keep[n] = keep[i];
+      world[n] = world[i];
+      ++n;
+    }
+    keep.resize(n);
+    world.resize(n);
+  }
+  diagnostics_.points_mapped += keep.size();
+  for (const Point& p : keep) diagnostics_.points_mapped_labelled += p.label == kLabelMoving;
+  diagnostics_.dynamic = dynamic_.counters();
   mapper_.add(world, states.back().p_world_imu);
   if (params_.fused_map.enabled) fused_.add(keep, world);  // the map as a product
 }

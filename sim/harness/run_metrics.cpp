@@ -141,6 +141,10 @@ Json error_block(const AlignedTrajectories& tr, std::vector<std::string>& notes)
   return j;
 }
 
+/// m, a map point farther than this from every static surface is a ghost: 10 times the HDL-32E's
+/// range noise (2 cm), beyond any registration error of a passing run.
+constexpr double kGhostDistance = 0.2;
+
 Json map_block(const Scenario& spec, const RunRecord& record, const sensors::EmbreeScene& scene,
                const std::vector<limo::FusedMap::Point>& fused_world) {
   std::vector<double> d;
@@ -154,6 +158,12 @@ Json map_block(const Scenario& spec, const RunRecord& record, const sensors::Emb
   j["points"] = record.map_points.size();
   j["rms_to_surface_m"] = json_number(m::rms(d));
   j["p95_to_surface_m"] = json_number(d.empty() ? kNaN : m::percentile(d, 95.0));
+  // Ghosts: map points no static surface explains (moving objects mapped, gross misregistration).
+  const auto ghosts = [](const std::vector<double>& dist) {
+    return std::size_t(
+        std::count_if(dist.begin(), dist.end(), [](double x) { return x > kGhostDistance; }));
+  };
+  j["ghost_points"] = ghosts(d);
   const std::vector<double> reg = registration_errors(record, scene, spec.core.preprocess.min_range,
                                                       spec.core.preprocess.max_range);
   j["registration_samples"] = reg.size();
@@ -168,6 +178,30 @@ Json map_block(const Scenario& spec, const RunRecord& record, const sensors::Emb
   j["fused_points"] = fused_world.size();
   j["fused_rms_to_surface_m"] = json_number(m::rms(f));
   j["fused_p95_to_surface_m"] = json_number(f.empty() ? kNaN : m::percentile(f, 95.0));
+  j["fused_ghost_points"] = ghosts(f) * stride;  // scored every stride-th: scaled back
+  return j;
+}
+
+/// The moving actors and the dynamic-point filter: what reached the map, by the labels.
+Json dynamic_block(const Scenario& spec, const RunRecord& r) {
+  const limo::DynamicCounters& c = r.dynamic;
+  const auto ratio = [](double a, double b) { return b > 0 ? a / b : kNaN; };
+  Json j;
+  using Mode = limo::DynamicParams::Mode;
+  const Mode mode = spec.core.dynamic.mode;
+  j["mode"] = mode == Mode::kOff ? "off" : (mode == Mode::kDetect ? "detect" : "oracle");
+  j["moving_returns"] = r.moving_returns;
+  j["moving_offered"] = c.labelled;
+  j["moving_mapped"] = r.points_mapped_moving;
+  j["moving_mapped_fraction"] =
+      json_number(ratio(double(r.points_mapped_moving), double(c.labelled)));
+  j["judged_dynamic"] = c.dynamic;
+  j["judged_next_to_mask"] = c.near_masked;
+  j["detector_recall"] = json_number(ratio(double(c.labelled_dynamic), double(c.labelled)));
+  j["detector_precision"] = json_number(ratio(double(c.labelled_dynamic), double(c.dynamic)));
+  j["static_removed_fraction"] =
+      json_number(ratio(double(c.dynamic - c.labelled_dynamic), double(c.tested - c.labelled)));
+  j["masked_points"] = c.masked;
   return j;
 }
 
@@ -408,6 +442,7 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
       {"final_time_offset_err_s",
        json_number(std::abs(offset_est - faults.lidar_clock_offset(record.final_state.t)))},
       {"final_time_offset_std_s", json_number(record.final_time_offset_std)}};
+  j["dynamic"] = dynamic_block(spec, record);
   if (!record.ride.empty()) j["ride"] = ride_block(record);
   j["notes"] = notes;
 

@@ -85,6 +85,10 @@ struct RunRecord {
   static constexpr std::size_t kMaxImuRecorded = std::size_t(1) << 18;
   limo::State final_state;             ///< the core's last state
   double final_time_offset_std = 0.0;  ///< s, std of its LiDAR-IMU time offset
+  /// The core's dynamic-point filter at the end, and the points it offered its Mapper (all, and
+  /// those off a moving actor by the simulator's labels).
+  limo::DynamicCounters dynamic;
+  std::uint64_t points_mapped = 0, points_mapped_moving = 0;
   Eigen::Isometry3d T_imu_lidar_true = Eigen::Isometry3d::Identity();  ///< the true mount
 
   // Ground-truth extremes, every physics step.
@@ -97,6 +101,7 @@ struct RunRecord {
   std::uint64_t lidar_points = 0;       ///< produced by the LiDAR
   std::uint64_t lidar_points_fed = 0;   ///< passed the faults and fed to the core
   std::uint64_t lidar_points_used = 0;  ///< accepted by the core
+  std::uint64_t moving_returns = 0;     ///< fed to the core, off a moving actor (Point::label)
   std::uint64_t imu_samples = 0;        ///< fed to the core
   double lidar_lost_s = 0.0;            ///< s, time with LiDAR output but nothing reaching the core
   double imu_lost_s = 0.0;              ///< s, time without IMU samples beyond the nominal period

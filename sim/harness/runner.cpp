@@ -76,6 +76,11 @@ Runner::Runner(const RunSetup& setup, RunnerOptions options)
   scene_ = std::make_unique<sensors::EmbreeScene>(world_->model(), scene_config);
   lidar_ = std::make_unique<sensors::SpinningLidar>(*scene_, scenario_.sensors.lidar,
                                                     scenario_.sensors.lidar_sim);
+  // The moving actors (mocap bodies): the rays meet them at their scripted pose per ray.
+  if (world_->actors().size() > 0) {
+    moving_ = std::make_unique<sensors::MovingBodies>(world_->model());
+    lidar_->set_moving_bodies(moving_.get());
+  }
   imu_ = std::make_unique<sensors::ImuModel>(scenario_.sensors.imu);
   faults_ = std::make_unique<sensors::FaultInjector>(scenario_.faults);
   rec_.T_imu_lidar_true = world_->T_imu_lidar();
@@ -172,6 +177,15 @@ void Runner::drive() {
 void Runner::sense_lidar(const world::GroundTruthSample& before,
                          const world::GroundTruthSample& now) {
   points_.clear();
+  if (moving_) {
+    actor_poses_a_.clear();
+    actor_poses_b_.clear();
+    for (std::size_t i = 0; i < world_->actors().size(); ++i) {
+      actor_poses_a_.push_back(world_->actors().pose(i, before.t));
+      actor_poses_b_.push_back(world_->actors().pose(i, now.t));
+    }
+    moving_->set_motion(actor_poses_a_, before.t, actor_poses_b_, now.t);
+  }
   lidar_->scan(before.T_world_lidar, before.t, now.T_world_lidar, now.t, points_);
   const std::size_t produced = points_.size();
   rec_.lidar_points += produced;
@@ -179,6 +193,9 @@ void Runner::sense_lidar(const world::GroundTruthSample& before,
   // Faults between the sensor and the core: loss windows, sectors, downsampling, offsets.
   faults_->filter_lidar(points_);
   rec_.lidar_points_fed += points_.size();
+  if (moving_) {
+    for (const limo::Point& p : points_) rec_.moving_returns += p.label == limo::kLabelMoving;
+  }
   if (produced > 0 && points_.empty()) rec_.lidar_lost_s += now.t - before.t;
 }
 
@@ -187,6 +204,7 @@ void Runner::sample_returns(const world::GroundTruthSample& before,
   constexpr std::size_t kMaxReturns = 400000;
   const double span = now.t - before.t;
   for (const limo::Point& p : points_) {
+    if (p.label == limo::kLabelMoving) continue;  // the static scene scores the map
     if (returns_seen_++ % return_every_ != 0) continue;
     // The ray again, from the true pose at the firing time, without the range noise.
     const double u = span > 0.0 ? (p.t - before.t) / span : 1.0;
@@ -343,6 +361,9 @@ void Runner::finish() {
   rec_.final_time_offset_std = core_->diagnostics().lidar_time_offset_std;
   rec_.map_points = core_->map().points();
   rec_.fused_points = core_->fused_map().points();
+  rec_.dynamic = core_->diagnostics().dynamic;
+  rec_.points_mapped = core_->diagnostics().points_mapped;
+  rec_.points_mapped_moving = core_->diagnostics().points_mapped_labelled;
   const limo::InputCounters& c = core_->counters();
   const limo::OdometryDiagnostics& d = core_->diagnostics();
   std::ostringstream os;

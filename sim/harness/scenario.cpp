@@ -39,6 +39,14 @@ constexpr auto enum_names(MapBackend) {
   }};
 }
 
+constexpr auto enum_names(DynamicParams::Mode) {
+  return std::array<std::pair<DynamicParams::Mode, std::string_view>, 3>{{
+      {DynamicParams::Mode::kOff, "off"},
+      {DynamicParams::Mode::kDetect, "detect"},
+      {DynamicParams::Mode::kOracle, "oracle"},
+  }};
+}
+
 void describe(Binder& b, AccumulatorParams& s) {
   b.field("horizon", s.horizon, Range::above(0), "s, data kept before release");
 }
@@ -148,6 +156,18 @@ void describe(Binder& b, ConeMapParams& s) {
   b.field("small", s.small);
   b.field("big", s.big);
 }
+void describe(Binder& b, DynamicParams& s) {
+  b.field("mode", s.mode,
+          "off (map every point), detect (free-space test) or oracle (the simulator's labels)");
+  b.field("azimuth_bins", s.azimuth_bins, Range{90, 36000}, "detector cells per ring and turn");
+  b.field("lag_rotations", s.lag_rotations, Range{2, 50}, "rotations back of the slow-mover test");
+  b.field("margin", s.margin, Range::at_least(0), "m, a beam must pass a point by this much");
+  b.field("margin_per_m", s.margin_per_m, Range{0, 0.99}, "m per m of the beam's range, added");
+  b.field("max_range", s.max_range, Range::above(0), "m, farther points are not tested");
+  b.field("cell", s.cell, Range::above(0), "m, mask cell edge (one verdict per cell)");
+  b.field("mask_seconds", s.mask_seconds, Range::at_least(0),
+          "s, a cell stays out of localization after its last dynamic point");
+}
 void describe(Binder& b, OdometryParams& s) {
   // The schedule is stored as pairs in the core; YAML shows [[until_s, dt_s], ...].
   std::vector<std::array<double, 2>> schedule;
@@ -188,6 +208,7 @@ void describe(Binder& b, Params& s) {
   b.field("odometry", s.odometry);
   b.field("fused_map", s.fused_map);
   b.field("cone_map", s.cone_map);
+  b.field("dynamic", s.dynamic);
 }
 }  // namespace limo
 
@@ -200,6 +221,20 @@ constexpr auto enum_names(Manoeuvre::Trigger) {
       {Manoeuvre::Trigger::kTime, "time"},
       {Manoeuvre::Trigger::kDistance, "distance"},
   }};
+}
+constexpr auto enum_names(ActorKind) {
+  return std::array<std::pair<ActorKind, std::string_view>, 2>{{
+      {ActorKind::kCar, "car"},
+      {ActorKind::kMarshal, "marshal"},
+  }};
+}
+void describe(Binder& b, ActorSpec& s) {
+  b.field("kind", s.kind, "car (drives along the centreline) or marshal (walks back and forth)");
+  b.field("s", s.s, Range{}, "m, centreline arc length of the start (negative: before the line)");
+  b.field("lateral", s.lateral, Range{}, "m, to the left of the centreline (negative: right)");
+  b.field("speed", s.speed, Range{0, 99}, "m/s");
+  b.field("span", s.span, Range::above(0), "m, marshal: length of the walk along the track");
+  b.field("start_time", s.start_time, Range::at_least(0), "s of simulated time the motion starts");
 }
 constexpr auto enum_names(Manoeuvre::Kind) {
   return std::array<std::pair<Manoeuvre::Kind, std::string_view>, 6>{{
@@ -566,6 +601,18 @@ const std::string_view kMetrics[] = {
     "map.fused_points",
     "map.fused_rms_to_surface_m",
     "map.fused_p95_to_surface_m",
+    "map.ghost_points",
+    "map.fused_ghost_points",
+    "dynamic.moving_returns",
+    "dynamic.moving_offered",
+    "dynamic.moving_mapped",
+    "dynamic.moving_mapped_fraction",
+    "dynamic.judged_dynamic",
+    "dynamic.judged_next_to_mask",
+    "dynamic.detector_recall",
+    "dynamic.detector_precision",
+    "dynamic.static_removed_fraction",
+    "dynamic.masked_points",
     "cones.pos_err_p50_m",
     "cones.pos_err_p95_m",
     "cones.recall",
@@ -719,6 +766,7 @@ void describe(Binder& b, Scenario& s) {
   b.field("car", s.world.car);
   b.field("driver", s.driver);
   b.field("manoeuvres", s.manoeuvres);
+  b.field("actors", s.world.scene.actors);
   b.field("sensors", s.sensors);
   b.field("faults", s.faults);
   b.field("extrinsic_error", s.extrinsic_error);

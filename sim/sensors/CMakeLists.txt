@@ -3,6 +3,7 @@ add_library(limo_sensors
   src/lidar_model.cpp
   src/embree_scene.cpp
   src/spinning_lidar.cpp
+  src/moving_bodies.cpp
   src/imu_model.cpp
   src/fault_injector.cpp
   src/kitti_export.cpp)

@@ -1,5 +1,6 @@
 # limo_world: the MuJoCo world (car, tire model, cone tracks, driver).
 add_library(limo_world
+  src/actors.cpp
   src/car_params.cpp
   src/driver.cpp
   src/mujoco_util.cpp

@@ -5,3 +5,4 @@ limo_add_gtest(sensors_spinning_lidar_test SOURCES spinning_lidar_test.cpp LIBS 
 limo_add_gtest(sensors_imu_model_test SOURCES imu_model_test.cpp LIBS ${SENSOR_TEST_LIBS})
 limo_add_gtest(sensors_fault_injector_test SOURCES fault_injector_test.cpp LIBS ${SENSOR_TEST_LIBS})
 limo_add_gtest(sensors_kitti_export_test SOURCES kitti_export_test.cpp LIBS ${SENSOR_TEST_LIBS})
+limo_add_gtest(sensors_moving_bodies_test SOURCES moving_bodies_test.cpp LIBS ${SENSOR_TEST_LIBS})

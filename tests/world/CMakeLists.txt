@@ -5,3 +5,4 @@ limo_add_gtest(world_runs_test SOURCES runs_test.cpp LIBS limo_world TIMEOUT 600
 limo_add_gtest(world_road_test SOURCES road_test.cpp LIBS limo_world TIMEOUT 300)
 limo_add_gtest(world_quarter_car_test SOURCES quarter_car_test.cpp LIBS limo_world TIMEOUT 300)
 limo_add_gtest(world_ride_test SOURCES ride_test.cpp LIBS limo_world TIMEOUT 300)
+limo_add_gtest(world_actors_test SOURCES actors_test.cpp LIBS limo_world)

@@ -15,6 +15,7 @@
 
 #include "limo/accumulator.hpp"
 #include "limo/compensator.hpp"
+#include "limo/dynamic_filter.hpp"
 #include "limo/fused_map.hpp"
 #include "limo/localizer.hpp"
 #include "limo/mapper.hpp"
@@ -72,6 +73,10 @@ struct OdometryDiagnostics {
   /// prior unless LocalizerParams::estimate_time_offset), and its standard deviation
   double lidar_time_offset = 0.0;
   double lidar_time_offset_std = 0.0;
+  /// The dynamic-point filter's counts (dynamic.mode; the label counts also with it off).
+  DynamicCounters dynamic;
+  std::uint64_t points_mapped = 0;           ///< points offered to the Mapper
+  std::uint64_t points_mapped_labelled = 0;  ///< of those, Point::label = kLabelMoving
 };
 
 class Odometry {
@@ -95,6 +100,8 @@ class Odometry {
   /// The map as a product (fused_map.hpp): the mapped points within fused_map.max_range of
   /// the sensor, fused per voxel; empty with fused_map.enabled false.
   const FusedMap& fused_map() const { return fused_; }
+  /// The dynamic-point filter (dynamic.mode): its mask and counts.
+  const DynamicFilter& dynamic_filter() const { return dynamic_; }
   const InputCounters& counters() const { return counters_; }
   const OdometryDiagnostics& diagnostics() const { return diagnostics_; }
   bool initialized() const { return initialized_; }
@@ -125,6 +132,10 @@ class Odometry {
                                    std::span<const ImuSample> imu);
   /// Indices of the points the slice's voxel filter and point cap keep, in order.
   std::vector<std::size_t> downsample(const std::vector<Eigen::Vector3d>& points) const;
+  /// The slice's points outside the dynamic filter's masked cells (at the predicted pose).
+  Compensator::Deskewed unmasked(const Compensator::Deskewed& slice, const State& predicted);
+  /// The localized slice's points into the dynamic filter's view (dynamic.mode = detect).
+  void observe_slice(const State& corrected);
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
   bool trusted(const LocalizerResult& result, double t_slice_end) const;
@@ -141,6 +152,7 @@ class Odometry {
   Localizer localizer_;
   Mapper mapper_;
   FusedMap fused_;
+  DynamicFilter dynamic_;
   InputCounters counters_;
   OdometryDiagnostics diagnostics_;
   std::function<void(const std::string&)> logger_;
@@ -162,6 +174,10 @@ class Odometry {
   double stamp_localized_ = 0.0;
   double stamp_mapped_ = 0.0;
   std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map, in order
+  // The slice's points as taken and deskewed (all of them, before the voxel filter), for the
+  // dynamic filter's view once the slice is localized (dynamic.mode = detect).
+  std::vector<Point> slice_raw_;
+  std::vector<Eigen::Vector3d> slice_deskewed_;
 };
 
 }  // namespace limo

@@ -186,6 +186,27 @@ struct ConeMapParams {
   ConeShape big{0.505, 0.03, 0.117, 0.03};
 };
 
+/// The dynamic-point filter (dynamic_filter.hpp): moving objects kept out of the map and
+/// their cells masked for localization (seed §5.1.2).
+struct DynamicParams {
+  enum class Mode {
+    kOff,     ///< every point is mapped (the thesis' racing configuration)
+    kDetect,  ///< the free-space detector decides
+    kOracle,  ///< Point::label decides (simulation only)
+  };
+  Mode mode = Mode::kOff;
+  int azimuth_bins = 1800;  ///< cells per ring and revolution (>= 90): 0.2 deg
+  /// rotations back of the second past reference (>= 2): a marshal walking at 1.4 m/s moves 14 cm
+  /// in one rotation, less than its own width, so the rotation before sees it where it stands
+  /// now; five rotations back (0.5 s at 10 Hz) it stood 0.7 m away
+  int lag_rotations = 5;
+  double margin = 0.3;         ///< m, a reference beam must pass the point by more than this...
+  double margin_per_m = 0.02;  ///< ...plus this per m of the beam's range (range noise, pose error)
+  double max_range = 40.0;     ///< m, points farther from the sensor are not tested (mapped)
+  double cell = 0.25;          ///< m, edge of a mask cell (> 0): a cell's points share a verdict
+  double mask_seconds = 0.5;   ///< s, a cell stays masked this long after its last dynamic point
+};
+
 /// Preprocessing: which points of the stream the core uses, and how many per slice.
 struct PreprocessParams {
   double min_range = 1.0;    ///< m, closer points (the car itself) are never used; >= 0
@@ -239,6 +260,7 @@ struct Params {
   OdometryParams odometry;
   FusedMapParams fused_map;
   ConeMapParams cone_map;
+  DynamicParams dynamic;
 };
 
 }  // namespace limo

@@ -10,6 +10,8 @@
 namespace limo {
 
 /// One LiDAR return, in the LiDAR frame, with its own firing time.
+inline constexpr std::uint8_t kLabelMoving = 1;  ///< Point::label of a return off a moving body
+
 struct Point {
   float x = 0.f;           ///< m, LiDAR frame
   float y = 0.f;           ///< m, LiDAR frame
@@ -17,6 +19,9 @@ struct Point {
   float intensity = 0.f;   ///< sensor units (0..255 for the simulated sensors)
   double t = 0.0;          ///< s, absolute firing time
   std::uint16_t ring = 0;  ///< laser index (0 = lowest beam)
+  /// Ground truth from a simulator, kLabelMoving: the return hit a moving body. Read only by
+  /// DynamicParams::Mode::kOracle (the detector's reference); sensors leave it 0.
+  std::uint8_t label = 0;
 
   Eigen::Vector3d xyz() const { return {double(x), double(y), double(z)}; }
 };

@@ -565,7 +565,8 @@ EmbreeScene::EmbreeScene(const mjModel* m, const EmbreeSceneConfig& config)
   // Geometry vectors must not reallocate once Embree holds pointers into them.
   impl_->geometries.reserve(std::size_t(m->ngeom));
   for (int gi = 0; gi < m->ngeom; ++gi) {
-    if (m->body_weldid[m->geom_bodyid[gi]] != 0) continue;  // moves with a joint
+    if (m->body_weldid[m->geom_bodyid[gi]] != 0) continue;   // moves with a joint
+    if (m->body_mocapid[m->geom_bodyid[gi]] >= 0) continue;  // moved by script (MovingBodies)
     if (std::find(config.excluded_groups.begin(), config.excluded_groups.end(),
                   m->geom_group[gi]) != config.excluded_groups.end())
       continue;

@@ -13,6 +13,7 @@
 #include <xmmintrin.h>
 #endif
 
+#include "limo/sim/sensors/moving_bodies.hpp"
 #include "limo/sim/sensors/random.hpp"
 
 namespace limo::sim::sensors {
@@ -62,6 +63,28 @@ void set_packet_lane(RTCRayHit16& packet, int* valid, std::size_t i, const Eigen
 
 // Stream offsets of the effects' own draws (the per-column noise streams are 0..2^62).
 constexpr std::uint64_t kPhaseJitterStream = 0x4A49545445520000ull;  // "JITTER"
+
+// The moving bodies in front of each active lane's static hit (or where it missed): such a lane
+// then holds the moving hit, as geomID `first_moving` + the moving surface's index.
+template <class TimeOf>
+void hit_moving(const MovingBodies* moving, unsigned first_moving, RTCRayHit16& packet,
+                std::size_t used, TimeOf&& time_of) {
+  if (moving == nullptr || moving->bodies() == 0) return;
+  for (std::size_t i = 0; i < used; ++i) {
+    const Eigen::Vector3d o(packet.ray.org_x[i], packet.ray.org_y[i], packet.ray.org_z[i]);
+    const Eigen::Vector3d d(packet.ray.dir_x[i], packet.ray.dir_y[i], packet.ray.dir_z[i]);
+    const double norm = d.norm();
+    const double t_far = packet.ray.tfar[i];  // the static hit's, or the ray's length on a miss
+    const std::optional<MovingBodies::Hit> h =
+        moving->intersect(o, d / norm, time_of(i), double(t_far) * norm);
+    if (!h) continue;
+    packet.ray.tfar[i] = float(h->range / norm);
+    packet.hit.Ng_x[i] = float(h->normal.x());
+    packet.hit.Ng_y[i] = float(h->normal.y());
+    packet.hit.Ng_z[i] = float(h->normal.z());
+    packet.hit.geomID[i] = first_moving + unsigned(h->surface);
+  }
+}
 
 }  // namespace
 
@@ -374,7 +397,7 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   double T_time = std::numeric_limits<double>::quiet_NaN();
   auto* rtc_scene = static_cast<RTCScene>(scene_.rtc_scene());
-  const auto& surfaces = scene_.surfaces();
+  const unsigned first_moving = unsigned(scene_.surfaces().size());
   std::uint64_t rays = 0;
 
   auto set_lane = [&](int i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, bool active) {
@@ -407,6 +430,8 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
     for (int i = used; i < kPacket; ++i)
       set_lane(i, Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), false);
     rtcIntersect16(valid, rtc_scene, &context, &packet);
+    hit_moving(moving_, first_moving, packet, std::size_t(used),
+               [&](std::size_t i) { return lane_t[i]; });
     rays += unsigned(used);
 
     for (int i = 0; i < used; ++i) {
@@ -429,7 +454,7 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       const double cos_incidence = std::abs(n.dot(d_w)) / std::max(n.norm() * d_w.norm(), 1e-12);
       const double r_ratio = config_.intensity_range_ref / range;
       const double falloff = std::min(1.0, r_ratio * r_ratio);
-      const SurfaceInfo& surface = surfaces[packet.hit.geomID[i]];
+      const SurfaceInfo& surface = surface_info(packet.hit.geomID[i]);
       const double intensity =
           std::clamp(255.0 * surface.reflectivity_at(packet.ray.org_z[i] + range * d_w.z()) *
                          cos_incidence * falloff,
@@ -444,10 +469,12 @@ void SpinningLidar::cast_column(std::int64_t g, const Motion& motion, std::vecto
       p.intensity = float(intensity);
       p.t = lane_t[i];
       p.ring = beam.ring;
+      const bool moving = packet.hit.geomID[i] >= first_moving;
+      if (moving) p.label = limo::kLabelMoving;
       out.push_back(p);
       if (tags)
-        tags->push_back(
-            {sweep, std::uint32_t(column), float(lane_t[i] - t_sweep), packet.hit.geomID[i]});
+        tags->push_back({sweep, std::uint32_t(column), float(lane_t[i] - t_sweep),
+                         packet.hit.geomID[i], false, moving});
     }
   }
   rays_cast_.fetch_add(rays, std::memory_order_relaxed);
@@ -494,6 +521,8 @@ void SpinningLidar::cast_centres(std::int64_t g, const Motion& motion, CentreTab
       set_packet_lane(packet, valid, i, o, d, active, float(model_.max_range));
     }
     rtcIntersect16(valid, rtc_scene, &context, &packet);
+    hit_moving(moving_, unsigned(scene_.surfaces().size()), packet, used,
+               [&](std::size_t i) { return t_column + firing_order_[first + i].firing_offset; });
     for (std::size_t i = 0; i < used; ++i) {
       CentreHit& c = table.hits[std::size_t(g - table.g0) * B + std::size_t(lane_ring[i])];
       if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
@@ -625,6 +654,8 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       set_packet_lane(packet, valid, i, o, d, active, float(model_.max_range));
     }
     rtcIntersect16(valid, rtc_scene, &context, &packet);
+    hit_moving(moving_, unsigned(scene_.surfaces().size()), packet, used,
+               [&](std::size_t i) { return fired[cast[first + i] / K].t; });
     for (std::size_t i = 0; i < used; ++i) {
       if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
       const std::size_t r = cast[first + i];
@@ -665,7 +696,6 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
     }
   }
 
-  const auto& surfaces = scene_.surfaces();
   const double share = 1.0 / double(K);
   const double p_min =
       (fx.detection_threshold && model_.detection_range > 0)
@@ -685,7 +715,7 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
       if (hit_range[r] < 0) continue;
       const double range = hit_range[r];
       const double rc =
-          double(surfaces[hit_geom[r]].reflectivity_at(hit_z[r])) * double(hit_cos[r]);
+          double(surface_info(hit_geom[r]).reflectivity_at(hit_z[r])) * double(hit_cos[r]);
       parts.push_back({range, share * rc / std::max(range * range, 1e-6), rc, hit_geom[r]});
       range_lo = std::min(range_lo, range);
       range_hi = std::max(range_hi, range);
@@ -766,11 +796,18 @@ void SpinningLidar::cast_column_effects(std::int64_t g, const Motion& motion,
     p.intensity = float(intensity);
     p.t = fired[f].t;
     p.ring = beam.ring;
+    const bool moving = best_geom >= unsigned(scene_.surfaces().size());
+    if (moving) p.label = limo::kLabelMoving;
     out.push_back(p);
     if (tags)
-      tags->push_back(
-          {sweep, std::uint32_t(column), float(fired[f].t - t_sweep), best_geom, best_mixed});
+      tags->push_back({sweep, std::uint32_t(column), float(fired[f].t - t_sweep), best_geom,
+                       best_mixed, moving});
   }
+}
+
+const SurfaceInfo& SpinningLidar::surface_info(unsigned id) const {
+  const auto& fixed = scene_.surfaces();
+  return id < fixed.size() ? fixed[id] : moving_->surfaces()[id - fixed.size()];
 }
 
 }  // namespace limo::sim::sensors

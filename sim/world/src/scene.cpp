@@ -356,6 +356,33 @@ void cone_mesh(bool big, std::vector<Eigen::Vector3f>& v, std::vector<Eigen::Vec
   }
 }
 
+// Moving actors as mocap bodies at their t = 0 pose (World moves them every step).
+static void write_actors(std::ostream& os, const Track& track, const SceneOptions& o,
+                         const Road* road) {
+  if (o.actors.empty()) return;
+  const ActorPaths paths(o.actors, track, road);
+  static constexpr const char* kType[] = {"box", "cylinder", "capsule", "sphere"};
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const Eigen::Isometry3d T = paths.pose(i, 0.0);
+    const Eigen::Vector3d p = T.translation();
+    os << "    <body name=\"" << actor_body_name(o.actors[i], i) << "\" mocap=\"true\" pos=\""
+       << vec({p.x(), p.y(), p.z()}) << "\" quat=\"" << quat_attr(Eigen::Quaterniond(T.linear()))
+       << "\">\n"
+       << "      <inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"1 1 1\"/>\n";  // no dynamics
+    const std::vector<ActorGeom> geoms = actor_geoms(o.actors[i].kind);
+    for (std::size_t k = 0; k < geoms.size(); ++k) {
+      const ActorGeom& g = geoms[k];
+      os << "      <geom name=\"" << actor_body_name(o.actors[i], i) << "_" << k << "_"
+         << g.material << "\" type=\"" << kType[int(g.type)] << "\" group=\"" << kGroupActors
+         << "\" contype=\"0\" conaffinity=\"0\" size=\""
+         << vec({g.size.x(), g.size.y(), g.size.z()}) << "\" pos=\""
+         << vec({g.pos.x(), g.pos.y(), g.pos.z()}) << "\" quat=\"" << quat_attr(g.quat)
+         << "\" rgba=\"" << actor_rgba(g.material) << "\"/>\n";
+    }
+    os << "    </body>\n";
+  }
+}
+
 std::string build_world_mjcf(const Track& track, const CarParams& car, const SceneOptions& o,
                              const Road* road) {
   if (o.road.modelled() && road == nullptr) {
@@ -440,6 +467,7 @@ std::string build_world_mjcf(const Track& track, const CarParams& car, const Sce
   }
   std::vector<std::string> obstacles;
   write_surroundings(os, track, o.surroundings, obstacles);
+  write_actors(os, track, o, road);
   // On a road the car starts with its wheel centres one rolling radius above the road.
   double z0 = -0.002;
   if (road != nullptr) {

@@ -18,7 +18,7 @@ struct RenderOptions {
   int extra_geoms = 2000;  ///< room in the mjvScene beyond the model's own geoms [-]
   int samples = 4;         ///< multisampling of the off-screen buffer [-]
   bool shadows = false;    ///< shadows double the frame time (~65 -> ~130 ms at 1280x720)
-  bool show_group[6] = {true, true, true, false, false, false};  ///< visible geom groups
+  bool show_group[6] = {true, true, true, true, false, false};  ///< visible geom groups (3: actors)
 };
 
 class OffscreenRenderer {

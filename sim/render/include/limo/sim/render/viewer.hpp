@@ -43,7 +43,7 @@ struct ViewerConfig {
   double speed = 1.0;                    ///< initial simulation speed, x real time [-]
   bool start_paused = false;             ///< start with the simulation paused
   bool vsync = true;                     ///< wait for the display refresh in swap
-  bool show_group[6] = {true, true, true, false, false, false};  ///< visible geom groups
+  bool show_group[6] = {true, true, true, true, false, false};  ///< visible geom groups (3: actors)
 };
 
 class Viewer {

@@ -58,7 +58,8 @@ struct RayHit {
 /// Builds an Embree scene from the geoms of the MuJoCo world body (body 0): planes (finite quad),
 /// boxes, meshes (triangles), height fields (their triangles, MuJoCo's diagonal split, as user
 /// primitives of 16 x 16 cells) and cylinders, spheres, capsules (exact, Embree user geometry).
-/// Geoms of bodies welded to the world (no joint on the way) count as static too. Ellipsoids
+/// Geoms of bodies welded to the world (no joint on the way) count as static too; mocap bodies
+/// (moved by script) never do (see MovingBodies). Ellipsoids
 /// are rejected with std::invalid_argument naming the geom. Planes, height fields and geoms
 /// named `ground` / `ground_*` are SurfaceKind::kGround.
 /// Owns the Embree device and scene. Thread-safe for queries once built.

@@ -9,6 +9,7 @@
 
 #include "limo/sim/sensors/embree_scene.hpp"
 #include "limo/sim/sensors/lidar_model.hpp"
+#include "limo/sim/sensors/moving_bodies.hpp"
 #include "limo/types.hpp"
 
 namespace limo::sim::sensors {
@@ -22,6 +23,7 @@ struct PointTag {
   std::uint32_t surface = 0;  ///< index into EmbreeScene::surfaces() of what was hit (the
                               ///<    strongest part of the return's footprint)
   bool mixed = false;  ///< the return merges footprint parts on more than one surface (mixed pixel)
+  bool moving = false;  ///< what was hit is a moving body (`surface` indexes after the static ones)
 };
 
 /// The sensor's real imperfections beyond Gaussian range noise and dropout, switched on here and
@@ -94,6 +96,12 @@ class SpinningLidar {
   void scan(const Eigen::Isometry3d& T_world_lidar_a, double t_a,
             const Eigen::Isometry3d& T_world_lidar_b, double t_b, std::vector<limo::Point>& out,
             std::vector<PointTag>* tags = nullptr) const;
+
+  /// The moving bodies the rays meet too, posed by their own set_motion() before each scan()
+  /// (null: none). Their returns carry Point::label = kLabelMoving. Must outlive the lidar.
+  void set_moving_bodies(const MovingBodies* moving) { moving_ = moving; }
+  /// The surface of a hit's geometry index: the static scene's, then the moving bodies'.
+  const SurfaceInfo& surface_info(unsigned id) const;
 
   const LidarModel& model() const { return model_; }
   const SpinningLidarConfig& config() const { return config_; }
@@ -170,6 +178,7 @@ class SpinningLidar {
                                       const Eigen::Vector3d& v, std::size_t k) const;
 
   const EmbreeScene& scene_;
+  const MovingBodies* moving_ = nullptr;
   LidarModel model_;
   SpinningLidarConfig config_;
   std::vector<Beam> firing_order_;             ///< beams sorted by firing offset (then ring)

@@ -13,6 +13,8 @@
 //    wheel spheres x ground (condim 1), chassis shell x ground and x every obstacle (condim 3).
 //  - Friction patches are data (FrictionPatch); optional visual decals are thin boxes in
 //    group 1 named `patch_<index>`, with contype = conaffinity = 0.
+//  - Moving actors (SceneOptions.actors): mocap bodies `actor_<kind>_<i>` children of the world
+//    body, their geoms in group 3, contype = conaffinity = 0 (World moves them; no contact).
 //  - Surroundings: boxes named `barrier_*`, `tyrewall_*` (cylinders), `building_*`, group 0.
 //  - A modelled road (SceneOptions.road) with roughness or kerbs replaces the ground plane by a
 //    height field geom `ground` (asset `road`, group 0) over the road grid, framed by four
@@ -28,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include "limo/sim/world/actors.hpp"
 #include "limo/sim/world/car_params.hpp"
 #include "limo/sim/world/mujoco_util.hpp"
 #include "limo/sim/world/road.hpp"
@@ -70,6 +73,7 @@ struct SceneOptions {
   double timestep = 0.001;           ///< s, physics step
   double ground_half_size = 400.0;   ///< m, half extent of the ground plane
   RoadOptions road;                  ///< road model (default none: the ideal plane)
+  std::vector<ActorSpec> actors;     ///< moving actors (mocap bodies, group 3; actors.hpp)
 };
 
 /// Names of the car's elements in the generated MJCF (stable, for lookups).
@@ -88,6 +92,7 @@ struct CarNames {
 inline constexpr int kGroupGround = 0;
 inline constexpr int kGroupCones = 1;
 inline constexpr int kGroupCar = 2;
+inline constexpr int kGroupActors = 3;  ///< moving actors' mocap bodies (actors.hpp)
 
 /// Side of a cone's square base plate (its footprint, axis-aligned in the world), m: the
 /// official 228 mm (small) or 285 mm (big orange).

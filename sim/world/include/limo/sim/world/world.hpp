@@ -107,6 +107,8 @@ class World {
   /// Same on a given road (a measured surface, a test shape) instead of the one generated from
   /// options.scene.road, which must be modelled (throws std::invalid_argument otherwise).
   World(Track track, const WorldOptions& options, std::optional<Road> road);
+  World(const World&) = delete;  // the actors' paths refer to road_
+  World& operator=(const World&) = delete;
 
   /// One physics step with the current command.
   void step();
@@ -137,6 +139,8 @@ class World {
     ConeType type = ConeType::kBlue;
   };
   const std::vector<ConeGeom>& cone_geoms() const { return cone_geoms_; }
+  /// The moving actors' scripted paths (options().scene.actors); their mocap bodies follow them.
+  const ActorPaths& actors() const { return actors_; }
 
   /// Mounts as transforms of the chassis frame (T_chassis_imu, T_chassis_lidar) and
   /// the IMU-to-LiDAR extrinsic T_imu_lidar (exact, from the model).
@@ -167,6 +171,8 @@ class World {
   GroundTruthSample gt_;
   std::array<WheelState, 4> wheels_{};
   std::vector<ConeGeom> cone_geoms_;
+  ActorPaths actors_;
+  std::vector<int> actor_mocap_;  ///< mocap index of each actor's body
 
   // Ids resolved once.
   int chassis_body_ = -1, imu_site_ = -1, lidar_site_ = -1;
