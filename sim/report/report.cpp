@@ -20,6 +20,7 @@
 #include "limo/sim/metrics/trajectory_io.hpp"
 #include "limo/sim/render/offscreen_renderer.hpp"
 #include "limo/sim/render/run_renders.hpp"
+#include "limo/sim/sensors/moving_bodies.hpp"
 #include "limo/sim/world/mujoco_util.hpp"
 #include "limo/sim/world/scene.hpp"
 
@@ -187,7 +188,8 @@ std::vector<double> chase_times(const Timeseries& ts) {
 
 /// A copy of the world's state with the car's free joint set so that its IMU site is at
 /// T_world_imu; the rest of the car (wheels, suspension) keeps the copied joint values.
-world::DataPtr pose_car(const mjModel* m, const mjData* src, const Eigen::Isometry3d& T_world_imu) {
+world::DataPtr pose_car(const mjModel* m, const mjData* src, const Eigen::Isometry3d& T_world_imu,
+                        const world::ActorPaths& actors, double t) {
   const int chassis = mj_name2id(m, mjOBJ_BODY, world::CarNames::kChassis);
   const int imu = mj_name2id(m, mjOBJ_SITE, world::CarNames::kImuSite);
   if (chassis < 0 || imu < 0) throw std::runtime_error("report: the model has no car chassis/imu");
@@ -221,20 +223,45 @@ world::DataPtr pose_car(const mjModel* m, const mjData* src, const Eigen::Isomet
   q[4] = rot.x();
   q[5] = rot.y();
   q[6] = rot.z();
+  // The moving actors where their paths put them at t.
+  for (std::size_t i = 0; i < actors.size(); ++i) {
+    const int body =
+        mj_name2id(m, mjOBJ_BODY, world::actor_body_name(actors.specs()[i], i).c_str());
+    if (body < 0 || m->body_mocapid[body] < 0) continue;
+    const Eigen::Isometry3d T = actors.pose(i, t);
+    const Eigen::Quaterniond qa(T.linear());
+    mjtNum* pos = posed->mocap_pos + 3 * m->body_mocapid[body];
+    mjtNum* quat = posed->mocap_quat + 4 * m->body_mocapid[body];
+    for (int k = 0; k < 3; ++k) pos[k] = T.translation()[k];
+    quat[0] = qa.w(), quat[1] = qa.x(), quat[2] = qa.y(), quat[3] = qa.z();
+  }
   mj_forward(m, posed.get());
   return posed;
 }
 
 /// One LiDAR revolution cast from a standing pose: what the sensor saw at that moment.
-std::vector<Eigen::Vector3f> scan_at(const sensors::SpinningLidar& lidar,
-                                     const Eigen::Isometry3d& T_world_lidar, double t) {
+/// One LiDAR revolution cast from a standing pose: what the sensor saw at that moment (the
+/// returns off moving actors apart, when `moving` is given: posed over the revolution).
+void scan_at(const sensors::SpinningLidar& lidar, const Eigen::Isometry3d& T_world_lidar, double t,
+             std::vector<Eigen::Vector3f>& world_pts, std::vector<Eigen::Vector3f>& moving_pts,
+             sensors::MovingBodies* moving, const world::ActorPaths& actors) {
+  const double t0 = t - lidar.model().sweep_period();
+  if (moving) {
+    std::vector<Eigen::Isometry3d> a, b;
+    for (std::size_t i = 0; i < actors.size(); ++i) {
+      a.push_back(actors.pose(i, t0));
+      b.push_back(actors.pose(i, t));
+    }
+    moving->set_motion(a, t0, b, t);
+  }
   std::vector<limo::Point> pts;
-  lidar.scan(T_world_lidar, t - lidar.model().sweep_period(), T_world_lidar, t, pts);
-  std::vector<Eigen::Vector3f> world_pts;
+  lidar.scan(T_world_lidar, t0, T_world_lidar, t, pts);
   world_pts.reserve(pts.size());
   const Eigen::Isometry3f T = T_world_lidar.cast<float>();
-  for (const limo::Point& p : pts) world_pts.push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
-  return world_pts;
+  for (const limo::Point& p : pts) {
+    (p.label == limo::kLabelMoving ? moving_pts : world_pts)
+        .push_back(T * Eigen::Vector3f(p.x, p.y, p.z));
+  }
 }
 
 /// The cone with the most map points within 0.4 m of its axis (a well mapped cone), and the
@@ -374,20 +401,26 @@ void render_run_folder(const fs::path& run_dir, const RunRenderOptions& options)
   const Eigen::Isometry3d T_imu_lidar = runner->world().T_imu_lidar();
   sensors::SpinningLidar lidar(runner->scene(), setup.scenario.sensors.lidar,
                                setup.scenario.sensors.lidar_sim);
+  const world::ActorPaths& actors = runner->world().actors();
+  std::unique_ptr<sensors::MovingBodies> moving;
+  if (actors.size() > 0) {
+    moving = std::make_unique<sensors::MovingBodies>(model);
+    lidar.set_moving_bodies(moving.get());
+  }
   std::vector<world::DataPtr> posed;
   for (double t : chase_times(ts)) {
     const Eigen::Isometry3d& T_world_imu = gt.poses[nearest_sample(gt, t)];
-    posed.push_back(pose_car(model, data, T_world_imu));
+    posed.push_back(pose_car(model, data, T_world_imu, actors, t));
     r::ChaseFrame f;
     f.position = T_world_imu.translation();
     const Eigen::Vector3d fwd = T_world_imu.linear().col(0);
     f.yaw = std::atan2(fwd.y(), fwd.x());
-    f.scan = scan_at(lidar, T_world_imu * T_imu_lidar, t);
+    scan_at(lidar, T_world_imu * T_imu_lidar, t, f.scan, f.scan_moving, moving.get(), actors);
     f.data = posed.back().get();
     in.chase_frames.push_back(std::move(f));
   }
   // Top view, map and close-up show the car where the run ended.
-  const world::DataPtr at_end = pose_car(model, data, gt.poses.back());
+  const world::DataPtr at_end = pose_car(model, data, gt.poses.back(), actors, gt.stamps.back());
   r::OffscreenRenderer renderer(model, options.width, options.height);
   r::write_run_renders(renderer, at_end.get(), in, run_dir);
 }

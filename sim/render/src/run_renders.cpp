@@ -90,6 +90,13 @@ std::vector<std::string> write_run_renders(OffscreenRenderer& renderer, const mj
     scan.uniform_color = {255, 200, 0};
     scan.size_px = 2.0F;
     ov.clouds.push_back(std::move(scan));
+    if (!f.scan_moving.empty()) {
+      PointCloud moving;
+      moving.points = f.scan_moving;
+      moving.uniform_color = {255, 0, 255};
+      moving.size_px = 3.0F;
+      ov.clouds.push_back(std::move(moving));
+    }
     char name[32];
     std::snprintf(name, sizeof(name), "chase_%03zu.png", i);
     save(name, renderer.render(f.data != nullptr ? f.data : data, chase, ov));

@@ -27,6 +27,7 @@ struct ChaseFrame {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< followed body, world [m]
   double yaw = 0.0;                                    ///< heading [rad]
   std::vector<Eigen::Vector3f> scan;                   ///< scan points, world [m]
+  std::vector<Eigen::Vector3f> scan_moving = {};  ///< those off moving actors, world [m] (magenta)
   /// Scene state of this moment (e.g. the car posed at its ground truth then); nullptr: the
   /// `data` given to write_run_renders. Must outlive the call.
   const mjData* data = nullptr;
