@@ -18,10 +18,11 @@ core:
   dynamic: {mode: detect}
 known_failure: >-
   The detector keeps 98 % of the moving returns out of the map (1.7 % reach it) and the fused
-  map and cones hold their criteria, but the overtaking car's residue forms 11 false cones along
-  its close pass: its lowest parts (front wing at 6-14 cm, the tyres' lower half) are within the
+  map meets its criterion, but the overtaking car leaves 11 false cones along its close passes:
+  of its returns within 8 m that reach the map (the fused map's range), the median lies 8 cm
+  above the road (its front wing at 6-14 cm and the lower half of its tyres), within the
   free-space test's margin of the ground, where the beam below a point meets the road just past
-  it; moving_lap_oracle (the simulator's labels) passes every criterion, so the mask and the
+  it. moving_lap_oracle (the simulator's labels) passes every criterion, so the mask and the
   pipeline are not the cause (docs/map-product.md, "Moving objects").
 criteria:
   # lap_nominal's error criteria: the actors must not cost accuracy.

@@ -59,6 +59,8 @@ void BM_OdometryUpdate(benchmark::State& state) {
       state.range(4) != 0 ? limo::MapBackend::kVoxelHash : limo::MapBackend::kIkdTree;
   params.mapper.hash_search_rings = std::max(1, int(state.range(4)));
   params.fused_map.enabled = state.range(5) != 0;
+  params.dynamic.mode =
+      state.range(6) != 0 ? limo::DynamicParams::Mode::kDetect : limo::DynamicParams::Mode::kOff;
   std::vector<double> per_update_ms;
   double total_s = 0, cpu_s = 0;
   limo::StageSeconds stages;
@@ -110,25 +112,29 @@ void BM_OdometryUpdate(benchmark::State& state) {
 // Args: estimate extrinsics (0/1), max points per update (0 = all after the 0.5 m voxel filter),
 // rematch distance in mm (0 = neighbours searched at every iteration), map voxel in mm, map
 // backend (0 = ikd_tree, r >= 1 = voxel_hash searching r shells of cells), the fused map (the
-// map as a product, fused_map.hpp: 1 = on, the default; 0 = off). The first four are
+// map as a product, fused_map.hpp: 1 = on, the default; 0 = off), the dynamic-point filter
+// (dynamic_filter.hpp: 0 = off, the default; 1 = detect: its cost, on a stream with nothing
+// moving). The first four are
 // the defaults but one; the rest trade accuracy for speed; the voxel-hash rows repeat a row
 // above on the other backend.
 BENCHMARK(BM_OdometryUpdate)
-    ->Args({1, 0, 20, 150, 0, 1})  // the defaults
-    ->Args({1, 0, 20, 150, 0, 0})  // the defaults without the fused map (the product)
-    ->Args({0, 0, 20, 150, 0, 1})
-    ->Args({1, 0, 0, 150, 0, 1})
-    ->Args({1, 0, 20, 200, 0, 1})  // the original's map voxel
-    ->Args({1, 200, 20, 150, 0, 1})
-    ->Args({1, 100, 20, 150, 0, 1})
-    ->Args({1, 100, 20, 200, 0, 1})
-    ->Args({1, 0, 20, 150, 1, 1})  // the defaults on the voxel hash
-    ->Args({1, 0, 20, 150, 3, 1})
-    ->Args({1, 0, 0, 150, 1, 1})
-    ->Args({1, 100, 20, 150, 1, 1})
-    ->Args({1, 100, 20, 150, 1, 0})
-    ->Args({1, 100, 20, 150, 3, 1})
-    ->ArgNames({"extrinsics", "max_points", "rematch_mm", "map_voxel_mm", "backend", "fused"})
+    ->Args({1, 0, 20, 150, 0, 1, 0})  // the defaults
+    ->Args({1, 0, 20, 150, 0, 0, 0})  // the defaults without the fused map (the product)
+    ->Args({1, 0, 20, 150, 0, 1, 1})  // the defaults with the dynamic-point filter
+    ->Args({0, 0, 20, 150, 0, 1, 0})
+    ->Args({1, 0, 0, 150, 0, 1, 0})
+    ->Args({1, 0, 20, 200, 0, 1, 0})  // the original's map voxel
+    ->Args({1, 200, 20, 150, 0, 1, 0})
+    ->Args({1, 100, 20, 150, 0, 1, 0})
+    ->Args({1, 100, 20, 200, 0, 1, 0})
+    ->Args({1, 0, 20, 150, 1, 1, 0})  // the defaults on the voxel hash
+    ->Args({1, 0, 20, 150, 3, 1, 0})
+    ->Args({1, 0, 0, 150, 1, 1, 0})
+    ->Args({1, 100, 20, 150, 1, 1, 0})
+    ->Args({1, 100, 20, 150, 1, 0, 0})
+    ->Args({1, 100, 20, 150, 3, 1, 0})
+    ->ArgNames({"extrinsics", "max_points", "rematch_mm", "map_voxel_mm", "backend", "fused",
+                "dynamic"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

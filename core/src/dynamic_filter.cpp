@@ -149,6 +149,20 @@ bool DynamicFilter::pose_at(double t, Eigen::Isometry3d& T) const {
   return true;
 }
 
+bool DynamicFilter::position_at(double t, Eigen::Vector3d& p) const {
+  if (poses_.size() < 2 || t < poses_.front().first || t > poses_.back().first) return false;
+  const auto after = std::lower_bound(poses_.begin(), poses_.end(), t,
+                                      [](const auto& e, double x) { return e.first < x; });
+  if (after == poses_.begin()) {
+    p = after->second.translation();
+    return true;
+  }
+  const auto before = after - 1;
+  const double u = (t - before->first) / (after->first - before->first);
+  p = (1.0 - u) * before->second.translation() + u * after->second.translation();
+  return true;
+}
+
 bool DynamicFilter::free_at(const Eigen::Vector3d& X, double t_ref) const {
   if (order_.size() < 2) return false;
   Eigen::Isometry3d T;
@@ -196,9 +210,8 @@ bool DynamicFilter::free_at(const Eigen::Vector3d& X, double t_ref) const {
   }
   for (int i = 0; i < n; ++i) {
     if (std::isnan(picked[i]->hit.x())) continue;  // no return: the beam went past X
-    Eigen::Isometry3d T_fired;
-    if (!pose_at(double(picked[i]->t) + t0_, T_fired)) return false;
-    const Eigen::Vector3d o = T_fired.translation();
+    Eigen::Vector3d o;
+    if (!position_at(double(picked[i]->t) + t0_, o)) return false;
     const Eigen::Vector3d ray = picked[i]->hit.cast<double>() - o;
     const double length = ray.norm();
     if (!(length > 0.0)) return false;

@@ -88,6 +88,8 @@ class DynamicFilter {
   void grow_rings(int rings);
   /// The LiDAR's world pose at t interpolated in the history, or false outside it.
   bool pose_at(double t, Eigen::Isometry3d& T) const;
+  /// Its position only (the beams' origins: no rotation needed).
+  bool position_at(double t, Eigen::Vector3d& p) const;
   /// Was X seen empty by the rotation around t_ref?
   bool free_at(const Eigen::Vector3d& X, double t_ref) const;
   std::uint64_t key_of(const Eigen::Vector3d& p) const;
