@@ -177,14 +177,9 @@ void Runner::drive() {
 void Runner::sense_lidar(const world::GroundTruthSample& before,
                          const world::GroundTruthSample& now) {
   points_.clear();
-  if (moving_) {
-    actor_poses_a_.clear();
-    actor_poses_b_.clear();
-    for (std::size_t i = 0; i < world_->actors().size(); ++i) {
-      actor_poses_a_.push_back(world_->actors().pose(i, before.t));
-      actor_poses_b_.push_back(world_->actors().pose(i, now.t));
-    }
-    moving_->set_motion(actor_poses_a_, before.t, actor_poses_b_, now.t);
+  if (moving_) {  // the actors over this step, for the rays fired in it
+    moving_->set_motion(world_->actors().poses(before.t), before.t, world_->actors().poses(now.t),
+                        now.t);
   }
   lidar_->scan(before.T_world_lidar, before.t, now.T_world_lidar, now.t, points_);
   const std::size_t produced = points_.size();

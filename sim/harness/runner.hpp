@@ -85,7 +85,6 @@ class Runner {
   std::unique_ptr<sensors::EmbreeScene> scene_;
   std::unique_ptr<sensors::SpinningLidar> lidar_;
   std::unique_ptr<sensors::MovingBodies> moving_;  ///< the actors (null without any)
-  std::vector<Eigen::Isometry3d> actor_poses_a_, actor_poses_b_;
   std::unique_ptr<sensors::ImuModel> imu_;
   std::unique_ptr<sensors::FaultInjector> faults_;
   std::unique_ptr<limo::Odometry> core_;

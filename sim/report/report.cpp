@@ -224,17 +224,7 @@ world::DataPtr pose_car(const mjModel* m, const mjData* src, const Eigen::Isomet
   q[5] = rot.y();
   q[6] = rot.z();
   // The moving actors where their paths put them at t.
-  for (std::size_t i = 0; i < actors.size(); ++i) {
-    const int body =
-        mj_name2id(m, mjOBJ_BODY, world::actor_body_name(actors.specs()[i], i).c_str());
-    if (body < 0 || m->body_mocapid[body] < 0) continue;
-    const Eigen::Isometry3d T = actors.pose(i, t);
-    const Eigen::Quaterniond qa(T.linear());
-    mjtNum* pos = posed->mocap_pos + 3 * m->body_mocapid[body];
-    mjtNum* quat = posed->mocap_quat + 4 * m->body_mocapid[body];
-    for (int k = 0; k < 3; ++k) pos[k] = T.translation()[k];
-    quat[0] = qa.w(), quat[1] = qa.x(), quat[2] = qa.y(), quat[3] = qa.z();
-  }
+  world::pose_actor_bodies(posed.get(), world::actor_mocap_ids(m, actors), actors, t);
   mj_forward(m, posed.get());
   return posed;
 }
@@ -246,14 +236,7 @@ void scan_at(const sensors::SpinningLidar& lidar, const Eigen::Isometry3d& T_wor
              std::vector<Eigen::Vector3f>& world_pts, std::vector<Eigen::Vector3f>& moving_pts,
              sensors::MovingBodies* moving, const world::ActorPaths& actors) {
   const double t0 = t - lidar.model().sweep_period();
-  if (moving) {
-    std::vector<Eigen::Isometry3d> a, b;
-    for (std::size_t i = 0; i < actors.size(); ++i) {
-      a.push_back(actors.pose(i, t0));
-      b.push_back(actors.pose(i, t));
-    }
-    moving->set_motion(a, t0, b, t);
-  }
+  if (moving) moving->set_motion(actors.poses(t0), t0, actors.poses(t), t);
   std::vector<limo::Point> pts;
   lidar.scan(T_world_lidar, t0, T_world_lidar, t, pts);
   world_pts.reserve(pts.size());

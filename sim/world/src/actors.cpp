@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <mujoco/mujoco.h>
+
 #include "limo/sim/world/road.hpp"
 
 namespace limo::sim::world {
@@ -91,6 +93,38 @@ Eigen::Isometry3d ActorPaths::pose(std::size_t i, double t) const {
                    .toRotationMatrix();
   T.translation() << xy.x(), xy.y(), road_ ? road_->height_at(xy) : 0.0;
   return T;
+}
+
+std::vector<Eigen::Isometry3d> ActorPaths::poses(double t) const {
+  std::vector<Eigen::Isometry3d> out;
+  out.reserve(specs_.size());
+  for (std::size_t i = 0; i < specs_.size(); ++i) out.push_back(pose(i, t));
+  return out;
+}
+
+std::vector<int> actor_mocap_ids(const mjModel* model, const ActorPaths& paths) {
+  std::vector<int> ids;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const std::string name = actor_body_name(paths.specs()[i], i);
+    const int body = mj_name2id(model, mjOBJ_BODY, name.c_str());
+    if (body < 0 || model->body_mocapid[body] < 0) {
+      throw MujocoError("the model has no mocap body '" + name + "'");
+    }
+    ids.push_back(model->body_mocapid[body]);
+  }
+  return ids;
+}
+
+void pose_actor_bodies(mjData* data, const std::vector<int>& mocap, const ActorPaths& paths,
+                       double t) {
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const Eigen::Isometry3d T = paths.pose(i, t);
+    const Eigen::Quaterniond q(T.linear());
+    mjtNum* pos = data->mocap_pos + 3 * mocap[i];
+    mjtNum* quat = data->mocap_quat + 4 * mocap[i];
+    for (int k = 0; k < 3; ++k) pos[k] = T.translation()[k];
+    quat[0] = q.w(), quat[1] = q.x(), quat[2] = q.y(), quat[3] = q.z();
+  }
 }
 
 }  // namespace limo::sim::world

@@ -97,10 +97,7 @@ World::World(Track track, const WorldOptions& options, std::optional<Road> road)
     cone_geoms_.push_back({require_id(m, mjOBJ_GEOM, name), c.type});
   }
   actors_ = ActorPaths(options_.scene.actors, track_, &road_);
-  for (std::size_t i = 0; i < actors_.size(); ++i) {
-    const int body = require_id(m, mjOBJ_BODY, actor_body_name(actors_.specs()[i], i));
-    actor_mocap_.push_back(m->body_mocapid[body]);
-  }
+  actor_mocap_ = actor_mocap_ids(m, actors_);
   // Start with the static loads so that the first step already has tire forces.
   const CarParams& car = options_.car;
   fz_prev_ = {car.static_load_front(), car.static_load_front(), car.static_load_rear(),
@@ -133,14 +130,7 @@ void World::step() {
   mj_step1(model_.get(), data_.get());  // kinematics, contacts, velocities at t
   apply_forces();                       // steering, drive/brake, tires, aero, scripted torque
   mj_step2(model_.get(), data_.get());  // constraint solve, sensors at t, integrate to t + dt
-  for (std::size_t i = 0; i < actors_.size(); ++i) {  // the actors where they are at t + dt
-    const Eigen::Isometry3d T = actors_.pose(i, data_->time);
-    const Eigen::Quaterniond q(T.linear());
-    mjtNum* pos = data_->mocap_pos + 3 * actor_mocap_[i];
-    mjtNum* quat = data_->mocap_quat + 4 * actor_mocap_[i];
-    for (int k = 0; k < 3; ++k) pos[k] = T.translation()[k];
-    quat[0] = q.w(), quat[1] = q.x(), quat[2] = q.y(), quat[3] = q.z();
-  }
+  pose_actor_bodies(data_.get(), actor_mocap_, actors_, data_->time);  // actors at t + dt
   record_contacts();
   record_ground_truth(t);
   check_health();

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include "limo/sim/world/mujoco_util.hpp"
 #include "limo/sim/world/track.hpp"
 
 namespace limo::sim::world {
@@ -77,11 +78,20 @@ class ActorPaths {
   const std::vector<ActorSpec>& specs() const { return specs_; }
   /// World pose of actor i's frame at time t.
   Eigen::Isometry3d pose(std::size_t i, double t) const;
+  /// Every actor's pose at time t, in order.
+  std::vector<Eigen::Isometry3d> poses(double t) const;
 
  private:
   std::vector<ActorSpec> specs_;
   Polyline centreline_;
   const Road* road_ = nullptr;
 };
+
+/// The mocap index of each actor's body in a model built with them (build_world_mjcf); throws
+/// MujocoError naming a body that is missing.
+std::vector<int> actor_mocap_ids(const mjModel* model, const ActorPaths& paths);
+/// Puts each actor's mocap body (mocap[i], from actor_mocap_ids) where its path is at time t.
+void pose_actor_bodies(mjData* data, const std::vector<int>& mocap, const ActorPaths& paths,
+                       double t);
 
 }  // namespace limo::sim::world
