@@ -2,8 +2,11 @@
 # Pass = `limo run` exits 0. A scenario with a `known_failure:` key is a strict expected
 # failure: exit 1 (criteria not met) passes as XFAIL, exit 0 fails as XPASS (the criteria hold
 # now: remove the key), anything else (bad input, crash) fails.
-# (An empty `known_failure: ""` clears the one a `base:` file gave: no known failure.)
-file(STRINGS ${SCENARIO} known REGEX "^known_failure:[ ]*[^ \"]")
+file(STRINGS ${SCENARIO} known REGEX "^known_failure:")
+# An empty `known_failure: ""` clears the one a `base:` file gave: no known failure.
+if(known MATCHES "^known_failure:[ ]*(\"\"|'')?[ ]*$")
+  set(known "")
+endif()
 execute_process(COMMAND ${LIMO} run ${SCENARIO} --quiet --out ${OUT} RESULT_VARIABLE rc)
 if(known)
   string(REGEX REPLACE "^known_failure:[ ]*" "" reason "${known}")
