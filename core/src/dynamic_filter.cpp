@@ -51,6 +51,20 @@ void DynamicFilter::grow_rings(int rings) {
   rings_ = rings;
 }
 
+DynamicFilter::Return* DynamicFilter::slot(int ring, int bin, float t, bool& same) {
+  Return* slots = cell(ring, bin);
+  Return* oldest = &slots[0];
+  for (int g = 0; g < generations_; ++g) {
+    if (std::abs(slots[g].t - t) < float(0.5 * period_)) {
+      same = true;
+      return &slots[g];
+    }
+    if (slots[g].t < oldest->t) oldest = &slots[g];
+  }
+  same = false;
+  return oldest;
+}
+
 void DynamicFilter::observe(std::span<const Point> raw, std::span<const Eigen::Vector3d> world,
                             const Eigen::Isometry3d& T_world_lidar, double t_end) {
   if (params_.mode != DynamicParams::Mode::kDetect) return;
@@ -74,21 +88,12 @@ void DynamicFilter::observe(std::span<const Point> raw, std::span<const Eigen::V
     elevation_sum_[p.ring] += std::atan2(double(p.z), rxy);
     ++elevation_count_[p.ring];
     const float t = float(p.t - t0_);
-    // The slot of this revolution if it has one (two columns in one bin: the nearer return
-    // stays, so that a thin object one of them hit is not seen through), else the oldest.
+    // Two columns of one revolution in one bin: the nearer return stays, so that a thin object
+    // one of them hit is not seen through.
     const int bin = bin_of(double(p.x), double(p.y));
     fired_[std::size_t(bin)] = t;
-    Return* slots = cell(p.ring, bin);
-    Return* target = &slots[0];
     bool same = false;
-    for (int g = 0; g < generations_; ++g) {
-      if (std::abs(slots[g].t - t) < half) {
-        target = &slots[g];
-        same = true;
-        break;
-      }
-      if (slots[g].t < target->t) target = &slots[g];
-    }
+    Return* target = slot(p.ring, bin, t, same);
     const Eigen::Vector3f hit = world[i].cast<float>();
     if (same && !std::isnan(target->hit.x()) &&
         (target->hit - o1f).squaredNorm() <= (hit - o1f).squaredNorm())
@@ -117,49 +122,48 @@ void DynamicFilter::observe(std::span<const Point> raw, std::span<const Eigen::V
         }
       }
       if (have) continue;
-      Return* slots = cell(r, b);
-      Return* target = &slots[0];
-      for (int g = 0; g < generations_; ++g) {
-        if (std::abs(slots[g].t - t) < half) {  // this revolution's (a no-return already)
-          target = &slots[g];
-          break;
-        }
-        if (slots[g].t < target->t) target = &slots[g];
-      }
+      bool same = false;  // this revolution's slot can only hold a no-return already
+      Return* target = slot(r, b, t, same);
       target->hit = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
       target->t = t;
     }
   }
 }
 
-bool DynamicFilter::pose_at(double t, Eigen::Isometry3d& T) const {
+bool DynamicFilter::bracket(double t, std::size_t& after, double& u) const {
   if (poses_.size() < 2 || t < poses_.front().first || t > poses_.back().first) return false;
-  const auto after = std::lower_bound(poses_.begin(), poses_.end(), t,
-                                      [](const auto& e, double x) { return e.first < x; });
-  if (after == poses_.begin()) {
-    T = after->second;
+  after = std::size_t(std::lower_bound(poses_.begin(), poses_.end(), t,
+                                       [](const auto& e, double x) { return e.first < x; }) -
+                      poses_.begin());
+  u = after == 0 ? 1.0
+                 : (t - poses_[after - 1].first) / (poses_[after].first - poses_[after - 1].first);
+  return true;
+}
+
+bool DynamicFilter::pose_at(double t, Eigen::Isometry3d& T) const {
+  std::size_t k = 0;
+  double u = 0.0;
+  if (!bracket(t, k, u)) return false;
+  if (k == 0) {
+    T = poses_[0].second;
     return true;
   }
-  const auto before = after - 1;
-  const double u = (t - before->first) / (after->first - before->first);
-  const Eigen::Quaterniond qa(before->second.linear()), qb(after->second.linear());
+  const Eigen::Isometry3d& a = poses_[k - 1].second;
+  const Eigen::Isometry3d& b = poses_[k].second;
+  const Eigen::Quaterniond qa(a.linear()), qb(b.linear());
   T = Eigen::Isometry3d::Identity();
   T.linear() = qa.slerp(u, qb).normalized().toRotationMatrix();
-  T.translation() = (1.0 - u) * before->second.translation() + u * after->second.translation();
+  T.translation() = (1.0 - u) * a.translation() + u * b.translation();
   return true;
 }
 
 bool DynamicFilter::position_at(double t, Eigen::Vector3d& p) const {
-  if (poses_.size() < 2 || t < poses_.front().first || t > poses_.back().first) return false;
-  const auto after = std::lower_bound(poses_.begin(), poses_.end(), t,
-                                      [](const auto& e, double x) { return e.first < x; });
-  if (after == poses_.begin()) {
-    p = after->second.translation();
-    return true;
-  }
-  const auto before = after - 1;
-  const double u = (t - before->first) / (after->first - before->first);
-  p = (1.0 - u) * before->second.translation() + u * after->second.translation();
+  std::size_t k = 0;
+  double u = 0.0;
+  if (!bracket(t, k, u)) return false;
+  p = k == 0 ? Eigen::Vector3d(poses_[0].second.translation())
+             : Eigen::Vector3d((1.0 - u) * poses_[k - 1].second.translation() +
+                               u * poses_[k].second.translation());
   return true;
 }
 
@@ -259,10 +263,10 @@ std::vector<bool> DynamicFilter::classify(std::span<const Point> raw,
     counters_.labelled += labelled;
     t_newest = std::max(t_newest, p.t);
     std::uint8_t v = 0;
+    const std::uint64_t key = key_of(world[i]);
     if (params_.mode == DynamicParams::Mode::kOracle) {
       v = labelled ? 1 : 0;
     } else if (p.xyz().squaredNorm() <= max_range2) {
-      const std::uint64_t key = key_of(world[i]);
       const auto found = verdict.find(key);
       if (found != verdict.end()) {
         v = found->second;
@@ -287,7 +291,7 @@ std::vector<bool> DynamicFilter::classify(std::span<const Point> raw,
       ++counters_.near_masked;
       continue;
     }
-    mask_[key_of(world[i])] = p.t;
+    mask_[key] = p.t;
     coarse_[pack_voxel_wrapped(voxel_of(world[i], kCoarse * params_.cell))] = p.t;
   }
   // Bounded memory: expired cells go, once per mask period.
@@ -304,12 +308,12 @@ std::vector<bool> DynamicFilter::classify(std::span<const Point> raw,
 
 bool DynamicFilter::masked_near(const Eigen::Vector3d& p, double t) const {
   // The coarse mask first: most points are nowhere near a dynamic one.
-  const auto coarse = coarse_.find(pack_voxel_wrapped(voxel_of(p, kCoarse * params_.cell)));
+  const VoxelIndex v = voxel_of(p, params_.cell);
+  const VoxelIndex c = voxel_of(p, kCoarse * params_.cell);
+  const auto coarse = coarse_.find(pack_voxel_wrapped(c));
   if (coarse == coarse_.end() || t - coarse->second > params_.mask_seconds) {
     // The fine cells of p may still straddle a coarse boundary: check the coarse neighbours'
     // only when p is within a cell of one (rare).
-    const VoxelIndex v = voxel_of(p, params_.cell);
-    const VoxelIndex c = voxel_of(p, kCoarse * params_.cell);
     bool edge = false;
     for (int a = 0; a < 3; ++a) {
       const std::int64_t local = v[std::size_t(a)] - kCoarse * c[std::size_t(a)];
@@ -317,7 +321,6 @@ bool DynamicFilter::masked_near(const Eigen::Vector3d& p, double t) const {
     }
     if (!edge) return false;
   }
-  const VoxelIndex v = voxel_of(p, params_.cell);
   for (std::int64_t dx = -1; dx <= 1; ++dx) {
     for (std::int64_t dy = -1; dy <= 1; ++dy) {
       for (std::int64_t dz = -1; dz <= 1; ++dz) {

@@ -85,6 +85,12 @@ class DynamicFilter {
                    std::size_t(generations_)];
   }
   int bin_of(double x, double y) const;
+  /// The slot of (ring, bin) for a return at t: this revolution's if it has one (`same`), else
+  /// the oldest.
+  Return* slot(int ring, int bin, float t, bool& same);
+  /// The history entry at or after t and the fraction of the way to it from the one before;
+  /// false outside the history.
+  bool bracket(double t, std::size_t& after, double& u) const;
   void grow_rings(int rings);
   /// The LiDAR's world pose at t interpolated in the history, or false outside it.
   bool pose_at(double t, Eigen::Isometry3d& T) const;
