@@ -4,6 +4,7 @@ add_library(limo_sensors
   src/embree_scene.cpp
   src/spinning_lidar.cpp
   src/moving_bodies.cpp
+  src/pose_motion.cpp
   src/imu_model.cpp
   src/fault_injector.cpp
   src/kitti_export.cpp)

@@ -87,16 +87,6 @@ void box(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector
   keep(best, t0, n, t_max);
 }
 
-Eigen::Isometry3d lerp_slerp(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double u) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(a.linear())
-                   .slerp(u, Eigen::Quaterniond(b.linear()))
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = (1.0 - u) * a.translation() + u * b.translation();
-  return T;
-}
-
 float reflectivity_of(const std::string& name) {
   const std::size_t at = name.rfind('_');
   const std::string material = at == std::string::npos ? "" : name.substr(at + 1);
@@ -161,11 +151,8 @@ void MovingBodies::set_motion(std::span<const Eigen::Isometry3d> at_a, double t_
   }
   if (!(t_b >= t_a)) throw std::invalid_argument("MovingBodies::set_motion: t_b < t_a");
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
-    bodies_[i].T_a = at_a[i];
-    bodies_[i].T_b = at_b[i];
+    bodies_[i].motion = PoseMotion(t_a, t_b, at_a[i], at_b[i]);
   }
-  t_a_ = t_a;
-  t_b_ = t_b;
 }
 
 std::optional<MovingBodies::Hit> MovingBodies::intersect(const Eigen::Vector3d& origin,
@@ -173,16 +160,14 @@ std::optional<MovingBodies::Hit> MovingBodies::intersect(const Eigen::Vector3d& 
                                                          double max_range) const {
   std::optional<Hit> best;
   double t_max = max_range;
-  const double span = t_b_ - t_a_;
-  const double u = span > 0.0 ? std::clamp((t - t_a_) / span, 0.0, 1.0) : 1.0;
   for (const Body& body : bodies_) {
     // Cull by a sphere holding the body over the whole interval.
-    const Eigen::Vector3d c = body.T_a.translation();
-    const double r = body.radius + (body.T_b.translation() - c).norm();
+    const Eigen::Vector3d& c = body.motion.p_a;
+    const double r = body.radius + (body.motion.p_b - c).norm();
     const Eigen::Vector3d oc = origin - c;
     const double b = oc.dot(direction);
     if (oc.squaredNorm() - b * b > r * r || -b - r > t_max || -b + r < 0.0) continue;
-    const Eigen::Isometry3d T = lerp_slerp(body.T_a, body.T_b, u);
+    const Eigen::Isometry3d T = body.motion.at(t);
     for (const Geom& g : body.geoms) {
       const Eigen::Isometry3d T_wg = T * g.T_body;
       const Eigen::Matrix3d Rt = T_wg.linear().transpose();

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "limo/sim/sensors/embree_scene.hpp"
+#include "limo/sim/sensors/pose_motion.hpp"
 
 struct mjModel_;
 typedef struct mjModel_ mjModel;
@@ -63,11 +64,10 @@ class MovingBodies {
     int mj_body;
     std::vector<Geom> geoms;
     double radius = 0.0;  // m, bounding sphere about the body origin
-    Eigen::Isometry3d T_a = Eigen::Isometry3d::Identity(), T_b = Eigen::Isometry3d::Identity();
+    PoseMotion motion{0.0, 0.0, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
   };
   std::vector<Body> bodies_;
   std::vector<SurfaceInfo> surfaces_;
-  double t_a_ = 0.0, t_b_ = 0.0;
 };
 
 }  // namespace limo::sim::sensors

@@ -10,6 +10,7 @@
 #include "limo/sim/sensors/embree_scene.hpp"
 #include "limo/sim/sensors/lidar_model.hpp"
 #include "limo/sim/sensors/moving_bodies.hpp"
+#include "limo/sim/sensors/pose_motion.hpp"
 #include "limo/types.hpp"
 
 namespace limo::sim::sensors {
@@ -132,18 +133,8 @@ class SpinningLidar {
     /// direction0 x that; both turn with the head as direction0 does.
     Eigen::Vector3d across0, up0;
   };
-  friend Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d&, double,
-                                            const Eigen::Isometry3d&, double, double);
   /// The motion over one scan call: poses at both ends, for per-ray interpolation.
-  struct Motion {
-    Motion(double t_a, double t_b, const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b);
-    double t_a, t_b;
-    Eigen::Quaterniond q_a;
-    Eigen::Vector3d p_a, p_b;
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< of the rotation q_a^-1 q_b (unit)
-    double angle = 0.0;                               ///< rad, its angle, in [0, pi]
-    Eigen::Isometry3d at(double t) const;             ///< slerp / lerp, clamped to [t_a, t_b]
-  };
+  using Motion = PoseMotion;
   struct CentreTable;
   void cast_column(std::int64_t column, const Motion& motion, std::vector<limo::Point>& out,
                    std::vector<PointTag>* tags, const CentreTable* centres) const;
@@ -190,10 +181,5 @@ class SpinningLidar {
   std::int64_t neighbour_columns_ = 1;         ///< column offset of the horizontal neighbours
   mutable std::atomic<std::uint64_t> rays_cast_{0};
 };
-
-/// Pose at time t between (T_a, t_a) and (T_b, t_b): slerp of the rotation, lerp of the
-/// translation.
-Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& T_a, double t_a,
-                                   const Eigen::Isometry3d& T_b, double t_b, double t);
 
 }  // namespace limo::sim::sensors
