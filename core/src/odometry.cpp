@@ -28,7 +28,8 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
       localizer_(params.localizer, params.imu),
       mapper_(params.mapper),
       fused_(params.fused_map),
-      dynamic_(params.dynamic, sensors.lidar_sweep_period) {
+      dynamic_(params.dynamic, sensors.lidar_sweep_period),
+      monitor_(params.recovery) {
   if (!(sensors.lidar_sweep_period > 0.0) || !std::isfinite(sensors.lidar_sweep_period))
     throw std::invalid_argument("limo::SensorSetup: lidar_sweep_period must be > 0 s");
   if (!sensors.p_imu_lidar.allFinite() || !sensors.rotvec_imu_lidar.allFinite())
@@ -48,6 +49,16 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
   require(params.localizer.max_iterations >= 1, "localizer.max_iterations", "must be >= 1");
   require(params.localizer.lidar_noise > 0.0, "localizer.lidar_noise", "must be > 0");
   require(params.preprocess.keep_every >= 1, "preprocess.keep_every", "must be >= 1");
+  const RecoveryParams& rc = params.recovery;
+  require(rc.baseline_updates >= 5, "recovery.baseline_updates", "must be >= 5");
+  require(rc.residual_factor > 1.0, "recovery.residual_factor", "must be > 1");
+  require(rc.residual_floor >= 0.0, "recovery.residual_floor", "must be >= 0 m");
+  require(rc.min_matches >= 1 && rc.settle_updates >= 1, "recovery.min_matches/settle_updates",
+          "must be >= 1");
+  require(rc.suspect_updates >= 0, "recovery.suspect_updates", "must be >= 0 (0: off)");
+  require(rc.vel_std > 0.0 && std::isfinite(rc.vel_std), "recovery.vel_std", "must be > 0 m/s");
+  require(rc.pos_std >= 0.0 && rc.rot_std >= 0.0 && rc.lookback >= 0.0,
+          "recovery.pos_std/rot_std/lookback", "must be >= 0");
   require(params.localizer.init_time_offset_std > 0.0 &&
               std::isfinite(params.localizer.init_time_offset_std),
           "localizer.init_time_offset_std", "must be > 0 s");
@@ -199,6 +210,8 @@ std::vector<State> Odometry::step() {
         result = localizer_.update(deskewed.points, mapper_, deskewed.velocities);
       }
     }
+    // 4b. Watch: a saturated IMU or a registration gone bad resets the filter (recovery.hpp).
+    const bool disturbed = watch(*slice, result);
     lap(stage.localize);
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
@@ -208,7 +221,7 @@ std::vector<State> Odometry::step() {
         spread_correction(propagated, corrected, slice->t_begin);
     for (const State& x : slice_states) accumulator_.add(x);
     // 6. Map: keep doubtful slices out, then map what is due (offline: ended rotations).
-    const bool trust = trusted(result, slice->t_end);
+    const bool trust = trusted(result, slice->t_end) && !disturbed;
     if (!trust) unmappable_.emplace_back(slice->t_begin, slice->t_end);
     if (result.updated) t_last_update_ = slice->t_end;
     t_last_ = slice->t_end;
@@ -237,6 +250,49 @@ bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
   const bool diverged = !r.converged && r.residual_rms > params_.localizer.max_rms_reliable;
   const bool degenerate = r.degenerate_directions > 0 && !params_.odometry.map_degenerate;
   return !diverged && !degenerate;
+}
+
+bool Odometry::watch(const Slice& slice, const LocalizerResult& result) {
+  const bool saturated = localizer_.saturated_steps() > saturated_seen_;
+  saturated_seen_ = localizer_.saturated_steps();
+  const DivergenceMonitor::Verdict v =
+      monitor_.observe(slice.t_end, slice.t_end - slice.t_begin, saturated, result);
+  const RecoveryParams& rc = params_.recovery;
+  if (v.reset) {
+    // Biases from before the onset (the newest healthy ones at least `lookback` before it).
+    State x = localizer_.state();
+    Covariance P = localizer_.covariance();
+    const double before = monitor_.onset() - rc.lookback;
+    Eigen::Vector3d bg = x.bias_gyr, ba = x.bias_acc;
+    Eigen::Matrix<double, 6, 6> Pb = P.block<6, 6>(kBiasGyr, kBiasGyr);
+    for (auto it = biases_.rbegin(); it != biases_.rend(); ++it) {
+      bg = it->gyr, ba = it->acc, Pb = it->P;
+      if (it->t <= before) break;
+    }
+    reset_for_recovery(x, P, rc, bg, ba, Pb);
+    localizer_.reset(x, P);
+  } else if (!v.disturbed && rc.enabled) {
+    const State& x = localizer_.state();
+    biases_.push_back({slice.t_end, x.bias_gyr, x.bias_acc,
+                       localizer_.covariance().block<6, 6>(kBiasGyr, kBiasGyr)});
+    while (!biases_.empty() && biases_.front().t < slice.t_end - rc.lookback - 1.0) {
+      biases_.pop_front();
+    }
+  }
+  if (v.onset) keep_out_of_map(monitor_.onset() - rc.lookback, slice.t_begin);
+  diagnostics_.recovery = monitor_.counters();
+  return v.disturbed;
+}
+
+void Odometry::keep_out_of_map(double t0, double t1) {
+  t0 = std::max(t0, t_mapped_);
+  if (t1 <= t0) return;
+  while (!unmappable_.empty() && unmappable_.back().second >= t0) {
+    t0 = std::min(t0, unmappable_.back().first);
+    t1 = std::max(t1, unmappable_.back().second);
+    unmappable_.pop_back();
+  }
+  unmappable_.emplace_back(t0, t1);
 }
 
 void Odometry::record(const Slice& slice, const LocalizerResult& result, bool trust,

@@ -20,7 +20,9 @@ TIMESERIES_TIME_OFFSET = ["time_offset_est_s", "time_offset_std_s", "time_offset
 # updates.csv: one row per Localizer update (one LiDAR slice).
 UPDATES_REQUIRED = ["t", "latency_ms", "iterations", "matches", "degenerate_dirs"]
 UPDATES_OPTIONAL = ["residual_m", "points", "corr_rx_deg", "corr_ry_deg", "corr_rz_deg",
-                    "corr_x_m", "corr_y_m", "corr_z_m"]
+                    "corr_x_m", "corr_y_m", "corr_z_m", "vel_x_mps", "vel_y_mps", "vel_z_mps",
+                    "bias_acc_x", "bias_acc_y", "bias_acc_z", "bias_gyr_x", "bias_gyr_y",
+                    "bias_gyr_z"]
 
 # road.csv: what the car felt on a modelled road (or with vibration sources on), one row per
 # ground-truth sample; wheels fl, fr, rl, rr.

@@ -27,14 +27,20 @@ std::ofstream open_out(const fs::path& path, std::ios::openmode mode = std::ios:
 void write_updates(const fs::path& path, const std::vector<SliceRecord>& slices) {
   std::ofstream out = open_out(path);
   out << "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
-         "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m\n";
-  char line[256];
+         "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m,"
+         "vel_x_mps,vel_y_mps,vel_z_mps,bias_acc_x,bias_acc_y,bias_acc_z,bias_gyr_x,bias_gyr_y,"
+         "bias_gyr_z\n";
+  char line[512];
   for (const SliceRecord& s : slices) {
     constexpr double kDeg = 180.0 / 3.14159265358979323846;
     const Eigen::Matrix<double, 6, 1>& c = s.correction;
-    std::snprintf(line, sizeof line, "%.5f,%.4f,%d,%d,%d,%.6f,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+    const Eigen::Vector3d &v = s.velocity, &ba = s.bias_acc, &bg = s.bias_gyr;
+    std::snprintf(line, sizeof line,
+                  "%.5f,%.4f,%d,%d,%d,%.6f,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.6f,"
+                  "%.6f,%.6f,%.7f,%.7f,%.7f\n",
                   s.t, s.latency_ms, s.iterations, s.matches, s.degenerate_dirs, s.residual_m,
-                  s.points, kDeg * c[0], kDeg * c[1], kDeg * c[2], c[3], c[4], c[5]);
+                  s.points, kDeg * c[0], kDeg * c[1], kDeg * c[2], c[3], c[4], c[5], v.x(), v.y(),
+                  v.z(), ba.x(), ba.y(), ba.z(), bg.x(), bg.y(), bg.z());
     out << line;
   }
 }

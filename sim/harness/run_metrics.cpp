@@ -337,6 +337,55 @@ std::size_t cone_hits(const m::Trajectory& truth, const world::Track& track,
   return std::size_t(std::count(hit.begin(), hit.end(), true));
 }
 
+/// Impacts, from the true motion: the horizontal acceleration of the IMU site by second
+/// differences of the true positions (200 Hz), above 5 g (an FS car corners and brakes at
+/// 2-3 g, so only a collision gets there); one impact per episode (0.3 s apart). And how the
+/// estimate came through the first: its largest position error from 2 s after it to the end,
+/// and the time after it until the error stays below 0.5 m (issue #20's crash_recovery).
+Json impact_block(const RunRecord& record, const std::vector<TimeseriesRow>& rows) {
+  constexpr double kImpactAcc = 5.0 * 9.80665, kEpisodeGap = 0.3, kSettle = 2.0, kBound = 0.5;
+  int count = 0;
+  double first = kNaN, peak = 0.0, last = -1e9;
+  const std::vector<TruthSample>& g = record.truth;
+  for (std::size_t k = 1; k + 1 < g.size(); ++k) {
+    const double h0 = g[k].t - g[k - 1].t, h1 = g[k + 1].t - g[k].t;
+    if (h0 <= 0.0 || h1 <= 0.0) continue;
+    const Eigen::Vector3d v0 =
+        (g[k].T_world_imu.translation() - g[k - 1].T_world_imu.translation()) / h0;
+    const Eigen::Vector3d v1 =
+        (g[k + 1].T_world_imu.translation() - g[k].T_world_imu.translation()) / h1;
+    const double acc = (v1 - v0).head<2>().norm() / (0.5 * (h0 + h1));
+    if (acc < kImpactAcc) continue;
+    if (g[k].t - last > kEpisodeGap) {
+      ++count;
+      if (count == 1) first = g[k].t;
+    }
+    last = g[k].t;
+    peak = std::max(peak, acc);  // over all impacts
+  }
+  double speed_before = kNaN, after_max = kNaN, recovery = kNaN;
+  if (count > 0) {
+    for (const TruthSample& s : g) {
+      if (s.t <= first - 0.1) speed_before = s.speed;
+    }
+    double worst = 0.0, last_above = first;
+    bool any = false;
+    for (const TimeseriesRow& r : rows) {
+      if (r.t < first) continue;
+      if (r.pos_err_m >= kBound) last_above = r.t;
+      if (r.t >= first + kSettle) worst = std::max(worst, r.pos_err_m), any = true;
+    }
+    if (any) after_max = worst;
+    if (!rows.empty() && rows.back().t >= first) recovery = last_above - first;
+  }
+  return {{"count", count},
+          {"first_t_s", json_number(first)},
+          {"speed_before_mps", json_number(speed_before)},
+          {"peak_acc_mps2", json_number(count > 0 ? peak : kNaN)},
+          {"max_pos_err_after_2s_m", json_number(after_max)},
+          {"recovery_time_s", json_number(recovery)}};
+}
+
 AlignedTrajectories align_trajectories(const RunRecord& record) {
   AlignedTrajectories out;
   for (const TruthSample& s : record.truth) {
@@ -422,11 +471,10 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
       {"crossings_missed", limits.crossings_gt - limits.crossings_detected},
       {"cone_hits", cone_hits(tr.truth, track, car)}};
   j["timing"] = timing_block(record);
-  j["inputs"] = {{"lidar_points", record.lidar_points},
-                 {"lidar_points_used", record.lidar_points_used},
-                 {"imu_samples", record.imu_samples},
-                 {"lidar_lost_s", record.lidar_lost_s},
-                 {"imu_lost_s", record.imu_lost_s}};
+  j["inputs"] = {
+      {"lidar_points", record.lidar_points}, {"lidar_points_used", record.lidar_points_used},
+      {"imu_samples", record.imu_samples},   {"lidar_lost_s", record.lidar_lost_s},
+      {"imu_lost_s", record.imu_lost_s},     {"imu_saturated_steps", record.imu_saturated_steps}};
 
   // Extrinsics: the core's final estimate against the true mount, and its LiDAR-IMU time
   // offset (the prior when not estimated) against the faults' clock offset at its time.
@@ -443,6 +491,16 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
        json_number(std::abs(offset_est - faults.lidar_clock_offset(record.final_state.t)))},
       {"final_time_offset_std_s", json_number(record.final_time_offset_std)}};
   j["dynamic"] = dynamic_block(spec, record);
+  const limo::RecoveryCounters& rc = record.recovery;
+  j["recovery"] = {
+      {"enabled", spec.core.recovery.enabled},
+      {"events", rc.events},
+      {"saturation_events", rc.saturation_events},
+      {"resets", rc.resets},
+      {"recovered", rc.recovered},
+      {"disturbed_s", rc.disturbed_s},
+      {"first_onset_t_s", json_number(rc.first_onset_t < 0 ? kNaN : rc.first_onset_t)},
+      {"last_recovered_t_s", json_number(rc.last_recovered_t < 0 ? kNaN : rc.last_recovered_t)}};
   if (!record.ride.empty()) j["ride"] = ride_block(record);
   j["notes"] = notes;
 
@@ -480,6 +538,7 @@ Scores score_run(const RunSetup& setup, const RunRecord& record, const AlignedTr
                               k < limits.worst_signed.size() ? limits.worst_signed[k] : 0.0, offset,
                               offset_std, faults.lidar_clock_offset(g.t), rss_mb});
   }
+  j["impact"] = impact_block(record, out.timeseries);
   return out;
 }
 

@@ -43,6 +43,11 @@ struct SliceRecord {
       Eigen::Matrix<double, 6, 1>::Zero();  ///< rad, m: pose change of the update vs prediction
   double time_offset_s = 0.0;               ///< s, the core's LiDAR-IMU time offset after the slice
   double time_offset_std_s = 0.0;           ///< s, its standard deviation
+  /// The core's state after the slice (m/s, m/s^2, rad/s, core world frame): what the
+  /// filter believes between the poses (a wrong velocity or bias after an impact).
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_acc = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_gyr = Eigen::Vector3d::Zero();
 };
 
 /// What the car felt, on a modelled road or with vibration sources on (road.csv), at the
@@ -88,6 +93,8 @@ struct RunRecord {
   /// The core's dynamic-point filter at the end, and the points it offered its Mapper (all, and
   /// those off a moving actor by the simulator's labels).
   limo::DynamicCounters dynamic;
+  limo::RecoveryCounters recovery;        ///< the core's divergence monitor (recovery.hpp)
+  std::uint64_t imu_saturated_steps = 0;  ///< the core's propagation steps on a clipped sample
   std::uint64_t points_mapped = 0, points_mapped_moving = 0;
   Eigen::Isometry3d T_imu_lidar_true = Eigen::Isometry3d::Identity();  ///< the true mount
 

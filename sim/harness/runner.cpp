@@ -268,6 +268,12 @@ void Runner::feed_core() {
       }
       s.time_offset_s = d.lidar_time_offset;
       s.time_offset_std_s = d.lidar_time_offset_std;
+      if (states.size() >= n) {
+        const limo::State& x = states[states.size() - n + i];
+        s.velocity = x.v_world;
+        s.bias_acc = x.bias_acc;
+        s.bias_gyr = x.bias_gyr;
+      }
       rec_.slices.push_back(s);
     }
     slices_seen_ = d.slices;
@@ -350,6 +356,7 @@ void Runner::finish() {
   rec_.peak_rss_mb = peak_rss_mb();
   if (!core_) return;
   rec_.lidar_points_used = core_->counters().points_accepted;
+  rec_.imu_saturated_steps = core_->counters().imu_saturated_steps;
   rec_.dropped_slices = core_->diagnostics().slices_realtime_late;
   rec_.core_stage_s = core_->diagnostics().stage_s;
   if (const std::optional<limo::State> x = core_->latest_state()) rec_.final_state = *x;
@@ -357,6 +364,7 @@ void Runner::finish() {
   rec_.map_points = core_->map().points();
   rec_.fused_points = core_->fused_map().points();
   rec_.dynamic = core_->diagnostics().dynamic;
+  rec_.recovery = core_->diagnostics().recovery;
   rec_.points_mapped = core_->diagnostics().points_mapped;
   rec_.points_mapped_moving = core_->diagnostics().points_mapped_labelled;
   const limo::InputCounters& c = core_->counters();

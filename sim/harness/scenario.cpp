@@ -168,6 +168,22 @@ void describe(Binder& b, DynamicParams& s) {
   b.field("mask_seconds", s.mask_seconds, Range::at_least(0),
           "s, a cell stays out of localization after its last dynamic point");
 }
+void describe(Binder& b, RecoveryParams& s) {
+  b.field("enabled", s.enabled, "detect divergence (saturated IMU, bad registration) and recover");
+  b.field("baseline_updates", s.baseline_updates, Range{5, 100000},
+          "healthy updates in the residual baseline");
+  b.field("residual_factor", s.residual_factor, Range::above(1), "suspect above this x baseline");
+  b.field("residual_floor", s.residual_floor, Range::at_least(0), "m, and above this RMS");
+  b.field("min_matches", s.min_matches, Range{1, 1000000}, "matches to suspect an update");
+  b.field("suspect_updates", s.suspect_updates, Range{0, 1000},
+          "suspect in a row: diverged (0: residual test off)");
+  b.field("settle_updates", s.settle_updates, Range{1, 100000}, "healthy in a row: recovered");
+  b.field("vel_std", s.vel_std, Range::above(0), "m/s, velocity std at least after a reset");
+  b.field("pos_std", s.pos_std, Range::at_least(0), "m, added to the position std at a reset");
+  b.field("rot_std", s.rot_std, Range::at_least(0), "rad, added to the rotation std at a reset");
+  b.field("lookback", s.lookback, Range::at_least(0),
+          "s before the onset kept out of the map; biases restored from before it");
+}
 void describe(Binder& b, OdometryParams& s) {
   // The schedule is stored as pairs in the core; YAML shows [[until_s, dt_s], ...].
   std::vector<std::array<double, 2>> schedule;
@@ -209,6 +225,7 @@ void describe(Binder& b, Params& s) {
   b.field("fused_map", s.fused_map);
   b.field("cone_map", s.cone_map);
   b.field("dynamic", s.dynamic);
+  b.field("recovery", s.recovery);
 }
 }  // namespace limo
 
@@ -237,13 +254,14 @@ void describe(Binder& b, ActorSpec& s) {
   b.field("start_time", s.start_time, Range::at_least(0), "s of simulated time the motion starts");
 }
 constexpr auto enum_names(Manoeuvre::Kind) {
-  return std::array<std::pair<Manoeuvre::Kind, std::string_view>, 6>{{
+  return std::array<std::pair<Manoeuvre::Kind, std::string_view>, 7>{{
       {Manoeuvre::Kind::kTargetSpeed, "target_speed"},
       {Manoeuvre::Kind::kSteer, "steer"},
       {Manoeuvre::Kind::kThrottle, "throttle"},
       {Manoeuvre::Kind::kBrake, "brake"},
       {Manoeuvre::Kind::kYawImpulse, "yaw_impulse"},
       {Manoeuvre::Kind::kCoast, "coast"},
+      {Manoeuvre::Kind::kReverse, "reverse"},
   }};
 }
 
@@ -293,7 +311,7 @@ void describe(Binder& b, Manoeuvre& s) {
   b.field("trigger", s.trigger, "time (s of sim time) or distance (m driven)");
   b.field("at", s.at, Range::at_least(0), "s or m");
   b.field("duration", s.duration, Range::above(0), "s (.inf: for good)");
-  b.field("kind", s.kind, "target_speed, steer, throttle, brake, yaw_impulse, coast");
+  b.field("kind", s.kind, "target_speed, steer, throttle, brake, yaw_impulse, coast, reverse");
   b.field("value", s.value, "m/s, rad, 0..1 or N m");
 }
 void describe(Binder& b, Mount& s) {
@@ -645,6 +663,20 @@ const std::string_view kMetrics[] = {
     "inputs.imu_samples",
     "inputs.lidar_lost_s",
     "inputs.imu_lost_s",
+    "inputs.imu_saturated_steps",
+    "impact.count",
+    "impact.first_t_s",
+    "impact.speed_before_mps",
+    "impact.peak_acc_mps2",
+    "impact.max_pos_err_after_2s_m",
+    "impact.recovery_time_s",
+    "recovery.events",
+    "recovery.saturation_events",
+    "recovery.resets",
+    "recovery.recovered",
+    "recovery.disturbed_s",
+    "recovery.first_onset_t_s",
+    "recovery.last_recovered_t_s",
     "extrinsics.final_rot_err_deg",
     "extrinsics.final_trans_err_m",
     "extrinsics.final_time_offset_s",

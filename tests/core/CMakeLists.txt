@@ -11,3 +11,4 @@ limo_add_gtest(core_voxel_hash_map_test SOURCES voxel_hash_map_test.cpp LIBS lim
 limo_add_gtest(core_fused_map_test SOURCES fused_map_test.cpp LIBS limo_core)
 limo_add_gtest(core_dynamic_filter_test SOURCES dynamic_filter_test.cpp LIBS limo_core)
 limo_add_gtest(core_cone_map_test SOURCES cone_map_test.cpp LIBS limo_core)
+limo_add_gtest(core_recovery_test SOURCES recovery_test.cpp LIBS limo_core)

@@ -155,7 +155,24 @@ TEST_F(ShortRun, TimeseriesFollowsTheReportContract) {
   std::getline(up, header);
   EXPECT_EQ(header,
             "t,latency_ms,iterations,matches,degenerate_dirs,residual_m,points,"
-            "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m");
+            "corr_rx_deg,corr_ry_deg,corr_rz_deg,corr_x_m,corr_y_m,corr_z_m,"
+            "vel_x_mps,vel_y_mps,vel_z_mps,bias_acc_x,bias_acc_y,bias_acc_z,bias_gyr_x,"
+            "bias_gyr_y,bias_gyr_z");
+  // The filter's velocity in the last update row against the true speed at the end of the
+  // time series (the run ends driving straight at a steady speed).
+  std::string last, line;
+  while (std::getline(up, line)) last = line;
+  std::vector<double> f;
+  for (std::size_t a = 0, b; a <= last.size(); a = b + 1) {
+    b = last.find(',', a);
+    if (b == std::string::npos) b = last.size();
+    f.push_back(std::stod(last.substr(a, b - a)));
+  }
+  ASSERT_EQ(f.size(), 22u) << last;
+  std::string ts_last;
+  while (std::getline(in, line)) ts_last = line;
+  const double true_speed = std::stod(ts_last.substr(ts_last.find(',') + 1));
+  EXPECT_NEAR(std::hypot(f[13], f[14]), true_speed, 0.1) << last << "\n" << ts_last;
 }
 
 TEST(TimeOffsetRun, TimeseriesAndMetricsCarryTheEstimateAndTheTrueClockOffset) {

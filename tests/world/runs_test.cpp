@@ -106,5 +106,38 @@ TEST_P(Braking, DecelerationIsMuG) {
 
 INSTANTIATE_TEST_SUITE_P(Surfaces, Braking, ::testing::Values(0.3, 0.7, 1.3));
 
+/// Reverse gear (backing out of a barrier, crash_recovery.yaml): the same throttle drives the
+/// car as far backwards as forwards, without aero or rolling resistance (mirror symmetry of
+/// the drive torque), and in a straight line.
+TEST_F(RunsTest, ReverseMirrorsForwardDrive) {
+  auto drive = [](bool reverse) {
+    WorldOptions opt;
+    opt.car.drag_area = 0.0;
+    opt.car.downforce_area = 0.0;
+    opt.car.rolling_resistance = 0.0;
+    World world(make_acceleration(AccelerationParams{}), opt);
+    while (world.time() < 0.5) world.step();  // settle on the suspension
+    const Eigen::Isometry3d start = world.ground_truth().T_world_imu;
+    CarCommand cmd;
+    cmd.throttle = 0.3;
+    cmd.reverse = reverse;
+    world.set_command(cmd);
+    while (world.time() < 2.5) world.step();
+    const Eigen::Isometry3d end = world.ground_truth().T_world_imu;
+    const Eigen::Vector3d d =
+        start.linear().transpose() * (end.translation() - start.translation());
+    const double yaw = std::atan2(end.linear()(1, 0), end.linear()(0, 0)) -
+                       std::atan2(start.linear()(1, 0), start.linear()(0, 0));
+    return std::pair{d, yaw};
+  };
+  const auto [forward, yaw_f] = drive(false);
+  const auto [backward, yaw_b] = drive(true);
+  EXPECT_GT(forward.x(), 5.0);  // 2 s at 0.3 throttle: metres, not centimetres
+  EXPECT_NEAR(backward.x(), -forward.x(), 0.03 * forward.x());
+  EXPECT_NEAR(backward.y(), 0.0, 0.02 * forward.x());
+  EXPECT_NEAR(yaw_b, 0.0, 0.5 * kDeg);
+  EXPECT_NEAR(yaw_f, 0.0, 0.5 * kDeg);
+}
+
 }  // namespace
 }  // namespace limo::sim::world

@@ -20,6 +20,7 @@
 #include "limo/localizer.hpp"
 #include "limo/mapper.hpp"
 #include "limo/params.hpp"
+#include "limo/recovery.hpp"
 #include "limo/types.hpp"
 
 namespace limo {
@@ -77,6 +78,8 @@ struct OdometryDiagnostics {
   DynamicCounters dynamic;
   std::uint64_t points_mapped = 0;           ///< points offered to the Mapper
   std::uint64_t points_mapped_labelled = 0;  ///< of those, Point::label = kLabelMoving
+  /// Divergence detection and recovery (recovery.*): events, resets, time disturbed.
+  RecoveryCounters recovery;
 };
 
 class Odometry {
@@ -139,6 +142,11 @@ class Odometry {
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
   bool trusted(const LocalizerResult& result, double t_slice_end) const;
+  /// The divergence monitor's view of the slice just localized; resets the filter when it
+  /// asks (recovery.hpp). Returns whether the slice stays out of the map.
+  bool watch(const Slice& slice, const LocalizerResult& result);
+  /// Keeps (t0, t1] out of the map (merged into unmappable_; what is mapped already stays).
+  void keep_out_of_map(double t0, double t1);
   void record(const Slice& slice, const LocalizerResult& result, bool trust,
               std::chrono::steady_clock::duration elapsed);
   void map_ended_rotations();
@@ -153,6 +161,7 @@ class Odometry {
   Mapper mapper_;
   FusedMap fused_;
   DynamicFilter dynamic_;
+  DivergenceMonitor monitor_;
   InputCounters counters_;
   OdometryDiagnostics diagnostics_;
   std::function<void(const std::string&)> logger_;
@@ -174,6 +183,15 @@ class Odometry {
   double stamp_localized_ = 0.0;
   double stamp_mapped_ = 0.0;
   std::deque<std::pair<double, double>> unmappable_;  // slices kept out of the map, in order
+  // The biases (and their covariance) after each healthy slice of the last second: a
+  // recovery restores the ones from before its onset.
+  struct BiasSnapshot {
+    double t;
+    Eigen::Vector3d gyr, acc;
+    Eigen::Matrix<double, 6, 6> P;
+  };
+  std::deque<BiasSnapshot> biases_;
+  long saturated_seen_ = 0;  // the Localizer's saturated steps up to the last slice
   // The slice's points as taken and deskewed (all of them, before the voxel filter), for the
   // dynamic filter's view once the slice is localized (dynamic.mode = detect).
   std::vector<Point> slice_raw_;

@@ -207,6 +207,27 @@ struct DynamicParams {
   double mask_seconds = 0.5;   ///< s, a cell stays masked this long after its last dynamic point
 };
 
+/// Divergence detection and recovery (recovery.hpp): a crash or a bad registration resets the
+/// filter's velocity and biases and keeps the slices out of the map until it has settled.
+struct RecoveryParams {
+  bool enabled = true;
+  int baseline_updates = 50;     ///< healthy updates in the residual baseline (their median), >= 5
+  double residual_factor = 4.0;  ///< an update is suspect above this times the baseline... (> 1)
+  double residual_floor = 0.06;  ///< ...and above this residual RMS (m, >= 0)
+  int min_matches = 100;         ///< fewer matches say too little to suspect an update (>= 1)
+  /// suspect updates in a row make a divergence (0: the residual test is off, the default: on
+  /// the crash runs it fired at the first metres of motion, where the residuals rise from the
+  /// standstill's, and the map it then kept out starved the run; only saturation triggers)
+  int suspect_updates = 0;
+  int settle_updates = 10;  ///< healthy updates in a row end a disturbance (>= 1)
+  double vel_std = 1.0;     ///< m/s, velocity std at least after a reset (> 0)
+  double pos_std = 0.05;    ///< m, added to the position std after a reset (>= 0)
+  double rot_std = 0.005;   ///< rad, added to the rotation std after a reset (>= 0)
+  /// s, before the onset: slices kept out of the map (the drift began before it showed), and
+  /// the biases restored are the last ones from before it (>= 0)
+  double lookback = 0.2;
+};
+
 /// Preprocessing: which points of the stream the core uses, and how many per slice.
 struct PreprocessParams {
   double min_range = 1.0;    ///< m, closer points (the car itself) are never used; >= 0
@@ -261,6 +282,7 @@ struct Params {
   FusedMapParams fused_map;
   ConeMapParams cone_map;
   DynamicParams dynamic;
+  RecoveryParams recovery;
 };
 
 }  // namespace limo

@@ -66,7 +66,8 @@ CarCommand Driver::update(const World& world) {
   diag_.target_speed = target;
 
   // Longitudinal PI unless a manoeuvre overrode throttle/brake.
-  const bool overridden = cmd.throttle > 0.0 || cmd.brake > 0.0 || std::isnan(cmd.throttle);
+  const bool overridden =
+      cmd.throttle > 0.0 || cmd.brake > 0.0 || cmd.reverse || std::isnan(cmd.throttle);
   if (std::isnan(cmd.throttle)) {
     cmd.throttle = 0.0;  // coast
   } else if (!overridden) {
@@ -148,7 +149,7 @@ void Driver::longitudinal(const CarState2d& car, double target, double dt, CarCo
 }
 
 bool Driver::apply_manoeuvres(double t, CarCommand& cmd, double& target_speed) {
-  bool any = false;
+  bool any = false, steer_set = false;
   for (std::size_t i = 0; i < manoeuvres_.size(); ++i) {
     const Manoeuvre& m = manoeuvres_[i];
     const double trig = m.trigger == Manoeuvre::Trigger::kTime ? t : diag_.distance;
@@ -161,6 +162,7 @@ bool Driver::apply_manoeuvres(double t, CarCommand& cmd, double& target_speed) {
         break;
       case Manoeuvre::Kind::kSteer:
         cmd.steer = m.value;
+        steer_set = true;
         break;
       case Manoeuvre::Kind::kThrottle:
         cmd.throttle = std::clamp(m.value, 0.0, 1.0);
@@ -177,6 +179,14 @@ bool Driver::apply_manoeuvres(double t, CarCommand& cmd, double& target_speed) {
         cmd.throttle = std::nan("");  // marker: no PI, no throttle
         cmd.brake = 0.0;
         cmd.steer = 0.0;
+        break;
+      case Manoeuvre::Kind::kReverse:
+        // Pure pursuit steers for driving forwards; backwards the wheels stay straight
+        // unless a steer manoeuvre (applied in list order) sets them.
+        if (!steer_set) cmd.steer = 0.0;
+        cmd.throttle = std::clamp(m.value, 0.0, 1.0);
+        cmd.brake = 0.0;
+        cmd.reverse = true;
         break;
     }
   }

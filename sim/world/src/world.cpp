@@ -183,7 +183,12 @@ void World::apply_forces() {
     double torque = 0.0;
     if (driven && throttle > 0) {
       const double power_limited = car.max_power / (n_driven * std::max(std::abs(omega), 1.0));
-      torque += tc * throttle * std::min(car.max_wheel_torque, power_limited);
+      // Reverse gear: the same torque backwards; the slip then is negative, so traction
+      // control acts on -kappa.
+      const double tc_dir =
+          command_.reverse && car.traction_control ? std::clamp(2.0 + kappa / kp, 0.0, 1.0) : tc;
+      const double drive = tc_dir * throttle * std::min(car.max_wheel_torque, power_limited);
+      torque += command_.reverse ? -drive : drive;
     }
     if (brake > 0) {
       const double share = i < 2 ? car.brake_bias_front : 1.0 - car.brake_bias_front;

@@ -36,6 +36,8 @@ struct Manoeuvre {
     kBrake,        ///< override brake with `value` (0..1), throttle released
     kYawImpulse,   ///< external yaw torque `value` (N m) on the chassis
     kCoast,        ///< throttle and brake 0, steering straight ahead
+    kReverse,      ///< reverse gear, throttle `value` (0..1), brake released, steering straight
+                   ///< ahead unless a steer manoeuvre sets it (backing out of a barrier)
   };
   Trigger trigger = Trigger::kTime;
   double at = 0.0;                                            ///< s or m, when it starts

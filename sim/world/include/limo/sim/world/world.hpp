@@ -47,6 +47,7 @@ struct CarCommand {
   double steer = 0.0;     ///< rad, bicycle-model steer angle (> 0 = left), clamped to max_steer
   double throttle = 0.0;  ///< -, 0..1 share of the available drive torque
   double brake = 0.0;     ///< -, 0..1 share of max brake torque
+  bool reverse = false;   ///< the drive torque turns the wheels backwards (reverse gear)
   Eigen::Vector3d external_torque_body = Eigen::Vector3d::Zero();  ///< N m, extra torque on
                                                                    ///< the chassis, body frame
                                                                    ///< (scripted yaw impulses)
