@@ -6,10 +6,12 @@
 # stays under 0.5 m, and the map stays as good as the acceleration run's.
 name: crash_recovery
 known_failure: >-
-  the core survives the crash (seed 1: max err 13.3 m with core.recovery.enabled false, 0.47 m
-  with it; under 0.5 m from 2 s after the impact, 0.17 m at most) but not on every seed (2 / 3:
-  0.69 / 0.50 m after 2 s, 0.64 / 0.51 m without recovery), and the map keeps what the minutes
-  around the impact did to it: registration p95 0.12-0.35 m > 0.03 m, rel 1.3-1.7 % > 1 %
+  the core comes back from the crash on seeds 1-3 (position error under 0.5 m within 0.1 s
+  of the impact's end and 0.11-0.19 m at most from 2 s after it; 13.3 / 0.64 / 0.51 m there
+  with core.recovery.enabled false), but the run's error figures stay above the acceleration
+  run's: rel 1.17 / 1.51 / 1.53 % > 1 % (the 0.47-0.64 m of the impact itself count), and
+  registration p95 0.11 / 0.18 / 0.13 m > 0.03 m: a pitch error of -0.04 to -0.07 deg from
+  the launch (5 cm of height error at the impact) carried over the 185 m grows to 0.18 m in z
 description: "hit a barrier at ~19 m/s (IMU saturating), back out and drive on"
 seed: 1
 surroundings: {enabled: true, margin: 4.0}

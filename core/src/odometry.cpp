@@ -57,6 +57,7 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
           "must be >= 1");
   require(rc.suspect_updates >= 0, "recovery.suspect_updates", "must be >= 0 (0: off)");
   require(rc.vel_std > 0.0 && std::isfinite(rc.vel_std), "recovery.vel_std", "must be > 0 m/s");
+  require(rc.settle_vel_std > 0.0, "recovery.settle_vel_std", "must be > 0 m/s");
   require(rc.pos_std >= 0.0 && rc.rot_std >= 0.0 && rc.lookback >= 0.0,
           "recovery.pos_std/rot_std/lookback", "must be >= 0");
   require(params.localizer.init_time_offset_std > 0.0 &&
@@ -255,8 +256,11 @@ bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
 bool Odometry::watch(const Slice& slice, const LocalizerResult& result) {
   const bool saturated = localizer_.saturated_steps() > saturated_seen_;
   saturated_seen_ = localizer_.saturated_steps();
-  const DivergenceMonitor::Verdict v =
-      monitor_.observe(slice.t_end, slice.t_end - slice.t_begin, saturated, result);
+  const DivergenceMonitor::Verdict v = monitor_.observe(
+      slice.t_end, slice.t_end - slice.t_begin, saturated, result,
+      localizer_.covariance().diagonal().segment<3>(kVel).maxCoeff() > 0.0
+          ? std::sqrt(localizer_.covariance().diagonal().segment<3>(kVel).maxCoeff())
+          : 0.0);
   const RecoveryParams& rc = params_.recovery;
   if (v.reset) {
     // Biases from before the onset (the newest healthy ones at least `lookback` before it).

@@ -22,10 +22,11 @@ bool DivergenceMonitor::suspect(const LocalizerResult& r) const {
 }
 
 DivergenceMonitor::Verdict DivergenceMonitor::observe(double t, double dt, bool saturated,
-                                                      const LocalizerResult& result) {
+                                                      const LocalizerResult& result,
+                                                      double velocity_std) {
   Verdict v;
   if (!params_.enabled) return v;
-  const bool bad = suspect(result);
+  const bool bad = params_.suspect_updates > 0 && suspect(result);
   suspect_run_ = bad ? suspect_run_ + 1 : (result.updated ? 0 : suspect_run_);
   if (bad) healthy_run_ = 0;
   const bool diverged = params_.suspect_updates > 0 && suspect_run_ >= params_.suspect_updates;
@@ -45,7 +46,9 @@ DivergenceMonitor::Verdict DivergenceMonitor::observe(double t, double dt, bool 
     if (diverged) suspect_run_ = 0;  // the next reset only after as many suspect updates again
   } else if (result.updated && !bad) {
     if (disturbed_) {
-      if (++healthy_run_ >= params_.settle_updates) {
+      // Settled: the registrations have re-estimated the velocity, update after update.
+      healthy_run_ = velocity_std <= params_.settle_vel_std ? healthy_run_ + 1 : 0;
+      if (healthy_run_ >= params_.settle_updates) {
         disturbed_ = false;
         ++counters_.recovered;
         counters_.last_recovered_t = t;

@@ -177,7 +177,9 @@ void describe(Binder& b, RecoveryParams& s) {
   b.field("min_matches", s.min_matches, Range{1, 1000000}, "matches to suspect an update");
   b.field("suspect_updates", s.suspect_updates, Range{0, 1000},
           "suspect in a row: diverged (0: residual test off)");
-  b.field("settle_updates", s.settle_updates, Range{1, 100000}, "healthy in a row: recovered");
+  b.field("settle_updates", s.settle_updates, Range{1, 100000}, "settled in a row: recovered");
+  b.field("settle_vel_std", s.settle_vel_std, Range::above(0),
+          "m/s, an update counts as settled at or below this velocity std");
   b.field("vel_std", s.vel_std, Range::above(0), "m/s, velocity std at least after a reset");
   b.field("pos_std", s.pos_std, Range::at_least(0), "m, added to the position std at a reset");
   b.field("rot_std", s.rot_std, Range::at_least(0), "rad, added to the rotation std at a reset");

@@ -57,17 +57,25 @@ TEST(DivergenceMonitor, SaturationDisturbsUntilSettled) {
   LocalizerResult none;                   // no matches: no evidence, still disturbed
   EXPECT_TRUE(m.observe(k * kDt, kDt, false, none).disturbed);
   ++k;
+  // Updates while the velocity is still uncertain (std above settle_vel_std) do not count,
+  // and one in the middle of a run of settled ones starts the count again.
+  for (int i = 0; i < 30; ++i, ++k) {
+    EXPECT_TRUE(m.observe(k * kDt, kDt, false, update(healthy(k)), 0.5).disturbed);
+  }
+  for (int i = 0; i < 9; ++i, ++k) m.observe(k * kDt, kDt, false, update(healthy(k)), 0.01);
+  EXPECT_TRUE(m.observe(k * kDt, kDt, false, update(healthy(k)), 0.04).disturbed);
+  ++k;
   for (int i = 1; i <= 10; ++i, ++k) {
-    const auto v = m.observe(k * kDt, kDt, false, update(healthy(k)));
+    const auto v = m.observe(k * kDt, kDt, false, update(healthy(k)), 0.03);
     EXPECT_FALSE(v.reset);
-    EXPECT_EQ(v.disturbed, i < 10) << "healthy update " << i;
+    EXPECT_EQ(v.disturbed, i < 10) << "settled update " << i;
   }
   EXPECT_EQ(m.counters().events, 1u);
   EXPECT_EQ(m.counters().saturation_events, 1u);
   EXPECT_EQ(m.counters().resets, 2u);
   EXPECT_EQ(m.counters().recovered, 1u);
-  EXPECT_EQ(m.counters().disturbed_slices, 2u + 1u + 9u);
-  EXPECT_NEAR(m.counters().disturbed_s, 12 * kDt, 1e-12);
+  EXPECT_EQ(m.counters().disturbed_slices, 2u + 1u + 30u + 10u + 9u);
+  EXPECT_NEAR(m.counters().disturbed_s, 52 * kDt, 1e-12);
 }
 
 TEST(DivergenceMonitor, ResidualTestFindsTheFirstBadUpdate) {

@@ -219,10 +219,13 @@ struct RecoveryParams {
   /// the crash runs it fired at the first metres of motion, where the residuals rise from the
   /// standstill's, and the map it then kept out starved the run; only saturation triggers)
   int suspect_updates = 0;
-  int settle_updates = 10;  ///< healthy updates in a row end a disturbance (>= 1)
-  double vel_std = 1.0;     ///< m/s, velocity std at least after a reset (> 0)
-  double pos_std = 0.05;    ///< m, added to the position std after a reset (>= 0)
-  double rot_std = 0.005;   ///< rad, added to the rotation std after a reset (>= 0)
+  int settle_updates = 10;  ///< updates in a row with a settled velocity end a disturbance (>= 1)
+  /// m/s, the velocity std (largest axis) at or below which an update counts as settled (> 0;
+  /// ~0.01 m/s while driving normally, 1 m/s after a reset)
+  double settle_vel_std = 0.03;
+  double vel_std = 1.0;    ///< m/s, velocity std at least after a reset (> 0)
+  double pos_std = 0.05;   ///< m, added to the position std after a reset (>= 0)
+  double rot_std = 0.005;  ///< rad, added to the rotation std after a reset (>= 0)
   /// s, before the onset: slices kept out of the map (the drift began before it showed), and
   /// the biases restored are the last ones from before it (>= 0)
   double lookback = 0.2;

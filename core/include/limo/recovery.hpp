@@ -16,7 +16,9 @@
 // the rest, and the biases go back to their value
 // from before the event (a bias does not jump in a crash; what moved it was the clipped
 // input). While disturbed, and from `lookback` before the onset, slices stay out of the map.
-// `settle_updates` healthy updates in a row end the disturbance.
+// The disturbance ends after `settle_updates` updates in a row with the velocity std at or
+// below `settle_vel_std` (the registrations have re-estimated it; with the residual test on,
+// a suspect update restarts the count).
 #pragma once
 
 #include <cstdint>
@@ -31,7 +33,7 @@ struct RecoveryCounters {
   std::uint64_t events = 0;             ///< disturbances begun (saturation or bad registration)
   std::uint64_t saturation_events = 0;  ///< of them, begun by a saturated IMU
   std::uint64_t resets = 0;             ///< filter resets asked for
-  std::uint64_t recovered = 0;          ///< disturbances ended by settle_updates healthy updates
+  std::uint64_t recovered = 0;          ///< disturbances ended (settled)
   std::uint64_t disturbed_slices = 0;   ///< slices processed while disturbed
   double disturbed_s = 0.0;             ///< s, time spent disturbed
   double first_onset_t = -1.0;          ///< s, onset of the first event (-1: none)
@@ -50,7 +52,9 @@ class DivergenceMonitor {
 
   /// One processed slice ending at t (length dt): whether the IMU saturated in it and the
   /// update's result (not updated: no evidence, nothing changes but the time).
-  Verdict observe(double t, double dt, bool saturated, const LocalizerResult& result);
+  /// `velocity_std`: the filter's velocity std after the update (m/s, its largest axis).
+  Verdict observe(double t, double dt, bool saturated, const LocalizerResult& result,
+                  double velocity_std = 0.0);
 
   bool disturbed() const { return disturbed_; }
   /// m, median residual RMS of the recent healthy updates (0 before any).
