@@ -179,11 +179,11 @@ Eigen::Vector3i Localizer::saturated_axes_acc(const ImuSample& u) const {
   return (u.acc.array().abs() >= imu_.saturation_margin * imu_.acc_range).cast<int>();
 }
 
-std::vector<State> Localizer::predict(std::span<const ImuSample> imu, double t_end) {
+std::vector<State> Localizer::predict(std::span<const ImuSample> imu, double t_end, bool bridged) {
   std::vector<State> out;
   for_each_imu_step(x_.t, t_end, imu, [&](double ta, double tb, const ImuSample& u) {
     const double dt = tb - ta;
-    const bool gap = bridges_gap(imu, ta, tb);
+    const bool gap = bridged || bridges_gap(imu, ta, tb);
     const Covariance F = transition_jacobian(x_, u, dt);
     const Covariance Q = process_noise(x_, u, dt, gap);
     if (saturated_axes_gyr(u).any() || saturated_axes_acc(u).any()) ++saturated_steps_;

@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "limo/so3.hpp"
 #include "limo/voxel_key.hpp"
@@ -45,6 +47,9 @@ Odometry::Odometry(const Params& params, const SensorSetup& sensors)
               params.preprocess.max_range > params.preprocess.min_range,
           "preprocess.min_range/max_range", "must satisfy 0 <= min_range < max_range");
   require(params.imu.init_duration >= 0.0, "imu.init_duration", "must be >= 0 s");
+  require(params.imu.bridge_rate > 0.0 && std::isfinite(params.imu.bridge_rate), "imu.bridge_rate",
+          "must be > 0 Hz");
+  require(params.imu.bridge_slices >= 1, "imu.bridge_slices", "must be >= 1");
   require(params.localizer.num_neighbours >= 3, "localizer.num_neighbours", "must be >= 3");
   require(params.localizer.max_iterations >= 1, "localizer.max_iterations", "must be >= 1");
   require(params.localizer.lidar_noise > 0.0, "localizer.lidar_noise", "must be > 0");
@@ -193,9 +198,11 @@ std::vector<State> Odometry::step() {
     };
     StageSeconds& stage = diagnostics_.stage_s;
     // 2. Predict: IMU propagation from the last corrected state to t (IMU-rate states).
-    const std::vector<ImuSample> imu = accumulator_.imu_covering(slice->t_begin, slice->t_end);
+    std::vector<ImuSample> imu = accumulator_.imu_covering(slice->t_begin, slice->t_end);
+    std::optional<std::vector<ImuSample>> bridge = lidar_bridge(*slice, imu);
+    if (bridge) imu = std::move(*bridge);  // the IMU is lost: the LiDAR's motion instead
     std::vector<State> states{localizer_.state()};
-    const std::vector<State> propagated = localizer_.predict(imu, slice->t_end);
+    const std::vector<State> propagated = localizer_.predict(imu, slice->t_end, bridge.has_value());
     states.insert(states.end(), propagated.begin(), propagated.end());
     lap(stage.predict);
     // 3. Compensate: deskew the slice's points to t with those states, then downsample.
@@ -217,6 +224,8 @@ std::vector<State> Odometry::step() {
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
     corrected.corrected = result.updated;
+    corrected_.push_back(corrected);
+    while (int(corrected_.size()) > params_.imu.bridge_slices + 1) corrected_.pop_front();
     if (params_.dynamic.mode == DynamicParams::Mode::kDetect) observe_slice(corrected);
     const std::vector<State> slice_states =
         spread_correction(propagated, corrected, slice->t_begin);
@@ -251,6 +260,53 @@ bool Odometry::trusted(const LocalizerResult& r, double t_slice_end) const {
   const bool diverged = !r.converged && r.residual_rms > params_.localizer.max_rms_reliable;
   const bool degenerate = r.degenerate_directions > 0 && !params_.odometry.map_degenerate;
   return !diverged && !degenerate;
+}
+
+std::optional<std::vector<ImuSample>> Odometry::lidar_bridge(const Slice& slice,
+                                                             std::span<const ImuSample> imu) const {
+  const ImuParams& p = params_.imu;
+  if (!p.bridge_with_lidar || int(corrected_.size()) < p.bridge_slices + 1) return std::nullopt;
+  // The gap: from the last sample at or before the slice's start to the first after it.
+  double before = -std::numeric_limits<double>::infinity();
+  double after = std::numeric_limits<double>::infinity();
+  for (const ImuSample& s : imu) {
+    if (s.t <= slice.t_begin) before = s.t;
+    if (s.t > slice.t_begin) {
+      after = s.t;
+      break;
+    }
+  }
+  if (after - before <= p.max_gap) return std::nullopt;
+  // The motion of the last slices, from two corrected states: the body angular rate, and a
+  // constant world velocity (specific force -g, which a yaw turn leaves unchanged in the
+  // body). The velocity change of the corrected states as the acceleration fed back on
+  // itself through the prediction and diverged on every run tried.
+  const State& a = corrected_.front();
+  const State& b = corrected_.back();
+  const double dt = b.t - a.t;
+  if (!(dt > 0.0)) return std::nullopt;
+  const Eigen::Matrix3d Ra = a.q_world_imu.toRotationMatrix();
+  const Eigen::Matrix3d Rb = b.q_world_imu.toRotationMatrix();
+  ImuSample u;
+  u.gyr = so3::log(Ra.transpose() * Rb) / dt + b.bias_gyr;
+  u.acc = -(Rb.transpose() * b.gravity) + b.bias_acc;
+  // Real samples inside the slice are kept; the bridge fills the gap's part of it.
+  std::vector<ImuSample> out;
+  const double h = 1.0 / p.bridge_rate;
+  const double from = std::max(slice.t_begin, before), to = std::min(slice.t_end, after);
+  for (const ImuSample& s : imu) {
+    if (s.t < from) out.push_back(s);
+  }
+  for (double t = from; t < to; t += h) {
+    u.t = t;
+    out.push_back(u);
+  }
+  u.t = to;
+  out.push_back(u);
+  for (const ImuSample& s : imu) {
+    if (s.t > to) out.push_back(s);
+  }
+  return out;
 }
 
 bool Odometry::watch(const Slice& slice, const LocalizerResult& result) {

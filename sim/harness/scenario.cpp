@@ -73,6 +73,10 @@ void describe(Binder& b, ImuParams& s) {
   b.field("max_gap", s.max_gap, Range::above(0), "s, longer spacing is an IMU gap");
   b.field("gyr_gap_density", s.gyr_gap_density, Range::at_least(0), "rad/s/sqrt(Hz), in a gap");
   b.field("acc_gap_density", s.acc_gap_density, Range::at_least(0), "m/s^2/sqrt(Hz), in a gap");
+  b.field("bridge_with_lidar", s.bridge_with_lidar,
+          "in a gap, the LiDAR-corrected motion stands in for the IMU (else the last sample)");
+  b.field("bridge_rate", s.bridge_rate, Range::above(0), "Hz, rate of the bridging samples");
+  b.field("bridge_slices", s.bridge_slices, Range{1, 100}, "the rate over this many last slices");
 }
 void describe(Binder& b, LocalizerParams& s) {
   b.field("num_neighbours", s.num_neighbours, Range{3, 50}, "map points per plane");

@@ -50,7 +50,8 @@ struct LidarClock {
 };
 
 RunResult run(limo::Params params, const limo::SensorSetup& sensors, double duration,
-              const Eigen::Isometry3d& T_imu_lidar, Sway sway = {}, LidarClock clock = {}) {
+              const Eigen::Isometry3d& T_imu_lidar, Sway sway = {}, LidarClock clock = {},
+              std::pair<double, double> imu_lost = {-1.0, -1.0}) {
   const Trajectory traj = racing_trajectory(1.0, 20.0, 500.0 * M_PI / 180.0, sway);
   const Scene scene = racing_scene();
   const SpinningLidar lidar;
@@ -61,7 +62,10 @@ RunResult run(limo::Params params, const limo::SensorSetup& sensors, double dura
   std::vector<limo::State> states;
   const double chunk = 0.01;
   for (double t = 0.0; t < duration - 1e-9; t += chunk) {
-    while (next_imu < imu.size() && imu[next_imu].t <= t + chunk) odom.add(imu[next_imu++]);
+    while (next_imu < imu.size() && imu[next_imu].t <= t + chunk) {
+      const limo::ImuSample& s = imu[next_imu++];
+      if (s.t < imu_lost.first || s.t > imu_lost.second) odom.add(s);
+    }
     std::vector<limo::Point> pts = lidar.scan(scene, traj, T_imu_lidar, t, t + chunk);
     for (limo::Point& p : pts) p.t += clock.at(p.t);
     odom.add(pts);
@@ -141,6 +145,26 @@ INSTANTIATE_TEST_SUITE_P(Schedules, EndToEnd,
                                            E2eCase{"dt20ms_offline_voxel_hash", 0.02, true,
                                                    limo::MapBackend::kVoxelHash}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+/// IMU lost for 0.5 s while the spin burst speeds up (6.2-6.7 s: 130 -> 500 deg/s). Holding
+/// the last sample misses the rising rate; the LiDAR bridge (imu.bridge_with_lidar) follows it
+/// from the registrations. Both against the analytic truth.
+TEST(EndToEndImuLoss, LidarBridgeFollowsASpinUpWithoutTheImu) {
+  const Eigen::Isometry3d T_il = make_pose(Vector3d(0, 0, 0), Vector3d(0.3, 0.0, 0.5));
+  limo::Params p;
+  p.localizer.estimate_extrinsics = false;
+  const std::pair<double, double> lost{6.2, 6.7};
+  const RunResult held = run(p, sensors_with_prior(T_il), 9.0, T_il, {}, {}, lost);
+  p.imu.bridge_with_lidar = true;
+  const RunResult bridged = run(p, sensors_with_prior(T_il), 9.0, T_il, {}, {}, lost);
+  std::printf(
+      "IMU lost 0.5 s in the spin-up: max error held %.3f m (rot %.2f deg), bridged %.3f m "
+      "(rot %.2f deg)\n",
+      held.max_error, held.final_rot_error_deg, bridged.max_error, bridged.final_rot_error_deg);
+  EXPECT_GT(held.diag.updates, 0u);
+  EXPECT_LT(bridged.max_error, 0.5 * held.max_error);
+  EXPECT_LT(bridged.final_rot_error_deg, 0.5);
+}
 
 TEST(EndToEndBackends, VoxelHashRegistersLikeTheIkdTree) {
   // The same run on both map backends: the trajectories agree within a small share of the

@@ -112,7 +112,8 @@ class Localizer {
 
   /// Propagates state and covariance with the IMU up to t_end; returns the state at each
   /// IMU sample time inside (t, t_end) and at t_end.
-  std::vector<State> predict(std::span<const ImuSample> imu, double t_end);
+  /// `bridged`: the samples are a stand-in for a lost IMU (every step gets the gap densities).
+  std::vector<State> predict(std::span<const ImuSample> imu, double t_end, bool bridged = false);
 
   /// Corrects the state with points (LiDAR frame, deskewed to the state's time, their stamps
   /// taken with the state's time offset) against the map; matches are recomputed at every

@@ -142,6 +142,10 @@ class Odometry {
   std::vector<State> spread_correction(std::vector<State> propagated, const State& corrected,
                                        double t_begin) const;
   bool trusted(const LocalizerResult& result, double t_slice_end) const;
+  /// Inside an IMU gap (imu.bridge_with_lidar): the slice's input as samples at bridge_rate
+  /// from the LiDAR-corrected motion (recovery of a lost IMU); nullopt outside a gap.
+  std::optional<std::vector<ImuSample>> lidar_bridge(const Slice& slice,
+                                                     std::span<const ImuSample> imu) const;
   /// The divergence monitor's view of the slice just localized; resets the filter when it
   /// asks (recovery.hpp). Returns whether the slice stays out of the map.
   bool watch(const Slice& slice, const LocalizerResult& result);
@@ -192,6 +196,9 @@ class Odometry {
   };
   std::deque<BiasSnapshot> biases_;
   long saturated_seen_ = 0;  // the Localizer's saturated steps up to the last slice
+  // The corrected states at the ends of the last imu.bridge_slices + 1 slices (the LiDAR
+  // bridge's motion).
+  std::deque<State> corrected_;
   // The slice's points as taken and deskewed (all of them, before the voxel filter), for the
   // dynamic filter's view once the slice is localized (dynamic.mode = detect).
   std::vector<Point> slice_raw_;

@@ -35,6 +35,14 @@ struct ImuParams {
   double max_gap = 0.1;
   double gyr_gap_density = 0.1;  ///< rad/s/sqrt(Hz), process noise of a step inside a gap
   double acc_gap_density = 1.0;  ///< m/s^2/sqrt(Hz), process noise of a step inside a gap
+  /// Inside a gap, the input is the LiDAR's own motion instead of the last sample held: the
+  /// angular rate over the last bridge_slices corrected slice states (scan-to-map registrations)
+  /// and a constant velocity, as samples at bridge_rate (the gap densities still apply)
+  /// (off by default: on the spin it turned a 1 s loss at the spin-up from 25 m of error into
+  /// 0.6 m, but it made the steady parts a little worse; docs/core-parameters.md)
+  bool bridge_with_lidar = false;
+  double bridge_rate = 400.0;  ///< Hz, rate of the bridging samples (> 0)
+  int bridge_slices = 2;       ///< the angular rate over this many last slices (>= 1)
 };
 
 /// When an IEKF iteration searches the map neighbours of the points again.
