@@ -224,8 +224,10 @@ std::vector<State> Odometry::step() {
     // 5. Accumulate: spread the correction over the slice's states and store them.
     State corrected = localizer_.state();
     corrected.corrected = result.updated;
-    corrected_.push_back(corrected);
-    while (int(corrected_.size()) > params_.imu.bridge_slices + 1) corrected_.pop_front();
+    if (params_.imu.bridge_with_lidar) {  // the LiDAR bridge's motion (lidar_bridge)
+      corrected_.push_back(corrected);
+      while (int(corrected_.size()) > params_.imu.bridge_slices + 1) corrected_.pop_front();
+    }
     if (params_.dynamic.mode == DynamicParams::Mode::kDetect) observe_slice(corrected);
     const std::vector<State> slice_states =
         spread_correction(propagated, corrected, slice->t_begin);
@@ -312,11 +314,10 @@ std::optional<std::vector<ImuSample>> Odometry::lidar_bridge(const Slice& slice,
 bool Odometry::watch(const Slice& slice, const LocalizerResult& result) {
   const bool saturated = localizer_.saturated_steps() > saturated_seen_;
   saturated_seen_ = localizer_.saturated_steps();
-  const DivergenceMonitor::Verdict v = monitor_.observe(
-      slice.t_end, slice.t_end - slice.t_begin, saturated, result,
-      localizer_.covariance().diagonal().segment<3>(kVel).maxCoeff() > 0.0
-          ? std::sqrt(localizer_.covariance().diagonal().segment<3>(kVel).maxCoeff())
-          : 0.0);
+  const double velocity_std =
+      std::sqrt(std::max(0.0, localizer_.covariance().diagonal().segment<3>(kVel).maxCoeff()));
+  const DivergenceMonitor::Verdict v =
+      monitor_.observe(slice.t_end, slice.t_end - slice.t_begin, saturated, result, velocity_std);
   const RecoveryParams& rc = params_.recovery;
   if (v.reset) {
     // Biases from before the onset (the newest healthy ones at least `lookback` before it).

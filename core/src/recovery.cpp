@@ -53,7 +53,7 @@ DivergenceMonitor::Verdict DivergenceMonitor::observe(double t, double dt, bool 
         ++counters_.recovered;
         counters_.last_recovered_t = t;
       }
-    } else {
+    } else if (params_.suspect_updates > 0) {  // the residual test's baseline
       healthy_.push_back(result.residual_rms);
       while (int(healthy_.size()) > params_.baseline_updates) healthy_.pop_front();
     }

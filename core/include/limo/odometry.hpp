@@ -197,7 +197,7 @@ class Odometry {
   std::deque<BiasSnapshot> biases_;
   long saturated_seen_ = 0;  // the Localizer's saturated steps up to the last slice
   // The corrected states at the ends of the last imu.bridge_slices + 1 slices (the LiDAR
-  // bridge's motion).
+  // bridge's motion; kept only with imu.bridge_with_lidar).
   std::deque<State> corrected_;
   // The slice's points as taken and deskewed (all of them, before the voxel filter), for the
   // dynamic filter's view once the slice is localized (dynamic.mode = detect).

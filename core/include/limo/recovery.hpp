@@ -57,7 +57,8 @@ class DivergenceMonitor {
                   double velocity_std = 0.0);
 
   bool disturbed() const { return disturbed_; }
-  /// m, median residual RMS of the recent healthy updates (0 before any).
+  /// m, median residual RMS of the recent healthy updates (0 before any; kept only with the
+  /// residual test on, RecoveryParams::suspect_updates > 0).
   double baseline() const;
   /// s, onset of the current (or last) disturbance.
   double onset() const { return onset_; }

@@ -178,17 +178,15 @@ void World::apply_forces() {
     // Traction control / ABS: scale torque down linearly between 1x and 2x the peak slip.
     const double kappa = wheels_[i].force.kappa;
     const double kp = (i < 2 ? car.tire_front : car.tire_rear).kappa_peak;
-    const double tc = car.traction_control ? std::clamp(2.0 - kappa / kp, 0.0, 1.0) : 1.0;
+    // Traction control acts on the slip in the drive's direction (negative in reverse gear).
+    const double drive_slip = command_.reverse ? -kappa : kappa;
+    const double tc = car.traction_control ? std::clamp(2.0 - drive_slip / kp, 0.0, 1.0) : 1.0;
     const double abs = car.abs ? std::clamp(2.0 + kappa / kp, 0.0, 1.0) : 1.0;
     double torque = 0.0;
     if (driven && throttle > 0) {
       const double power_limited = car.max_power / (n_driven * std::max(std::abs(omega), 1.0));
-      // Reverse gear: the same torque backwards; the slip then is negative, so traction
-      // control acts on -kappa.
-      const double tc_dir =
-          command_.reverse && car.traction_control ? std::clamp(2.0 + kappa / kp, 0.0, 1.0) : tc;
-      const double drive = tc_dir * throttle * std::min(car.max_wheel_torque, power_limited);
-      torque += command_.reverse ? -drive : drive;
+      const double drive = tc * throttle * std::min(car.max_wheel_torque, power_limited);
+      torque += command_.reverse ? -drive : drive;  // reverse gear: the same torque backwards
     }
     if (brake > 0) {
       const double share = i < 2 ? car.brake_bias_front : 1.0 - car.brake_bias_front;
