@@ -2,7 +2,10 @@
 base: base/spin.yaml
 name: aggressive
 description: "spin at > 500 deg/s while moving at ~20 m/s on a low-grip patch, HDL-32E"
-known_failure: "registration p95 0.039 m > 0.03 m (0.030 / 0.045 m on seeds 2 / 3; rel 0.07 %, max err 0.09 m, max yaw err 0.02 deg meet theirs): the yaw error of the spin is gone since the simulated gyro reads on time (it was 0.2 deg, the map 0.097 m off); left is a drift of ~1.3 cm/s in world y through the 7 s spin (y 0.09 m off at the end), which moves the map sideways"
+# Passes since the map keeps each voxel's first point (core.mapper.voxel_keep: first): with the
+# ikd-Tree paper's nearest-the-centre rule the map drifted ~1.3 cm/s sideways through the spin
+# (registration p95 0.039 / 0.030 / 0.045 m on seeds 1-3); now 0.026 / 0.022 / 0.025 m, max err
+# 0.036 / 0.038 / 0.032 m (docs/core-parameters.md).
 sensors:
   lidar: {model: HDL-32E}
 criteria:

@@ -4,7 +4,9 @@
 base: base/spin.yaml
 name: time_offset_5ms_spin
 description: "aggressive spin with the LiDAR clock 5 ms late, time offset estimated online"
-known_failure: "registration p95 0.045 m > 0.03 m, as aggressive (0.039 m there; 0.027 / 0.064 m on seeds 2 / 3; rel 0.08 %, max err 0.10 m meet theirs): the y drift through the 588 deg/s spin moves the map sideways; the offset itself ends 0.05 ms off"
+# Passes on seeds 1 and 2 since the map keeps each voxel's first point (core.mapper.voxel_keep):
+# registration p95 0.012 / 0.010 m (it was 0.045 / 0.027 m); seed 3 still fails it, 0.052 m, from
+# a height drift through the spin (docs/core-parameters.md). The offset ends 0.03 ms off.
 sensors:
   lidar: {model: HDL-32E}
 faults: {lidar_time_offset: 0.005}

@@ -1,7 +1,10 @@
 # Trackdrive on the FSG layout (AMZ FSSIM track file), two laps.
 name: trackdrive_fsg
 description: "FSG trackdrive (FSSIM track file), two laps, HDL-32E"
-known_failure: "registration p95 0.039 m > 0.03 m (rel 0.06 %, max err 0.04 m meet their targets; 0.024 / 0.025 m on seeds 2 / 3): the height error cycles between 0 and 4 cm with each lap, as a slightly tilted map makes it; the fused map (p95 0.039 m > 0.02) and the cone map (p95 0.021 m > 0.02) are built on the same poses and carry it (seeds 2 / 3: fused 0.023 / 0.024 m, cones 0.020 / 0.022 m; recall 0.99, no false cones, colours all right on every seed)"
+# Passes since the map keeps each voxel's first point (core.mapper.voxel_keep: first):
+# registration p95 0.009 / 0.012 / 0.014 m on seeds 1-3 (it was 0.039 / 0.024 / 0.025 m, a height
+# error cycling with each lap); the cone map's p95 0.013-0.016 m and the fused map's 0.010-0.015 m
+# now meet their 0.02 m.
 seed: 1
 # FS venues have barriers, tyre walls and buildings around the cones; the core needs them
 # (on cones and ground alone it diverges: see lap_cones_only.yaml).

@@ -1,10 +1,10 @@
-// IkdTree, the downsampled insert (paper §III-B, one point per voxel, the nearest its
-// centre): with the voxel index valid (ikd_tree_voxel_index.cpp) each point is decided
-// by a look-up, the winner replacing the kept point in place (replace_point()) or by
-// delete_handle() (ikd_tree_delete.cpp) and a queued insert; without it (or for a voxel
-// that may hold several points) by a box search of the voxel (settle_voxel()). Either
-// way the additions go to add_batch() (ikd_tree_insert.cpp). Invariants: see
-// ikd_tree.cpp.
+// IkdTree, the downsampled insert (paper §III-B, one point per voxel: the nearest its
+// centre, or with VoxelKeep::kFirst the first it received, both by keep_rank()): with the voxel
+// index valid (ikd_tree_voxel_index.cpp) each point is decided by a look-up, the winner replacing
+// the kept point in place (replace_point()) or by delete_handle() (ikd_tree_delete.cpp) and a
+// queued insert; without it (or for a voxel that may hold several points) by a box search of the
+// voxel (settle_voxel()). Either way the additions go to add_batch() (ikd_tree_insert.cpp).
+// Invariants: see ikd_tree.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -20,7 +20,7 @@ namespace {
 using ikd_detail::box_disjoint;
 using ikd_detail::hint_of;
 using ikd_detail::is_finite;
-using ikd_detail::squared_distance_to_centre;
+using ikd_detail::keep_rank;
 
 /// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
 /// batch in this order keeps consecutive tree paths in cache.
@@ -68,7 +68,7 @@ std::size_t IkdTree::insert_downsampled(std::span<const Eigen::Vector3f> points)
       continue;
     }
     const VoxelIndex key = voxel_of(points[i], voxel);
-    const double d2 = squared_distance_to_centre(points[i], key, voxel);
+    const double d2 = keep_rank(points[i], key, voxel, params_.downsample_keep);
     const auto [it, fresh] = slot.try_emplace(key, winners.size());
     if (fresh) {
       winners.push_back({key, i, d2, 0});
@@ -122,7 +122,7 @@ bool IkdTree::settle_voxel(const VoxelIndex& key, const Eigen::Vector3f& candida
   std::size_t best = 0;
   double best_d2 = std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < in_voxel.size(); ++j) {
-    const double d2 = squared_distance_to_centre(in_voxel[j], key, voxel);
+    const double d2 = keep_rank(in_voxel[j], key, voxel, params_.downsample_keep);
     if (d2 < best_d2) {
       best_d2 = d2;
       best = j;
@@ -130,6 +130,8 @@ bool IkdTree::settle_voxel(const VoxelIndex& key, const Eigen::Vector3f& candida
   }
   const bool candidate_wins = candidate_d2 < best_d2;
   if (!candidate_wins && in_voxel.size() <= 1) return false;  // the common case: nothing to do
+  // Keep-first: an occupied voxel takes nothing and keeps what it holds, even several points.
+  if (!candidate_wins && params_.downsample_keep == VoxelKeep::kFirst) return false;
   if (!in_voxel.empty()) {
     // Deletes only set labels and counts, so the rebuild check can wait for the batch.
     erased += erase_rec(
@@ -170,7 +172,7 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       scratch_.clear();
       return insert_downsampled(points);
     }
-    dist2[i] = squared_distance_to_centre(points[i], cell, voxel);
+    dist2[i] = keep_rank(points[i], cell, voxel, params_.downsample_keep);
   }
 
   // The filter against the state before the batch: one table line per point, loaded
@@ -270,12 +272,12 @@ std::size_t IkdTree::insert_downsampled_indexed(std::span<const Eigen::Vector3f>
       if (adds.size() > before) {  // the voxel's points are gone; one is queued
         const Eigen::Vector3f q = adds.back();
         adds.pop_back();
-        voxels_.assign(keys[i], queue(q, squared_distance_to_centre(q, cell, voxel), won));
+        voxels_.assign(keys[i], queue(q, keep_rank(q, cell, voxel, params_.downsample_keep), won));
       }
       continue;
     }
     const Handle h = loc_[std::size_t(entry->value)];
-    if (!(d2 < squared_distance_to_centre(point_at(h), cell, voxel))) continue;
+    if (!(d2 < keep_rank(point_at(h), cell, voxel, params_.downsample_keep))) continue;
     Bucket& bucket = buckets_[std::size_t(h) / kBucket];
     const std::uint32_t bit = std::uint32_t(1) << (std::uint32_t(h) % kBucket);
     if ((bucket.replaced & bit) == 0) {

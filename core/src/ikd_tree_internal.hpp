@@ -56,6 +56,14 @@ inline double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelIn
   return sum;
 }
 
+/// The downsampling's rank of p in its voxel k (the lower stays; strictly lower replaces):
+/// the squared distance to the centre (VoxelKeep::kNearestCentre), or 0 for every point
+/// (VoxelKeep::kFirst: no later point is ever strictly lower, so the first stays).
+inline double keep_rank(const Eigen::Vector3f& p, const VoxelIndex& k, double voxel,
+                        VoxelKeep rule) {
+  return rule == VoxelKeep::kFirst ? 0.0 : squared_distance_to_centre(p, k, voxel);
+}
+
 /// The voxel index's hint for a point at squared distance d2 from its voxel centre:
 /// the least float >= d2, so `candidate >= hint` proves the candidate is not nearer.
 inline float hint_of(double d2) {

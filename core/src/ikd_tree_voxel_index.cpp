@@ -19,7 +19,7 @@ namespace limo {
 namespace {
 
 using ikd_detail::hint_of;
-using ikd_detail::squared_distance_to_centre;
+using ikd_detail::keep_rank;
 
 }  // namespace
 
@@ -43,8 +43,8 @@ void IkdTree::index_point(const Eigen::Vector3f& p, std::int32_t id) {
   if (entry.value == kMulti) return;
   // New, or a placeholder of a raw insert, or a queued point of a downsampled one.
   entry.value = id;
-  entry.hint = hint_of(squared_distance_to_centre(p, voxel_of(p, params_.downsample_voxel),
-                                                  params_.downsample_voxel));
+  entry.hint = hint_of(keep_rank(p, voxel_of(p, params_.downsample_voxel), params_.downsample_voxel,
+                                 params_.downsample_keep));
 }
 
 /// Drops the entry of a valid point that is being deleted (a kMulti entry stays).
@@ -85,7 +85,7 @@ bool IkdTree::reindex_all() {
       return false;
     }
     keys.push_back(key);
-    dist2.push_back(squared_distance_to_centre(it.p, cell, voxel));
+    dist2.push_back(keep_rank(it.p, cell, voxel, params_.downsample_keep));
   }
   constexpr std::size_t kAhead = 16;
   for (std::size_t i = 0; i < items.size(); ++i) {

@@ -38,6 +38,7 @@ class IkdBackend final : public Mapper::Backend {
   static IkdTreeParams tree_params(const MapperParams& params) {
     IkdTreeParams p;
     p.downsample_voxel = params.voxel;
+    p.downsample_keep = params.voxel_keep;
     return p;
   }
   IkdTree tree_;  // the incremental kd-tree (seed §5.2.4)
@@ -46,7 +47,8 @@ class IkdBackend final : public Mapper::Backend {
 class VoxelHashBackend final : public Mapper::Backend {
  public:
   explicit VoxelHashBackend(const MapperParams& params)
-      : map_(VoxelHashMapParams{params.voxel, params.hash_max_cells, params.hash_search_rings}) {}
+      : map_(VoxelHashMapParams{params.voxel, params.hash_max_cells, params.hash_search_rings,
+                                params.voxel_keep}) {}
   void insert(std::span<const Eigen::Vector3f> points) override { map_.insert(points); }
   void knn(const Eigen::Vector3f& q, int k, float max_distance,
            std::vector<Neighbour>& out) const override {

@@ -124,9 +124,10 @@ std::size_t VoxelHashMap::insert(std::span<const Eigen::Vector3f> points) {
       cell.voxel[s] = slot_voxel;
       ++cell.count;
       ++points_;
-    } else if (squared_distance_to_centre(p, v, params_.voxel) >=
-               squared_distance_to_centre(cell.point(s), v, params_.voxel)) {
-      continue;  // the kept point is at least as near the centre
+    } else if (params_.keep == VoxelKeep::kFirst ||
+               squared_distance_to_centre(p, v, params_.voxel) >=
+                   squared_distance_to_centre(cell.point(s), v, params_.voxel)) {
+      continue;  // the voxel keeps its first point, or one at least as near the centre
     }
     cell.x[s] = p.x();
     cell.y[s] = p.y();

@@ -38,6 +38,12 @@ constexpr auto enum_names(MapBackend) {
       {MapBackend::kVoxelHash, "voxel_hash"},
   }};
 }
+constexpr auto enum_names(VoxelKeep) {
+  return std::array<std::pair<VoxelKeep, std::string_view>, 2>{{
+      {VoxelKeep::kFirst, "first"},
+      {VoxelKeep::kNearestCentre, "nearest_centre"},
+  }};
+}
 
 constexpr auto enum_names(DynamicParams::Mode) {
   return std::array<std::pair<DynamicParams::Mode, std::string_view>, 3>{{
@@ -125,6 +131,9 @@ void describe(Binder& b, MapperParams& s) {
           "ikd_tree (incremental kd-tree, exact k-NN) or voxel_hash (hash of small voxels, "
           "k-NN over the 27 cells around the query)");
   b.field("voxel", s.voxel, Range::above(0), "m, one map point per voxel");
+  b.field("voxel_keep", s.voxel_keep,
+          "which point a map voxel keeps: first (the first it received) or nearest_centre (the "
+          "ikd-Tree paper's: replaced by any point nearer the voxel's centre)");
   b.field("local_map_half_size", s.local_map_half_size, Range::above(0), "m");
   b.field("box_move_margin", s.box_move_margin, Range::above(0), "m");
   b.field("offline", s.offline, "map a rotation once it ended (seed §5.1.2)");

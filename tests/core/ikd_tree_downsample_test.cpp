@@ -1,5 +1,6 @@
 // IkdTree's on-tree downsampling against an independent voxel map (ikd_tree_reference.hpp):
-// one point per voxel, nearest its centre; revisited maps, forward growth, edge cases.
+// one point per voxel, nearest its centre or the first it received (VoxelKeep); revisited
+// maps, forward growth, edge cases.
 #include "limo/ikd_tree.hpp"
 
 #include <gtest/gtest.h>
@@ -19,16 +20,23 @@
 namespace {
 
 using namespace ikd_test;
+using limo::VoxelKeep;
 
-class IkdTreeDownsampling : public ::testing::TestWithParam<std::tuple<Cloud, double>> {};
+std::string keep_name(VoxelKeep k) {
+  return k == VoxelKeep::kFirst ? "KeepFirst" : "KeepNearestCentre";
+}
 
-TEST_P(IkdTreeDownsampling, OnePointPerVoxelNearestToCentre) {
-  const auto [cloud, voxel] = GetParam();
+class IkdTreeDownsampling : public ::testing::TestWithParam<std::tuple<Cloud, double, VoxelKeep>> {
+};
+
+TEST_P(IkdTreeDownsampling, OnePointPerVoxelByTheRule) {
+  const auto [cloud, voxel, keep] = GetParam();
   CloudGen gen(cloud, 11);
   IkdTreeParams params;
   params.downsample_voxel = voxel;
+  params.downsample_keep = keep;
   IkdTree tree(params);
-  VoxelReference ref{voxel, {}};
+  VoxelReference ref{voxel, {}, keep == VoxelKeep::kFirst};
   std::uniform_int_distribution<int> op(0, 9);
   for (int step = 0; step < 120; ++step) {
     const int o = op(gen.rng);
@@ -62,14 +70,16 @@ TEST_P(IkdTreeDownsampling, OnePointPerVoxelNearestToCentre) {
   check_queries(tree, bf, gen, 50);
 }
 
-INSTANTIATE_TEST_SUITE_P(CloudsAndVoxels, IkdTreeDownsampling,
-                         ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered,
-                                                              Cloud::kPlanar),
-                                            ::testing::Values(0.2, 1.0)),
-                         [](const auto& info) {
-                           return cloud_name(std::get<0>(info.param)) +
-                                  (std::get<1>(info.param) < 0.5 ? "Voxel20cm" : "Voxel1m");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    CloudsAndVoxels, IkdTreeDownsampling,
+    ::testing::Combine(::testing::Values(Cloud::kUniform, Cloud::kClustered, Cloud::kPlanar),
+                       ::testing::Values(0.2, 1.0),
+                       ::testing::Values(VoxelKeep::kNearestCentre, VoxelKeep::kFirst)),
+    [](const auto& info) {
+      return cloud_name(std::get<0>(info.param)) +
+             (std::get<1>(info.param) < 0.5 ? "Voxel20cm" : "Voxel1m") +
+             keep_name(std::get<2>(info.param));
+    });
 
 TEST(IkdTreeDownsamplingEdges, NewPointReplacesOnlyIfStrictlyNearer) {
   IkdTreeParams params;
@@ -102,6 +112,34 @@ TEST(IkdTreeDownsamplingEdges, NewPointReplacesOnlyIfStrictlyNearer) {
   EXPECT_EQ(in_cell[0], nearer[0]);
 }
 
+TEST(IkdTreeDownsamplingEdges, KeepFirstNeverReplacesAndLeavesSeveralPointsAlone) {
+  IkdTreeParams params;
+  params.downsample_voxel = 1.0;
+  params.downsample_keep = VoxelKeep::kFirst;
+  IkdTree tree(params);
+  // Voxel [0,1)^3: whatever comes later, nearer its centre or not, the first point stays.
+  const std::vector<Vec> first{Vec(0.95f, 0.95f, 0.95f)};
+  EXPECT_EQ(tree.insert(first), 1u);
+  for (const Vec& p : {Vec(0.5f, 0.5f, 0.5f), Vec(0.05f, 0.05f, 0.05f), Vec(0.95f, 0.95f, 0.95f)})
+    EXPECT_EQ(tree.insert(std::vector<Vec>{p}), 0u);
+  ASSERT_EQ(tree.points().size(), 1u);
+  EXPECT_EQ(tree.points()[0], first[0]);
+  // In one batch into an empty voxel ([-1,0)^3): the batch's first point.
+  const std::vector<Vec> batch{Vec(-0.9f, -0.9f, -0.9f), Vec(-0.5f, -0.5f, -0.5f)};
+  EXPECT_EQ(tree.insert(batch), 1u);
+  std::vector<Vec> in_cell;
+  tree.box_search({Vec::Constant(-0.999f), Vec::Constant(-0.001f)}, in_cell);
+  ASSERT_EQ(in_cell.size(), 1u);
+  EXPECT_EQ(in_cell[0], batch[0]);
+  // A voxel holding several points (an insert without downsampling) keeps all of them.
+  const std::vector<Vec> raw{Vec(0.2f, 0.2f, 0.2f), Vec(0.3f, 0.3f, 0.3f)};
+  EXPECT_EQ(tree.insert(raw, false), 2u);
+  EXPECT_EQ(tree.insert(std::vector<Vec>{Vec(0.5f, 0.5f, 0.5f)}), 0u);
+  tree.box_search({Vec::Zero(), Vec::Constant(0.999f)}, in_cell);
+  EXPECT_EQ(sorted(in_cell), sorted({first[0], raw[0], raw[1]}));
+  EXPECT_EQ(tree.size(), 4u);
+}
+
 // ------------------------------------------------------------------ balance
 
 enum class MapStart { kEmpty, kBuiltOnePerVoxel, kBuiltWithDuplicates };
@@ -111,15 +149,17 @@ enum class MapStart { kEmpty, kBuiltOnePerVoxel, kBuiltWithDuplicates };
 /// a kept one and some replace it (in place or by delete + insert); plus the local-map
 /// delete, point deletes and occasional inserts without downsampling. Checked against
 /// the reference after every step, and all queries against brute force at the end.
-class IkdTreeSteadyState : public ::testing::TestWithParam<std::tuple<MapStart, Rebuilds>> {};
+class IkdTreeSteadyState
+    : public ::testing::TestWithParam<std::tuple<MapStart, Rebuilds, VoxelKeep>> {};
 
 TEST_P(IkdTreeSteadyState, RevisitedVoxelsMatchTheReference) {
   constexpr float kVoxel = 0.2f;
-  const auto [start_kind, rebuilds] = GetParam();
+  const auto [start_kind, rebuilds, keep] = GetParam();
   IkdTreeParams params;
   params.downsample_voxel = kVoxel;
+  params.downsample_keep = keep;
   IkdTree tree(with_rebuilds(params, rebuilds));
-  MultiVoxelReference ref{{kVoxel, {}}, {}};
+  MultiVoxelReference ref{{kVoxel, {}, keep == VoxelKeep::kFirst}, {}};
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   const auto ground = [&](float cx, float cy, float radius) {
@@ -201,16 +241,27 @@ std::string start_name(MapStart s) {
   return "?";
 }
 
+const auto steady_state_name = [](const auto& info) {
+  return start_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param)) +
+         keep_name(std::get<2>(info.param));
+};
 INSTANTIATE_TEST_SUITE_P(
     Starts, IkdTreeSteadyState,
     ::testing::Combine(::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
                                          MapStart::kBuiltWithDuplicates),
                        ::testing::Values(Rebuilds::kDefault, Rebuilds::kAtOnce,
                                          Rebuilds::kIncremental, Rebuilds::kIncrementalCrawl,
-                                         Rebuilds::kIncrementalOneStep)),
-    [](const auto& info) {
-      return start_name(std::get<0>(info.param)) + rebuilds_name(std::get<1>(info.param));
-    });
+                                         Rebuilds::kIncrementalOneStep),
+                       ::testing::Values(VoxelKeep::kNearestCentre)),
+    steady_state_name);
+// The Mapper's default rule: every start, the default and the incremental rebuilds.
+INSTANTIATE_TEST_SUITE_P(
+    StartsKeepFirst, IkdTreeSteadyState,
+    ::testing::Combine(::testing::Values(MapStart::kEmpty, MapStart::kBuiltOnePerVoxel,
+                                         MapStart::kBuiltWithDuplicates),
+                       ::testing::Values(Rebuilds::kDefault, Rebuilds::kIncremental),
+                       ::testing::Values(VoxelKeep::kFirst)),
+    steady_state_name);
 
 /// The odometry's use: slices of a 25 m ground disc inserted while the car drives on
 /// (the map grows at its front, so the rebuilds after one-sided growth leave the

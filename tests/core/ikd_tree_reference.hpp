@@ -260,10 +260,11 @@ inline void check_queries(const IkdTree& tree, const BruteForce& ref, CloudGen& 
 using VoxelKey = std::array<long long, 3>;
 
 /// Reference voxel map: one point per voxel; a new point replaces the kept one only
-/// if strictly nearer the voxel centre.
+/// if strictly nearer the voxel centre, or with keep_first never (the first stays).
 struct VoxelReference {
   double voxel;
   std::map<VoxelKey, Vec> cells;
+  bool keep_first = false;
 
   VoxelKey key(const Vec& p) const {
     return {(long long)std::floor(double(p.x()) / voxel),
@@ -284,7 +285,7 @@ struct VoxelReference {
     for (const Vec& p : pts) {
       const VoxelKey k = key(p);
       auto it = cells.find(k);
-      if (it == cells.end() || d2(p, k) < d2(it->second, k)) {
+      if (it == cells.end() || (!keep_first && d2(p, k) < d2(it->second, k))) {
         cells[k] = p;
         changed[k] = true;
       }
@@ -307,7 +308,9 @@ inline double log2n(std::size_t n) {
 
 /// Reference for downsampling on a map that may hold several points per voxel (after
 /// build() or an insert without downsampling): a touched voxel ends with the nearest
-/// of its points and the batch's, the batch's point only if strictly nearer.
+/// of its points and the batch's, the batch's point only if strictly nearer; with
+/// keys.keep_first an empty voxel takes the batch's first point and an occupied one
+/// keeps all it holds.
 struct MultiVoxelReference {
   VoxelReference keys;
   std::map<VoxelKey, std::vector<Vec>> cells;
@@ -322,13 +325,20 @@ struct MultiVoxelReference {
       auto it = winner.find(k);
       if (it == winner.end()) {
         winner.emplace(k, p);
-      } else if (keys.d2(p, k) < keys.d2(it->second, k)) {
+      } else if (!keys.keep_first && keys.d2(p, k) < keys.d2(it->second, k)) {
         it->second = p;
       }
     }
     std::size_t won = 0;
     for (const auto& [k, p] : winner) {
       std::vector<Vec>& kept = cells[k];
+      if (keys.keep_first) {  // only an empty voxel takes the batch's first point
+        if (kept.empty()) {
+          kept = {p};
+          ++won;
+        }
+        continue;
+      }
       const Vec* best = nullptr;
       for (const Vec& q : kept)
         if (best == nullptr || keys.d2(q, k) < keys.d2(*best, k)) best = &q;

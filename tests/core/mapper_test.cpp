@@ -1,5 +1,5 @@
-// Mapper: kNN against brute force, one point per voxel (the one nearest the centre), and
-// the local box that follows the car.
+// Mapper: kNN against brute force, one point per voxel (the first it received, the default,
+// or the one nearest the centre), and the local box that follows the car.
 #include "limo/mapper.hpp"
 
 #include <gtest/gtest.h>
@@ -44,26 +44,53 @@ INSTANTIATE_TEST_SUITE_P(Radii, MapperKnn, ::testing::Values(0.3, 1.0, 2.0, 5.0)
 // Both backends keep the same points and trim the same box.
 class MapperBackend : public ::testing::TestWithParam<limo::MapBackend> {};
 
-TEST_P(MapperBackend, KeepsOnePointPerVoxelNearestItsCentre) {
-  limo::MapperParams params;
-  params.backend = GetParam();
-  params.voxel = 0.5;
-  limo::Mapper map(params);
-  std::mt19937 rng(6);
+/// 4000 random points in a 2 m cube (4 x 4 x 4 voxels of 0.5 m), added in batches of 500 to
+/// a Mapper with the given backend and rule; returns the points in input order.
+std::vector<Vector3d> fill_cube(limo::Mapper& map, unsigned seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 2.0);
   std::vector<Vector3d> pts;
   for (int i = 0; i < 4000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
   for (std::size_t i = 0; i < pts.size(); i += 500) {
     map.add(std::span<const Vector3d>(pts).subspan(i, 500), Vector3d::Zero());
   }
+  return pts;
+}
+
+bool same_voxel(const Vector3d& p, const Eigen::Vector3f& m) {
+  return ((p / 0.5).array().floor() == (m.cast<double>() / 0.5).array().floor()).all();
+}
+
+TEST_P(MapperBackend, KeepsOnePointPerVoxelNearestItsCentre) {
+  limo::MapperParams params;
+  params.backend = GetParam();
+  params.voxel = 0.5;
+  params.voxel_keep = limo::VoxelKeep::kNearestCentre;
+  limo::Mapper map(params);
+  const std::vector<Vector3d> pts = fill_cube(map, 6);
   ASSERT_EQ(map.size(), 64u);  // 4 x 4 x 4 voxels
   for (const Eigen::Vector3f& m : map.points()) {
     const Vector3d c = ((m.cast<double>() / 0.5).array().floor() + 0.5) * 0.5;
     double best = 1e9;
     for (const Vector3d& p : pts)
-      if (((p / 0.5).array().floor() == (m.cast<double>() / 0.5).array().floor()).all())
-        best = std::min(best, (p - c).norm());
+      if (same_voxel(p, m)) best = std::min(best, (p - c).norm());
     EXPECT_NEAR((m.cast<double>() - c).norm(), best, 1e-6);
+  }
+}
+
+TEST_P(MapperBackend, KeepsEachVoxelsFirstPointByDefault) {
+  limo::MapperParams params;
+  params.backend = GetParam();
+  params.voxel = 0.5;
+  ASSERT_EQ(params.voxel_keep, limo::VoxelKeep::kFirst);
+  limo::Mapper map(params);
+  const std::vector<Vector3d> pts = fill_cube(map, 7);
+  ASSERT_EQ(map.size(), 64u);
+  for (const Eigen::Vector3f& m : map.points()) {
+    const auto first =
+        std::find_if(pts.begin(), pts.end(), [&](const Vector3d& p) { return same_voxel(p, m); });
+    ASSERT_NE(first, pts.end());
+    EXPECT_NEAR((m.cast<double>() - *first).norm(), 0.0, 1e-6);  // float storage
   }
 }
 

@@ -19,6 +19,7 @@ using Eigen::Vector3f;
 using limo::Neighbour;
 using limo::VoxelHashMap;
 using limo::VoxelHashMapParams;
+using limo::VoxelKeep;
 
 using Index = std::array<long long, 3>;
 
@@ -213,6 +214,23 @@ TEST(VoxelHashMap, KeepsOnePointPerVoxelNearestItsCentre) {
       map.insert(pts);
       all.insert(all.end(), pts.begin(), pts.end());
       const std::map<Index, Vector3f> want = one_per_voxel(all, v);
+      ASSERT_EQ(map.size(), want.size()) << "voxel " << v << " batch " << batch;
+      ASSERT_EQ(sorted(map.points()), sorted(values(want))) << "voxel " << v;
+    }
+  }
+}
+
+TEST(VoxelHashMap, KeepFirstKeepsEachVoxelsFirstPoint) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.3f, 1.7f);
+  for (const double v : {0.1, 0.15, 0.5}) {
+    VoxelHashMap map(VoxelHashMapParams{v, 1000000, 3, VoxelKeep::kFirst});
+    std::map<Index, Vector3f> want;  // the reference: the first point per voxel, ever
+    for (int batch = 0; batch < 8; ++batch) {
+      std::vector<Vector3f> pts;
+      for (int i = 0; i < 3000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+      for (const Vector3f& p : pts) want.try_emplace(voxel_index(p, v), p);
+      map.insert(pts);
       ASSERT_EQ(map.size(), want.size()) << "voxel " << v << " batch " << batch;
       ASSERT_EQ(sorted(map.points()), sorted(values(want))) << "voxel " << v;
     }

@@ -456,6 +456,16 @@ TEST_F(ScenarioFile, MapBackendIsBoundAndAnUnknownOneNamesTheField) {
   EXPECT_EQ(r.field(), "core.mapper.hash_search_rings");
 }
 
+TEST_F(ScenarioFile, MapVoxelKeepIsBoundAndAnUnknownRuleNamesTheField) {
+  EXPECT_EQ(h::load_scenario(write("name: x\n")).core.mapper.voxel_keep, limo::VoxelKeep::kFirst);
+  const h::Scenario s =
+      h::load_scenario(write("name: x\ncore: {mapper: {voxel_keep: nearest_centre}}\n"));
+  EXPECT_EQ(s.core.mapper.voxel_keep, limo::VoxelKeep::kNearestCentre);
+  const ConfigError e = error_of(write("name: x\ncore:\n  mapper: {voxel_keep: centroid}\n"));
+  EXPECT_EQ(e.field(), "core.mapper.voxel_keep");
+  EXPECT_EQ(e.line(), 3);
+}
+
 // --- limo run's exit codes on bad input --------------------------------------------------------
 
 /// Exit status of `limo run ARGS`, stderr captured into `err`.

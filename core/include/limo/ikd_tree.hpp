@@ -54,7 +54,8 @@
 namespace limo {
 
 struct IkdTreeParams {
-  double downsample_voxel = 0.2;      ///< m, edge of the on-tree downsampling voxel (<=0: off)
+  double downsample_voxel = 0.2;  ///< m, edge of the on-tree downsampling voxel (<=0: off)
+  VoxelKeep downsample_keep = VoxelKeep::kNearestCentre;  ///< which point a voxel keeps
   double alpha_balance = 0.6;         ///< -, balance criterion: a child may hold at most this
                                       ///< fraction of its parent's subtree (paper eq. 1)
   double alpha_delete = 0.5;          ///< -, delete criterion: at most this fraction of a
@@ -124,10 +125,12 @@ class IkdTree {
   void build(std::span<const Eigen::Vector3f> points);
 
   /// Adds points; with `downsample` and a positive voxel each occupied voxel keeps
-  /// one point, the one nearest its centre (a new point replaces the kept one only if
-  /// strictly nearer). Returns the number of points added to the tree (new voxels and
-  /// replacements). The batch descends the tree as a whole, each subtree that would
-  /// break the criteria is rebuilt once with its share; a batch of at least half the
+  /// one point, by params.downsample_keep: the one nearest its centre (kNearestCentre: a
+  /// new point replaces the kept one only if strictly nearer), or the first it received
+  /// (kFirst: a point goes only into an empty voxel; a voxel that holds several points,
+  /// after build() or a raw insert, keeps them). Returns the number of points added to
+  /// the tree (new voxels and replacements). The batch descends the tree as a whole, each subtree
+  /// that would break the criteria is rebuilt once with its share; a batch of at least half the
   /// tree's size is merged by one full rebuild. Either way the contents are the same.
   std::size_t insert(std::span<const Eigen::Vector3f> points, bool downsample = true);
 
@@ -232,8 +235,9 @@ class IkdTree {
   /// backward-shift deletion), one 16-byte entry per slot so a look-up reads one cache
   /// line. While `voxels_valid_`: a voxel without entry holds no valid point; an entry
   /// with value i >= 0 means point id i is the voxel's only valid point, and its `hint`
-  /// is a float at least that point's squared distance to the voxel centre (+inf:
-  /// unknown), so a candidate at least that far loses without a look at the point;
+  /// is a float at least that point's rank (keep_rank(): its squared distance to the
+  /// voxel centre, or 0 when the first point stays; +inf: unknown), so a candidate
+  /// ranked at least that high loses without a look at the point;
   /// kMulti means any number (a box search decides).
   class VoxelTable {
    public:

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "limo/voxel_key.hpp"
+
 namespace limo {
 
 /// Accumulator: how long data is kept before it is released.
@@ -128,8 +130,12 @@ enum class MapBackend {
 struct MapperParams {
   MapBackend backend = MapBackend::kIkdTree;  ///< the map's data structure
   double voxel = 0.15;                        ///< m, one map point per voxel (> 0; original: 0.2)
-  double local_map_half_size = 100.0;         ///< m, half side of the box kept around the car
-  double box_move_margin = 20.0;  ///< m, the box moves when the car is this close to its side
+  /// Which point a voxel keeps: the first it received (default), or the one nearest its
+  /// centre (the ikd-Tree paper's and the original's rule). voxel_key.hpp says why; the
+  /// measurements are in docs/core-parameters.md.
+  VoxelKeep voxel_keep = VoxelKeep::kFirst;
+  double local_map_half_size = 100.0;  ///< m, half side of the box kept around the car
+  double box_move_margin = 20.0;       ///< m, the box moves when the car is this close to its side
   bool offline = true;  ///< true: map a rotation once it ended (seed §5.1.2); false: every slice
   /// voxel_hash: cells (2 x 2 x 2 voxels, 128 bytes each) kept at most; the least recently
   /// updated are dropped beyond it (Faster-LIO's iVox capacity). >= 1

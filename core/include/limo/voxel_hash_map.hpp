@@ -5,11 +5,12 @@
 // recently used cells are dropped so the count stays bounded. Our own code; the choices:
 //
 //  * Grid. The map's downsampling voxel v (one point per voxel, the one nearest the voxel's
-//    centre, as the ikd-tree backend keeps it) and cells of kCellVoxels^3 = 2 x 2 x 2 voxels,
-//    edge e = 2 v (0.3 m for the 0.15 m default), aligned with the voxel grid (a voxel lies in
-//    exactly one cell; the cell index is the voxel index shifted right by one bit). A cell thus
-//    holds at most 8 points, in fixed arrays (one voxel per slot): no allocation per cell, and a
-//    k-NN scans a cell's coordinates in one vectorised pass (128 bytes a cell, two cache lines).
+//    centre or the first it received, params.keep, as the ikd-tree backend keeps it) and cells of
+//    kCellVoxels^3 = 2 x 2 x 2 voxels, edge e = 2 v (0.3 m for the 0.15 m default), aligned with
+//    the voxel grid (a voxel lies in exactly one cell; the cell index is the voxel index shifted
+//    right by one bit). A cell thus holds at most 8 points, in fixed arrays (one voxel per slot):
+//    no allocation per cell, and a k-NN scans a cell's coordinates in one vectorised pass (128
+//    bytes a cell, two cache lines).
 //  * Neighbour set: the query's cell and all 26 cells around it (iVox's NEARBY26), a 3 x 3 x 3
 //    block. First the 2 x 2 x 2 cells nearest the query (its own and the nearer neighbour on
 //    each axis, their look-ups and cells loaded ahead together): they hold the ball of radius
@@ -62,6 +63,7 @@ struct VoxelHashMapParams {
   /// Shells of cells searched around the query's cell ([1, kMaxSearchRings]): 1 = the 27 cells
   /// of iVox's NEARBY26; r = the (2r + 1)^3 block, exact when the k-th neighbour is within r e
   int search_rings = 3;
+  VoxelKeep keep = VoxelKeep::kNearestCentre;  ///< which point a voxel keeps (voxel_key.hpp)
 };
 
 /// Counters for diagnostics and tests (cumulative since construction).
@@ -85,7 +87,8 @@ class VoxelHashMap {
   explicit VoxelHashMap(const VoxelHashMapParams& params = {});
 
   /// Adds points, one per voxel: a point replaces its voxel's kept point only if strictly
-  /// nearer the voxel's centre (so the first of equals stays). Touches every cell a point
+  /// nearer the voxel's centre (so the first of equals stays), or with params.keep = kFirst
+  /// never (a point goes only into an empty voxel). Touches every cell a point
   /// falls in, then drops least recently used cells beyond max_cells. Returns the points
   /// added or replaced.
   std::size_t insert(std::span<const Eigen::Vector3f> points);

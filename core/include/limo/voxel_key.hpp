@@ -20,6 +20,21 @@
 
 namespace limo {
 
+/// Which point a map voxel keeps of the points that fall in it (both map backends).
+///
+/// kNearestCentre is the ikd-Tree paper's rule (§III-B; Faster-LIO's iVox keeps it too): a
+/// point replaces the kept one when it is nearer the voxel's centre. Among many noisy samples
+/// of a surface that is a selection by position: the winner is the sample nearest the centre,
+/// so a surface lying off the voxels' centre plane is pulled towards it, and one lying on a
+/// voxel face is split into two layers that lean away from it. The map then depends on where
+/// the grid happens to fall (docs/core-parameters.md, `mapper.voxel_keep`).
+/// kFirst keeps the first point a voxel receives and adds a point only to an empty voxel
+/// (KISS-ICP's rule, with one point a voxel): the kept point is an unselected sample.
+enum class VoxelKeep {
+  kNearestCentre,  ///< replace when strictly nearer the voxel's centre (first of equals stays)
+  kFirst,          ///< keep the first point; later ones in an occupied voxel are dropped
+};
+
 /// A voxel's integer index per axis.
 using VoxelIndex = std::array<std::int64_t, 3>;
 
