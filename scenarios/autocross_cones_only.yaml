@@ -6,8 +6,8 @@ name: autocross_cones_only
 description: "one lap of a generated autocross-like layout, cones and ground only"
 seed: 1
 known_failure: >-
-  cones and ground only, as lap_cones_only: rel 7.4 %, max err 14.5 m, registration p95 0.57 m
-  (chaotic: seeds 2 / 3 rel 0.96 / 0.78 %, max err 1.38 / 2.38 m, registration 0.047 / 0.042 m)
+  cones and ground only, as lap_cones_only: max err 1.19 m, registration p95 0.032 m, rel 0.60 %
+  (seeds 2 / 3: max err 1.89 / 2.45 m, registration 0.080 / 0.143 m, rel 0.78 / 1.41 %)
 surroundings: {enabled: false}
 duration: 60.0
 track:

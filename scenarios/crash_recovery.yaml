@@ -6,12 +6,11 @@
 # stays under 0.5 m, and the map stays as good as the acceleration run's.
 name: crash_recovery
 known_failure: >-
-  the core comes back from the crash on seeds 1-3 (position error under 0.5 m within 0.1 s
-  of the impact's end and 0.11-0.19 m at most from 2 s after it; 13.3 / 0.64 / 0.51 m there
-  with core.recovery.enabled false), but the run's error figures stay above the acceleration
-  run's: rel 1.17 / 1.51 / 1.53 % > 1 % (the 0.47-0.64 m of the impact itself count), and
-  registration p95 0.11 / 0.18 / 0.13 m > 0.03 m: a pitch error of -0.04 to -0.07 deg from
-  the launch (5 cm of height error at the impact) carried over the 185 m grows to 0.18 m in z
+  the core comes back from the crash on seeds 1-3 (position error under 0.5 m within 0.1 s of the
+  impact's end and 0.04-0.05 m at most from 2 s after it; 0.64 / 23.9 / 31.6 m there with
+  core.recovery.enabled false), but the run's figures miss the acceleration run's: registration
+  p95 0.037 / 0.036 / 0.027 m > 0.03 m on seeds 1-3 and rel 0.89 / 1.05 / 1.16 % > 1 % (the
+  0.55-0.65 m during the impact itself count in both)
 description: "hit a barrier at ~19 m/s (IMU saturating), back out and drive on"
 seed: 1
 surroundings: {enabled: true, margin: 4.0}

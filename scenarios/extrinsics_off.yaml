@@ -3,7 +3,7 @@
 base: base/lap.yaml
 name: extrinsics_off
 description: "extrinsic prior off by 5 deg / 10 cm, estimated online"
-known_failure: "the first map is built with the 5 deg error (the extrinsics are unobservable at standstill) and stays tilted: rel 3.02 %, max err 3.28 m, extrinsics end 1.05 deg / 0.14 m off (the vertical lever arm is unobservable on planar motion)"
+known_failure: "the first map is built with the 5 deg error (the extrinsics are unobservable at standstill) and stays tilted: rel 3.04 %, max err 3.28 m, extrinsics end 1.06 deg / 0.14 m off (the vertical lever arm is unobservable on planar motion)"
 extrinsic_error: {rotation_deg: 5.0, translation: 0.10}
 # A calibration run: plain least squares (the robust kernel discounts the large residuals
 # that carry the calibration).

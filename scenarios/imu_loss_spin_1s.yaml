@@ -7,11 +7,11 @@ base: aggressive.yaml
 name: imu_loss_spin_1s
 description: "IMU lost for 1 s from inside the > 500 deg/s spin, HDL-32E"
 known_failure: >-
-  registration p95 0.295 m > 0.03 m (0.062 / 0.135 m on seeds 2 / 3; rel 0.23 %, max err
-  0.36 m, max yaw err meet theirs): the last IMU sample held through the 1 s misses the rest
-  of the spin-up and the decay, and the slices deskewed with it put the map off; the LiDAR
-  bridge (core.imu.bridge_with_lidar) gives 0.16 m / registration 0.12 m on seed 1 but 0.68 /
-  0.22 m on seeds 2 / 3, so it stays off (docs/core-parameters.md)
+  registration p95 0.046 m > 0.03 m (0.081 / 0.019 m on seeds 2 / 3; rel 0.18 %, max err 0.07 m,
+  max yaw err meet theirs): the last IMU sample held through the 1 s misses the rest of the
+  spin-up and the decay, and the slices deskewed with it put the map off; the LiDAR bridge
+  (core.imu.bridge_with_lidar) was measured before the map kept each voxel's first point and
+  stays off (docs/core-parameters.md)
 faults:
   imu_loss: [[7.0, 8.0]]
 criteria:

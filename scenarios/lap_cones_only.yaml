@@ -4,7 +4,7 @@
 base: base/lap.yaml
 name: lap_cones_only
 description: "nominal lap, cones and ground only (no surroundings)"
-known_failure: "cones and ground only: x/y/yaw have few constraints (ground rings, ~1 point per cone after the slice voxel): rel 2.2 %, max err 3.5 m (chaotic: 3.5 / 2.0 m on seeds 2 / 3)"
+known_failure: "cones and ground only: x/y/yaw have few constraints (ground rings, ~1 point per cone after the slice voxel): rel 1.4 %, max err 2.2 m (chaotic: 7.1 / 5.1 m on seeds 2 / 3)"
 surroundings: {enabled: false}
 criteria:
   - {metric: error.seed_relative_pct, max: 1.0}

@@ -18,7 +18,7 @@ core:
   dynamic: {mode: detect}
 known_failure: >-
   The detector keeps 98 % of the moving returns out of the map (1.7 % reach it) and the fused
-  map meets its criterion, but the overtaking car leaves 11 false cones along its close passes:
+  map meets its criterion, but the overtaking car leaves 12 false cones along its close passes:
   of its returns within 8 m that reach the map (the fused map's range), the median lies 8 cm
   above the road (its front wing at 6-14 cm and the lower half of its tyres), within the
   free-space test's margin of the ground, where the beam below a point meets the road just past

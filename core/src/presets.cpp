@@ -51,6 +51,8 @@ Params fastlio2() {
   p.preprocess.voxel = 0.5;
   p.preprocess.min_range = 2.0;
   p.mapper.voxel = 0.5;
+  // ikd-Tree's downsampled insert keeps the point nearest each voxel's centre (Add_Points).
+  p.mapper.voxel_keep = VoxelKeep::kNearestCentre;
   p.mapper.local_map_half_size = 500.0;
   p.mapper.box_move_margin = 150.0;
   return p;

@@ -37,6 +37,7 @@ TEST(Presets, FastLio2ChangesTheMethodAndKeepsTheSharedParameters) {
   EXPECT_DOUBLE_EQ(f.localizer.max_neighbour_distance * f.localizer.max_neighbour_distance, 5.0);
   EXPECT_EQ(f.preprocess.keep_every, 4);
   EXPECT_EQ(f.mapper.voxel, 0.5);
+  EXPECT_EQ(f.mapper.voxel_keep, limo::VoxelKeep::kNearestCentre);
   // Shared with LIMO-Velo: what describes the sensors and the filter's start.
   EXPECT_EQ(f.imu.acc_noise_density, d.imu.acc_noise_density);
   EXPECT_EQ(f.imu.gyr_noise_density, d.imu.gyr_noise_density);
