@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "limo/ikd_tree.hpp"
@@ -71,14 +72,16 @@ std::vector<Vec> localizer_queries(std::size_t n) {
 using limo::bench::Cloud;
 using limo::bench::StaticTree;
 
-limo::IkdTree make_ikd(const std::vector<Vec>& pts) {
-  limo::IkdTree tree(limo::IkdTreeParams{.downsample_voxel = kVoxel});
+limo::IkdTree make_ikd(const std::vector<Vec>& pts,
+                       limo::VoxelKeep keep = limo::VoxelKeep::kNearestCentre) {
+  limo::IkdTree tree(limo::IkdTreeParams{.downsample_voxel = kVoxel, .downsample_keep = keep});
   tree.insert(pts);
   return tree;
 }
 
-limo::VoxelHashMap make_hash(const std::vector<Vec>& pts) {
-  limo::VoxelHashMap map(limo::VoxelHashMapParams{kVoxel, 10'000'000, 1});  // 1 shell
+limo::VoxelHashMap make_hash(const std::vector<Vec>& pts,
+                             limo::VoxelKeep keep = limo::VoxelKeep::kNearestCentre) {
+  limo::VoxelHashMap map(limo::VoxelHashMapParams{kVoxel, 10'000'000, 1, keep});  // 1 shell
   map.insert(pts);
   return map;
 }
@@ -93,9 +96,12 @@ void BM_InsertRotation(benchmark::State& state) {
   const auto backend = state.range(0);
   const std::vector<Vec> base_pts = make_map(std::size_t(state.range(1)), 1);
   const std::vector<Vec> rotation = make_rotation(2, kRotationRadius, kRotationPoints);
+  // The map voxel's rule (the Mapper's mapper.voxel_keep): 0 nearest the centre, 1 first.
+  const limo::VoxelKeep keep =
+      state.range(2) == 1 ? limo::VoxelKeep::kFirst : limo::VoxelKeep::kNearestCentre;
   std::size_t size = 0;
   if (backend == kIkd) {
-    const limo::IkdTree base = make_ikd(base_pts);
+    const limo::IkdTree base = make_ikd(base_pts, keep);
     limo::IkdTree tree;
     for (auto _ : state) {
       state.PauseTiming();
@@ -105,7 +111,7 @@ void BM_InsertRotation(benchmark::State& state) {
     }
     size = base.size();
   } else if (backend == kVoxelHash) {
-    const limo::VoxelHashMap base = make_hash(base_pts);
+    const limo::VoxelHashMap base = make_hash(base_pts, keep);
     limo::VoxelHashMap map;
     for (auto _ : state) {
       state.PauseTiming();
@@ -124,14 +130,18 @@ void BM_InsertRotation(benchmark::State& state) {
     }
     size = base_pts.size();
   }
-  state.SetLabel(name(backend));
+  state.SetLabel(std::string(name(backend)) + (backend == kNanoflann ? ""
+                                               : keep == limo::VoxelKeep::kFirst
+                                                   ? " keep first"
+                                                   : " keep nearest centre"));
   state.counters["map"] = double(size);
   state.counters["us_per_point"] = benchmark::Counter(
       double(kRotationPoints) * 1e-6,
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_InsertRotation)
-    ->ArgsProduct({{kIkd, kVoxelHash, kNanoflann}, kMapSizes})
+    ->ArgsProduct({{kIkd, kVoxelHash}, kMapSizes, {0, 1}})
+    ->ArgsProduct({{kNanoflann}, kMapSizes, {0}})
     ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- 5-NN
