@@ -10,8 +10,8 @@ known_failure: >-
   registration p95 0.046 m > 0.03 m (0.081 / 0.019 m on seeds 2 / 3; rel 0.18 %, max err 0.07 m,
   max yaw err meet theirs): the last IMU sample held through the 1 s misses the rest of the
   spin-up and the decay, and the slices deskewed with it put the map off; the LiDAR bridge
-  (core.imu.bridge_with_lidar) was measured before the map kept each voxel's first point and
-  stays off (docs/core-parameters.md)
+  (core.imu.bridge_with_lidar) is worse in max error on every seed (0.20 / 1.15 / 0.39 m;
+  registration p95 0.036 / 1.02 / 0.35 m), so it stays off (docs/core-parameters.md)
 faults:
   imu_loss: [[7.0, 8.0]]
 criteria:
