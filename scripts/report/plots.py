@@ -44,7 +44,7 @@ def _annotate_peak(ax, t, y, label, unit, offset=(10, -14), ha="left"):
     values = [abs(v) for v in y]
     i = max(range(len(values)), key=values.__getitem__)
     ax.plot([t[i]], [y[i]], "o", color="black")
-    ax.annotate(f"{label} {values[i]:.1f} {unit} at t={t[i]:.1f} s", (t[i], y[i]),
+    ax.annotate(f"{label} {values[i]:.3g} {unit} at t={t[i]:.1f} s", (t[i], y[i]),
                 textcoords="offset points", xytext=offset, ha=ha, fontsize=9,
                 arrowprops=dict(arrowstyle="-", color="#555"),
                 bbox=dict(boxstyle="round", fc="white", alpha=0.85))
