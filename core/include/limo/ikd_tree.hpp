@@ -16,11 +16,12 @@
 //    point keeps its id while rebuilds move it (id -> slot table), so a rebuild never
 //    touches the hash index; a batch descends the tree as a whole, so fresh ground
 //    rebuilds each tipped subtree once;
-//  * an index entry (16 bytes: key, id, and a float upper bound of the point's squared
-//    distance to the voxel centre) decides most points of a revisit alone: a point no
-//    nearer than that bound cannot win (a voxel's point only gets nearer during a
-//    batch), so a first pass drops those at one cache line each; only the others read
-//    the kept point, in input order;
+//  * an index entry (16 bytes: key, id, and a float upper bound of the point's rank, its
+//    squared distance to the voxel centre, or 0 when a voxel keeps its first point)
+//    decides most points of a revisit alone: a point ranked no lower than that bound
+//    cannot win (a voxel's rank only drops during a batch), so a first pass drops those
+//    at one cache line each (with VoxelKeep::kFirst every point of an occupied voxel);
+//    only the others read the kept point, in input order;
 //  * builds place split planes on voxel faces (from a histogram of voxel slabs, where
 //    the balance allows), so a voxel lies in one leaf's cell and a nearer point almost
 //    always replaces the kept one in place rather than by delete + insert;

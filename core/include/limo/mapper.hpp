@@ -28,8 +28,9 @@ class Mapper {
   Mapper(Mapper&&) noexcept;
   Mapper& operator=(Mapper&&) noexcept;
 
-  /// Inserts world points (downsampled to one per voxel), then moves the local box if the
-  /// car at `car_position` came near its side, dropping what fell outside.
+  /// Inserts world points (downsampled to one per voxel, params.voxel_keep says which),
+  /// then moves the local box if the car at `car_position` came near its side, dropping
+  /// what fell outside.
   void add(std::span<const Eigen::Vector3d> world_points, const Eigen::Vector3d& car_position);
 
   /// The k nearest map points to q within max_distance, nearest first.

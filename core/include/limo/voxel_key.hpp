@@ -1,8 +1,8 @@
 // Voxel keys: which voxel of a regular grid a point lies in, and that voxel's integer
 // index packed into one 64-bit key. One definition for both downsamplings: the
 // pipeline's (Odometry::downsample, first point per voxel of a slice) and the map's
-// (IkdTree's voxel index, the point nearest each voxel centre), so both grid space the
-// same way.
+// (IkdTree's voxel index and the VoxelHashMap: per voxel the first point or the one nearest
+// its centre, VoxelKeep below), so both grid space the same way.
 //
 // The grid is aligned at integer multiples of the voxel edge v: voxel index i on an
 // axis holds the coordinates x with floor(x / v) == i, the quotient taken in double.
