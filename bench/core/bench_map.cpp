@@ -130,10 +130,8 @@ void BM_InsertRotation(benchmark::State& state) {
     }
     size = base_pts.size();
   }
-  state.SetLabel(std::string(name(backend)) + (backend == kNanoflann ? ""
-                                               : keep == limo::VoxelKeep::kFirst
-                                                   ? " keep first"
-                                                   : " keep nearest centre"));
+  const char* rule = keep == limo::VoxelKeep::kFirst ? " keep first" : " keep nearest centre";
+  state.SetLabel(std::string(name(backend)) + (backend == kNanoflann ? "" : rule));
   state.counters["map"] = double(size);
   state.counters["us_per_point"] = benchmark::Counter(
       double(kRotationPoints) * 1e-6,

@@ -20,7 +20,6 @@ namespace {
 using ikd_detail::box_disjoint;
 using ikd_detail::hint_of;
 using ikd_detail::is_finite;
-using ikd_detail::keep_rank;
 
 /// Z-order (Morton) code of a voxel index (21 bits per axis, wrapping): visiting a
 /// batch in this order keeps consecutive tree paths in cache.

@@ -46,24 +46,6 @@ inline void check_box(const AlignedBox& b, const char* fn) {
     throw std::invalid_argument(std::string("IkdTree::") + fn + ": box min > max");
 }
 
-inline double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelIndex& k,
-                                         double voxel) {
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const double d = double(p[i]) - (double(k[i]) + 0.5) * voxel;
-    sum += d * d;
-  }
-  return sum;
-}
-
-/// The downsampling's rank of p in its voxel k (the lower stays; strictly lower replaces):
-/// the squared distance to the centre (VoxelKeep::kNearestCentre), or 0 for every point
-/// (VoxelKeep::kFirst: no later point is ever strictly lower, so the first stays).
-inline double keep_rank(const Eigen::Vector3f& p, const VoxelIndex& k, double voxel,
-                        VoxelKeep rule) {
-  return rule == VoxelKeep::kFirst ? 0.0 : squared_distance_to_centre(p, k, voxel);
-}
-
 /// The voxel index's hint for a point at squared distance d2 from its voxel centre:
 /// the least float >= d2, so `candidate >= hint` proves the candidate is not nearer.
 inline float hint_of(double d2) {

@@ -19,7 +19,6 @@ namespace limo {
 namespace {
 
 using ikd_detail::hint_of;
-using ikd_detail::keep_rank;
 
 }  // namespace
 

@@ -25,16 +25,6 @@ std::uint8_t voxel_in_cell(const VoxelIndex& v) {
   return std::uint8_t((v[0] & 1) | ((v[1] & 1) << 1) | ((v[2] & 1) << 2));
 }
 
-/// Squared distance (m^2) of p to the centre of voxel v, in double.
-double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelIndex& v, double voxel) {
-  double d2 = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double d = double(p[a]) - (double(v[a]) + 0.5) * voxel;
-    d2 += d * d;
-  }
-  return d2;
-}
-
 constexpr int kMaxRings = VoxelHashMap::kMaxSearchRings;
 constexpr std::size_t kBlock = (2 * kMaxRings + 1) * (2 * kMaxRings + 1) * (2 * kMaxRings + 1);
 
@@ -124,10 +114,9 @@ std::size_t VoxelHashMap::insert(std::span<const Eigen::Vector3f> points) {
       cell.voxel[s] = slot_voxel;
       ++cell.count;
       ++points_;
-    } else if (params_.keep == VoxelKeep::kFirst ||
-               squared_distance_to_centre(p, v, params_.voxel) >=
-                   squared_distance_to_centre(cell.point(s), v, params_.voxel)) {
-      continue;  // the voxel keeps its first point, or one at least as near the centre
+    } else if (keep_rank(p, v, params_.voxel, params_.keep) >=
+               keep_rank(cell.point(s), v, params_.voxel, params_.keep)) {
+      continue;  // the kept point ranks no lower (voxel_key.hpp)
     }
     cell.x[s] = p.x();
     cell.y[s] = p.y();

@@ -69,6 +69,25 @@ inline VoxelIndex voxel_of(const Eigen::Vector3d& p, double voxel) {
           voxel_coordinate(p.z(), voxel)};
 }
 
+/// Squared distance (m^2) of p to the centre of voxel k, in double.
+inline double squared_distance_to_centre(const Eigen::Vector3f& p, const VoxelIndex& k,
+                                         double voxel) {
+  double sum = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = double(p[a]) - (double(k[a]) + 0.5) * voxel;
+    sum += d * d;
+  }
+  return sum;
+}
+
+/// A map downsampling's rank of p in its voxel k (the lower stays; strictly lower replaces):
+/// the squared distance to the centre (VoxelKeep::kNearestCentre), or 0 for every point
+/// (VoxelKeep::kFirst: no later point is ever strictly lower, so the first stays).
+inline double keep_rank(const Eigen::Vector3f& p, const VoxelIndex& k, double voxel,
+                        VoxelKeep rule) {
+  return rule == VoxelKeep::kFirst ? 0.0 : squared_distance_to_centre(p, k, voxel);
+}
+
 /// Packs k into `key`; false (key unspecified) if an index lies outside
 /// [-kVoxelKeyHalf, kVoxelKeyHalf), where keys would no longer be unique.
 inline bool pack_voxel(const VoxelIndex& k, std::uint64_t& key) {
